@@ -1,0 +1,47 @@
+# msfam — mechanically stable packings of bidisperse disks under shear.
+# One library target per folder (msfam::sim, msfam::graph, msfam::markov, msfam::io),
+# one binary (tools/msfam) with subcommands. All dependencies come from Debian packages
+# (tools/install-deps.sh installs them).
+cmake_minimum_required(VERSION 3.20)
+project(msfam VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(MSFAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MSFAM_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(SuiteSparse REQUIRED)
+find_package(Nauty REQUIRED)
+
+# Warnings for our own targets only (no global flags).
+add_library(msfam_warnings INTERFACE)
+target_compile_options(msfam_warnings INTERFACE -Wall -Wextra -Wpedantic)
+add_library(msfam::warnings ALIAS msfam_warnings)
+
+add_subdirectory(sim)
+add_subdirectory(graph)
+add_subdirectory(markov)
+add_subdirectory(tools)
+
+if(MSFAM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(MSFAM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+# GoogleTest suite, run by ctest. Long validation runs carry the label `long` and are
+# left out by default (.ci/run uses `ctest -LE long`); run them with `ctest -L long`.
+include(GoogleTest)
+add_subdirectory(sim)
+add_subdirectory(graph)
+add_subdirectory(markov)

@@ -1,0 +1,16 @@
+configure_file(msfam_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/msfam_version.hpp @ONLY)
+
+# msfam::io — HDF5 files, provenance, CLI plumbing shared by every subcommand.
+add_library(msfam_io io/h5.cpp io/cli.cpp)
+add_library(msfam::io ALIAS msfam_io)
+target_include_directories(msfam_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(msfam_io SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(msfam_io PUBLIC ${HDF5_C_LIBRARIES} CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
+
+# One source file per subcommand; each registers itself with msfam::cli.
+set(MSFAM_COMMAND_SOURCES
+
+)
+add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})
+target_link_libraries(msfam PRIVATE msfam::io msfam::sim msfam::graph msfam::markov msfam::warnings)

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs every build, test and plotting dependency of msfam from Debian 12 packages.
+# Idempotent; needs root (or sudo). Used by the README's first command and by .ci/run.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends \
+  build-essential cmake pkg-config git \
+  libeigen3-dev libboost-graph-dev libsuitesparse-dev libhdf5-dev \
+  libcli11-dev libfmt-dev nlohmann-json3-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev libnauty2-dev \
+  python3 python3-numpy python3-h5py python3-matplotlib

@@ -1,0 +1,106 @@
+#include "io/cli.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <unistd.h>
+
+#include <fmt/core.h>
+#include <omp.h>
+
+#include "io/h5.hpp"
+#include "msfam_version.hpp"
+
+namespace msfam::cli {
+
+namespace {
+std::vector<Command>& registry() {
+  static std::vector<Command> r;
+  return r;
+}
+std::string& command_line_storage() {
+  static std::string s;
+  return s;
+}
+std::mutex progress_mutex;
+}  // namespace
+
+bool register_command(Command cmd) {
+  registry().push_back(std::move(cmd));
+  return true;
+}
+const std::vector<Command>& commands() { return registry(); }
+
+const std::string& command_line() { return command_line_storage(); }
+void set_command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) {
+    if (i) s += ' ';
+    s += argv[i];
+  }
+  command_line_storage() = s;
+}
+
+CLI::Option* add_threads_option(CLI::App& app, int& threads) {
+  threads = 0;
+  return app.add_option("--threads", threads, "worker threads (0 = all cores)");
+}
+
+int resolve_threads(int threads) {
+  if (threads < 0) throw UsageError("--threads must be >= 0, got " + std::to_string(threads));
+  return threads == 0 ? omp_get_num_procs() : threads;
+}
+
+void write_provenance(io::H5Writer& out, const std::string& stage,
+                      const nlohmann::json& parameters) {
+  out.attr("/", "msfam_version", std::string(MSFAM_VERSION));
+  out.attr("/", "command_line", command_line());
+  out.attr("/", "stage", stage);
+  out.attr("/", "parameters", parameters.dump());
+  if (parameters.contains("seed"))
+    out.attr("/", "seed", parameters.at("seed").get<std::int64_t>());
+}
+
+void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+
+double now_seconds() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+Progress::Progress(std::string label, std::int64_t total)
+    : label_(std::move(label)), total_(total), enabled_(::isatty(STDERR_FILENO) != 0),
+      start_(now_seconds()) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::tick(std::int64_t n) {
+  if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(progress_mutex);
+  done_ += n;
+  // Redraw at most ~200 times over the run.
+  std::int64_t step = std::max<std::int64_t>(1, total_ / 200);
+  if (done_ / step != last_drawn_ / step || done_ == total_) draw(done_);
+}
+
+void Progress::draw(std::int64_t done) {
+  last_drawn_ = done;
+  const int width = 30;
+  double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
+  int filled = static_cast<int>(frac * width);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(width, '.');
+  double elapsed = now_seconds() - start_;
+  std::fprintf(stderr, "\r%s [%s] %lld/%lld  %.1fs", label_.c_str(), bar.c_str(),
+               static_cast<long long>(done), static_cast<long long>(total_), elapsed);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!enabled_ || finished_) return;
+  finished_ = true;
+  std::fprintf(stderr, "\n");
+}
+
+}  // namespace msfam::cli

@@ -1,0 +1,79 @@
+#pragma once
+// Shared plumbing of the `msfam` subcommands: the command registry, the error types
+// that map to exit codes, the options every stage has (--threads, --json), provenance
+// attributes for output files, and a progress bar on stderr.
+//
+// Adding a subcommand: write tools/cmd_NAME.cpp with
+//     static const bool registered = msfam::cli::register_command(
+//         {"NAME", "one-line description", setup});
+// where setup(CLI::App& sub) declares the options and sets sub.callback(...) to run it;
+// then add the file to MSFAM_COMMAND_SOURCES in tools/CMakeLists.txt.
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace msfam::io {
+class H5Writer;
+}
+
+namespace msfam::cli {
+
+/// Bad command-line input or parameters: one-line message, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Command {
+  std::string name;
+  std::string description;
+  std::function<void(CLI::App&)> setup;
+};
+
+bool register_command(Command cmd);
+const std::vector<Command>& commands();
+
+/// The full command line as typed (set by main), recorded in every output file.
+const std::string& command_line();
+void set_command_line(int argc, char** argv);
+
+/// --threads K (default: all cores). Returns the option; `threads` is filled in.
+CLI::Option* add_threads_option(CLI::App& app, int& threads);
+/// Resolve threads: 0 means all cores. Throws UsageError for negative values.
+int resolve_threads(int threads);
+
+/// Root attributes every output file carries: msfam_version, command_line, stage,
+/// parameters (a JSON string) and, when the stage is random, seed.
+void write_provenance(io::H5Writer& out, const std::string& stage,
+                      const nlohmann::json& parameters);
+
+/// Print a JSON object on stdout (one line), for --json.
+void print_json(const nlohmann::json& j);
+
+/// A progress bar on stderr, drawn only when stderr is a terminal. Thread-safe tick().
+class Progress {
+ public:
+  Progress(std::string label, std::int64_t total);
+  ~Progress();
+  void tick(std::int64_t n = 1);
+  void finish();
+
+ private:
+  void draw(std::int64_t done);
+  std::string label_;
+  std::int64_t total_;
+  std::int64_t done_ = 0;
+  std::int64_t last_drawn_ = -1;
+  bool enabled_;
+  bool finished_ = false;
+  double start_;
+};
+
+/// Wall-clock seconds since an arbitrary epoch (steady clock).
+double now_seconds();
+
+}  // namespace msfam::cli
