@@ -1,3 +1,14 @@
-# msfam::graph — placeholder until the library lands (see the open issue for graph/).
-add_library(msfam_graph INTERFACE)
+# msfam::graph — transition graphs (periodic orbits, transients, basins), stochastic maps
+# (SCCs, closed classes, absorption probabilities), the family graph, and the report of
+# `msfam orbits`. SPEC §7.
+add_library(msfam_graph
+  functional_graph.cpp
+  stochastic_map.cpp
+  family_graph.cpp
+  transition_map.cpp
+  orbit_report.cpp)
 add_library(msfam::graph ALIAS msfam_graph)
+target_include_directories(msfam_graph PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(msfam_graph
+  PUBLIC msfam::io Boost::boost
+  PRIVATE Eigen3::Eigen SuiteSparse::SuiteSparse fmt::fmt msfam::warnings)
