@@ -10,6 +10,7 @@ target_link_libraries(msfam_io PUBLIC ${HDF5_C_LIBRARIES} CLI11::CLI11 fmt::fmt
 
 # One source file per subcommand; each registers itself with msfam::cli.
 set(MSFAM_COMMAND_SOURCES
+  cmd_master.cpp
   cmd_orbits.cpp
 
 )
