@@ -1,0 +1,180 @@
+#include "sim/jamming.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/jamming_point.hpp"
+#include "sim/packing_objective.hpp"
+#include "sim/stability.hpp"
+
+namespace msfam::sim {
+
+std::vector<std::string> protocol_names() { return {"reference", "fast"}; }
+
+ProtocolOptions ProtocolOptions::named(const std::string& name) {
+  ProtocolOptions o;
+  o.name = name;
+  if (name == "reference") {
+    o.minimizer = MinimizerKind::CG;
+  } else if (name == "fast") {
+    o.minimizer = MinimizerKind::LM;
+  } else {
+    throw std::invalid_argument("unknown protocol '" + name + "' (reference, fast)");
+  }
+  return o;
+}
+
+std::string ProtocolOptions::validate() const {
+  if (name != "reference" && name != "fast") return "unknown protocol '" + name + "'";
+  if (!(phi_start > 0 && phi_start < 0.9)) return "phi_start must be in (0, 0.9)";
+  if (!(dphi_initial > 0)) return "dphi_initial must be > 0";
+  if (!(window_lo > 0 && window_hi > window_lo)) return "need 0 < window_lo < window_hi";
+  if (!(fast_dphi_initial > 0) || !(fast_bracket > 0)) return "fast protocol steps must be > 0";
+  return minimize.validate();
+}
+
+void rescale(const Disks& disks, Cell& cell, Vec& x, double phi_new) {
+  const double L_new = disks.side_for_phi(phi_new);
+  x *= L_new / cell.L;
+  cell.L = L_new;
+}
+
+namespace {
+
+struct Tally {
+  JamResult& r;
+  void add(const MinimizeSummary& s) {
+    ++r.minimizations;
+    r.evaluations += s.evaluations;
+    r.hessian_evaluations += s.hessian_evaluations;
+  }
+};
+
+JamResult jam_reference(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+  JamResult r;
+  Tally tally{r};
+  const Disks& disks = pot.disks();
+  const int n = pot.n();
+  Cell cell{disks.side_for_phi(opt.phi_start), gamma};
+  x *= 1.0;  // positions are given in this cell
+  double phi = opt.phi_start, dphi = opt.dphi_initial;
+  int direction = +1;  // +1 compress, −1 decompress
+  PackingObjective f(pot, cell);
+  while (r.minimizations < opt.max_minimizations) {
+    f.set_cell(cell);
+    const MinimizeSummary s = minimize(opt.minimizer, f, x, opt.minimize);
+    tally.add(s);
+    const double e = s.energy / n;
+    const bool at_minimum = s.reason != StopReason::MaxIterations;
+    if (e > opt.window_lo && e < opt.window_hi && at_minimum) {
+      r.success = true;
+      r.cell = cell;
+      r.x = std::move(x);
+      r.phi = phi;
+      r.energy_per_particle = e;
+      return r;
+    }
+    const int want = e <= opt.window_lo ? +1 : -1;
+    if (want != direction) {
+      dphi *= 0.5;
+      direction = want;
+    }
+    if (dphi < 1e-15 * phi) break;
+    phi += direction * dphi;
+    rescale(disks, cell, x, phi);
+  }
+  r.failure = "reference protocol did not reach the target window";
+  r.cell = cell;
+  r.x = std::move(x);
+  r.phi = phi;
+  return r;
+}
+
+JamResult jam_fast(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+  JamResult r;
+  Tally tally{r};
+  const Disks& disks = pot.disks();
+  const int n = pot.n();
+  Cell cell{disks.side_for_phi(opt.phi_start), gamma};
+  PackingObjective f(pot, cell);
+  auto relax = [&](Vec& pos, const Cell& c) {
+    f.set_cell(c);
+    const MinimizeSummary s = minimize(opt.minimizer, f, pos, opt.minimize);
+    tally.add(s);
+    return s;
+  };
+  // 1. Relax the random start; it must be unjammed at φ0.
+  if (relax(x, cell).jammed()) {
+    r.failure = "start is jammed at phi_start";
+    return r;
+  }
+  // 2. Compress from the last unjammed state, halving the step whenever it jams.
+  // 3. Once the jammed bracket is narrow, Newton-solve the contact network of the
+  //    jammed state for the exact jamming point. A network that is not the one at φ_J
+  //    (an extra contact closed by the overshoot) has no zero-residual solution with
+  //    positive forces: then refine the bracket further and try again.
+  double phi_lo = opt.phi_start, dphi = opt.fast_dphi_initial;
+  Vec x_lo = x;
+  JammingPoint jp;
+  while (r.minimizations < opt.max_minimizations && dphi > 1e-9) {
+    const double phi_try = phi_lo + dphi;
+    Vec xt = x_lo;
+    Cell ct = cell;
+    rescale(disks, ct, xt, phi_try);
+    const MinimizeSummary s = relax(xt, ct);
+    if (!s.jammed()) {
+      x_lo = std::move(xt);
+      cell = ct;
+      phi_lo = phi_try;
+      continue;
+    }
+    if (s.reason == StopReason::ForceConverged && dphi <= opt.fast_bracket) {
+      const Backbone b = find_backbone(pot.contacts(ct, xt), n);
+      jp = solve_jamming_point(disks, ct, xt, b);
+      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo && jp.phi_j < phi_try) break;
+      jp.converged = false;
+    }
+    dphi *= 0.5;
+  }
+  if (!jp.converged) {
+    r.failure = "fast protocol found no jamming point";
+    return r;
+  }
+  // 4. Compress the exact jamming point into the target window. For V2 ∝ δ^α and a
+  //    uniform compression φ = φ_J(1+κ), overlaps grow as δ ≈ κ/2 so V/N ∝ κ^α: take the
+  //    geometric middle of the window, measure, and correct κ once or twice.
+  const double target = std::sqrt(opt.window_lo * opt.window_hi);
+  double kappa = 2.0 * std::pow(target * pot.law().alpha, 1.0 / pot.law().alpha);
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    Vec xw = jp.x;
+    Cell cw = jp.cell;
+    rescale(disks, cw, xw, jp.phi_j * (1.0 + kappa));
+    const MinimizeSummary s = relax(xw, cw);
+    const double e = s.energy / n;
+    if (e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged) {
+      r.success = true;
+      r.cell = cw;
+      r.x = std::move(xw);
+      r.phi = disks.phi(cw.L);
+      r.energy_per_particle = e;
+      return r;
+    }
+    if (!(e > 0)) {
+      kappa *= 2.0;
+      continue;
+    }
+    kappa *= std::pow(target / e, 1.0 / pot.law().alpha);
+  }
+  r.failure = "could not place the packing in the target window";
+  return r;
+}
+
+}  // namespace
+
+JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+  if (opt.name == "reference") return jam_reference(pot, gamma, std::move(x), opt);
+  if (opt.name == "fast") return jam_fast(pot, gamma, std::move(x), opt);
+  throw std::invalid_argument("unknown protocol '" + opt.name + "'");
+}
+
+}  // namespace msfam::sim

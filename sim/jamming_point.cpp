@@ -1,0 +1,111 @@
+#include "sim/jamming_point.hpp"
+
+#include <cmath>
+
+#include <Eigen/QR>
+
+namespace msfam::sim {
+
+namespace {
+// Residuals r_c and Jacobian J (rows: contacts; columns: 2N' backbone coords, then L).
+void residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
+               const std::vector<int>& idx, Vec& r, Mat* J) {
+  const auto nc = static_cast<Eigen::Index>(b.contacts.size());
+  r.resize(nc);
+  if (J) J->setZero(nc, 2 * b.size + 1);
+  for (Eigen::Index k = 0; k < nc; ++k) {
+    const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+    const double ox = c.m + c.n * cell.gamma, oy = c.n;  // image offset per unit L
+    const double vx = x[2 * c.j] - x[2 * c.i] + cell.L * ox;
+    const double vy = x[2 * c.j + 1] - x[2 * c.i + 1] + cell.L * oy;
+    const double dist = std::hypot(vx, vy);
+    r[k] = dist - disks.sigma(c.i, c.j);
+    if (!J) continue;
+    const double nx = vx / dist, ny = vy / dist;
+    const int a = idx[static_cast<std::size_t>(c.i)], bb = idx[static_cast<std::size_t>(c.j)];
+    (*J)(k, 2 * bb) += nx;
+    (*J)(k, 2 * bb + 1) += ny;
+    (*J)(k, 2 * a) -= nx;
+    (*J)(k, 2 * a + 1) -= ny;
+    (*J)(k, 2 * b.size) = nx * ox + ny * oy;
+  }
+}
+}  // namespace
+
+JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x0,
+                                 const Backbone& b, double tolerance, int max_iterations) {
+  JammingPoint jp;
+  jp.cell = cell;
+  jp.x = x0;
+  if (b.size == 0 || b.contacts.empty()) {
+    jp.failure = "empty backbone";
+    return jp;
+  }
+  const auto idx = b.index();
+  const int nb = b.size;
+  Vec r;
+  Mat J;
+  double best = std::numeric_limits<double>::infinity();
+  int stagnant = 0;
+  for (jp.iterations = 0; jp.iterations < max_iterations; ++jp.iterations) {
+    residuals(disks, jp.cell, jp.x, b, idx, r, &J);
+    const double res = r.cwiseAbs().maxCoeff();
+    jp.max_residual = res;
+    if (res <= tolerance) {
+      jp.converged = true;
+      break;
+    }
+    // Quadratic convergence stalls at the rounding floor: accept once no progress is made.
+    if (res < 1e-13 && res >= 0.5 * best) {
+      if (++stagnant >= 2) {
+        jp.converged = true;
+        break;
+      }
+    }
+    best = std::min(best, res);
+    Eigen::CompleteOrthogonalDecomposition<Mat> cod(J);
+    const Vec step = cod.solve(-r);
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      if (idx[i] < 0) continue;
+      jp.x[2 * static_cast<Eigen::Index>(i)] += step[2 * idx[i]];
+      jp.x[2 * static_cast<Eigen::Index>(i) + 1] += step[2 * idx[i] + 1];
+    }
+    // Rattlers move with the cell (affine), so they keep their place in their cage.
+    const double L_new = jp.cell.L + step[2 * nb];
+    if (!(L_new > 0)) {
+      jp.failure = "cell side became non-positive";
+      return jp;
+    }
+    const double s = L_new / jp.cell.L;
+    for (std::size_t i = 0; i < idx.size(); ++i)
+      if (idx[i] < 0) jp.x.segment<2>(2 * static_cast<Eigen::Index>(i)) *= s;
+    jp.cell.L = L_new;
+  }
+  if (!jp.converged) {
+    jp.failure = "Gauss-Newton did not converge (max residual " + std::to_string(jp.max_residual) + ")";
+    return jp;
+  }
+  jp.phi_j = disks.phi(jp.cell.L);
+  // Contacts at the solution and forces from force balance [J_xᵀ; J_Lᵀ] f = [0; 1].
+  jp.contacts = b.contacts;
+  residuals(disks, jp.cell, jp.x, b, idx, r, &J);
+  for (std::size_t k = 0; k < jp.contacts.size(); ++k) {
+    Contact& c = jp.contacts[k];
+    c.vx = jp.x[2 * c.j] - jp.x[2 * c.i] + jp.cell.L * (c.m + c.n * jp.cell.gamma);
+    c.vy = jp.x[2 * c.j + 1] - jp.x[2 * c.i + 1] + jp.cell.L * c.n;
+    c.r = std::hypot(c.vx, c.vy);
+  }
+  const Eigen::Index nc = J.rows();
+  Mat At = J.transpose();  // (2N'+1) × nc
+  Vec rhs = Vec::Zero(2 * nb + 1);
+  // f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so normalise Σ f_c ∂r_c/∂L = 1.
+  rhs[2 * nb] = 1.0;
+  Eigen::CompleteOrthogonalDecomposition<Mat> cod(At);
+  Vec f = cod.solve(rhs);
+  jp.forces.assign(f.data(), f.data() + nc);
+  jp.forces_positive = true;
+  for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;
+  return jp;
+}
+
+}  // namespace msfam::sim

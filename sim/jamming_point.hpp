@@ -1,0 +1,42 @@
+#pragma once
+// Exact jamming point of a contact network (SPEC §2 "Exact jamming point").
+//
+// Unknowns: the 2N' backbone coordinates and the cell side L (the one scale; γ fixed).
+// Constraints, one per backbone contact c = (i, j, m, n):
+//   r_c(x, L) = |x_j − x_i + L·(m + nγ, n)| − σ_ij = 0.
+// An isostatic backbone has 2N' − 1 contacts: as many as the unknowns less the two
+// translations. Hyperstatic ones (SPEC §10.4: some N = 4 packings have 9 contacts on 4
+// particles) make the system overdetermined but consistent, so we solve it as least
+// squares by Gauss–Newton with minimum-norm steps (complete orthogonal decomposition),
+// which also absorbs the translation null space. φ_J = area/L² follows to ~1e-15.
+//
+// Contact forces from force balance: J_xᵀ f = 0 on every backbone particle, normalised
+// by the conjugate of L, J_Lᵀ f = 1 (f_c > 0 repulsive). Isostatic networks give a
+// unique f; all components must be positive for a stable jammed packing.
+#include <string>
+#include <vector>
+
+#include "sim/stability.hpp"
+
+namespace msfam::sim {
+
+struct JammingPoint {
+  bool converged = false;
+  std::string failure;           ///< why not, if !converged
+  Cell cell;                     ///< cell at the jamming point (γ unchanged)
+  double phi_j = 0;
+  Vec x;                         ///< backbone at the jamming point; rattlers as given
+  std::vector<Contact> contacts; ///< backbone contacts re-evaluated at the solution (r = σ)
+  std::vector<double> forces;    ///< normalised contact forces, one per contact
+  bool forces_positive = false;
+  double max_residual = 0;       ///< max |r_c − σ_c| at the solution
+  int iterations = 0;
+};
+
+/// Solve from a nearby state (x, cell) whose backbone is `b` (e.g. a packing just above
+/// jamming). tolerance: stop when max |r_c − σ_c| ≤ tolerance (σ_s units).
+JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x,
+                                 const Backbone& b, double tolerance = 4e-16,
+                                 int max_iterations = 50);
+
+}  // namespace msfam::sim

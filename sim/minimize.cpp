@@ -1,0 +1,358 @@
+#include "sim/minimize.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <fmt/core.h>
+
+namespace msfam::sim {
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::ZeroEnergy: return "zero-energy";
+    case StopReason::ForceConverged: return "force-converged";
+    case StopReason::EnergyChange: return "energy-change";
+    case StopReason::MaxIterations: return "max-iterations";
+    case StopReason::Stalled: return "stalled";
+  }
+  return "?";
+}
+
+const char* to_string(MinimizerKind k) {
+  switch (k) {
+    case MinimizerKind::CG: return "cg";
+    case MinimizerKind::FIRE: return "fire";
+    case MinimizerKind::LM: return "lm";
+  }
+  return "?";
+}
+
+MinimizerKind minimizer_from_string(const std::string& name) {
+  if (name == "cg") return MinimizerKind::CG;
+  if (name == "fire") return MinimizerKind::FIRE;
+  if (name == "lm" || name == "newton") return MinimizerKind::LM;
+  throw std::invalid_argument("unknown minimizer '" + name + "' (cg, fire, lm)");
+}
+
+std::string MinimizeOptions::validate() const {
+  if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (!(zero_energy_per_particle >= 0)) return "zero_energy_per_particle must be >= 0";
+  if (!(force_tolerance > 0)) return "force_tolerance must be > 0";
+  if (!(force_floor >= 0)) return "force_floor must be >= 0";
+  if (!(energy_change_per_particle >= 0)) return "energy_change_per_particle must be >= 0";
+  if (!(max_step > 0)) return "max_step must be > 0";
+  return {};
+}
+
+std::string MinimizeSummary::brief() const {
+  return fmt::format("{}: {} iterations, {} evaluations, {} hessians, V={:.3e}, |F|max={:.3e} "
+                     "({:.2e} of the contact force)",
+                     to_string(reason), iterations, evaluations, hessian_evaluations, energy,
+                     max_force, relative_force);
+}
+
+double max_particle_force(const Vec& g) {
+  double m2 = 0;
+  for (Eigen::Index i = 0; i + 1 < g.size(); i += 2)
+    m2 = std::max(m2, g[i] * g[i] + g[i + 1] * g[i + 1]);
+  return std::sqrt(m2);
+}
+
+namespace {
+
+/// Rounding error of V near jamming: each overlap δ = 1 − r/σ carries an absolute error
+/// of ~1e-16, so V = ½Σδ² is uncertain by ~Σ δ·1e-16 ≤ 1e-16·sqrt(2V·n_c). We take
+/// n_c ≈ 3N contacts and a safety factor of 10. Energy "increases" below this are noise.
+double energy_noise(double e, int particles) {
+  return 1e-15 * std::sqrt(6.0 * particles * std::max(e, 0.0)) + 1e-300;
+}
+
+/// Shared stop test. Returns true (and fills s.reason) when the minimizer should stop.
+bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev,
+               const MinimizeOptions& opt, MinimizeSummary& s) {
+  const int n = f.particles();
+  s.energy = e;
+  s.max_force = max_particle_force(g);
+  if (e / n < opt.zero_energy_per_particle) {
+    s.relative_force = 0;
+    s.reason = StopReason::ZeroEnergy;
+    return true;
+  }
+  if (opt.energy_change_per_particle > 0 && std::abs(e_prev - e) / n < opt.energy_change_per_particle) {
+    s.reason = StopReason::EnergyChange;
+    s.relative_force = s.max_force / std::max(f.force_scale(x), 1e-300);
+    return true;
+  }
+  // Cheap pre-test before computing the contact-force scale: for α = 2 the typical
+  // force is ≥ ~sqrt(2V/n_c) ≥ sqrt(2V/(3N))/σ_l... use a generous bound.
+  const double estimate = std::sqrt(2.0 * e / (6.0 * n));
+  if (s.max_force < 10.0 * opt.force_tolerance * estimate + opt.force_floor) {
+    const double scale = f.force_scale(x);
+    s.relative_force = scale > 0 ? s.max_force / scale : 0;
+    if (s.max_force < opt.force_tolerance * scale + opt.force_floor) {
+      s.reason = StopReason::ForceConverged;
+      return true;
+    }
+  }
+  return false;
+}
+
+void finish_relative_force(Objective& f, const Vec& x, MinimizeSummary& s) {
+  if (s.reason == StopReason::ZeroEnergy || s.reason == StopReason::ForceConverged) return;
+  const double scale = f.force_scale(x);
+  s.relative_force = scale > 0 ? s.max_force / scale : 0;
+}
+
+/// Scale factor that keeps the largest per-disk displacement of step a·d below max_step.
+double step_cap(const Vec& d, double max_step) {
+  const double m = max_particle_force(d);
+  return m > 0 ? max_step / m : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Polak–Ribière+ conjugate gradients with a line search on the directional derivative
+// (bracketing, then safeguarded secant), which stays accurate where energy differences
+// are below rounding (SPEC §10.2). Strong-Wolfe-type acceptance: sufficient decrease
+// (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| with c2 = 0.1.
+MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
+  MinimizeSummary s;
+  const int n = f.particles();
+  Vec g(x.size()), gt(x.size()), xt(x.size()), d(x.size());
+  double e = f.value_gradient(x, g);
+  ++s.evaluations;
+  d = -g;
+  double e_prev = std::numeric_limits<double>::infinity();
+  double alpha_prev = 1.0, gd_prev = 0;
+  constexpr double c1 = 1e-4, c2 = 0.1;
+  for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
+    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    double gd = g.dot(d);
+    if (!(gd < 0)) {  // not a descent direction: restart with steepest descent
+      d = -g;
+      gd = -g.squaredNorm();
+    }
+    const double cap = step_cap(d, opt.max_step);
+    double a = s.iterations == 0 || gd_prev == 0 ? 1.0 : alpha_prev * gd_prev / gd;
+    a = std::min(std::max(a, 1e-12), cap);
+    const double noise = energy_noise(e, n);
+    double a_lo = 0, gd_lo = gd, a_hi = std::numeric_limits<double>::infinity(), gd_hi = 0;
+    bool have_hi_slope = false, accepted = false;
+    double e_t = e;
+    for (int ls = 0; ls < 40; ++ls) {
+      xt = x + a * d;
+      e_t = f.value_gradient(xt, gt);
+      ++s.evaluations;
+      const double gdt = gt.dot(d);
+      const bool decrease_ok = e_t <= e + c1 * a * gd + noise;
+      if (decrease_ok && std::abs(gdt) <= c2 * std::abs(gd)) {
+        accepted = true;
+        break;
+      }
+      if (!decrease_ok || gdt > 0) {
+        a_hi = a;
+        gd_hi = gdt;
+        have_hi_slope = gdt > 0;
+      } else {
+        a_lo = a;
+        gd_lo = gdt;
+      }
+      if (std::isinf(a_hi)) {
+        if (a >= cap) {  // step limit reached while still descending: take it
+          accepted = true;
+          break;
+        }
+        a = std::min(2.0 * a, cap);
+      } else {
+        const double w = a_hi - a_lo;
+        double next = have_hi_slope ? a_lo - gd_lo * w / (gd_hi - gd_lo) : a_lo + 0.5 * w;
+        next = std::clamp(next, a_lo + 0.1 * w, a_hi - 0.1 * w);
+        if (w < 1e-16 * std::max(1.0, a_hi)) break;
+        a = next;
+      }
+    }
+    if (!accepted) {
+      // No acceptable point along d: if we were not on steepest descent, restart there.
+      if (a_lo > 0) {
+        xt = x + a_lo * d;
+        e_t = f.value_gradient(xt, gt);
+        ++s.evaluations;
+      } else if (d != -g) {
+        d = -g;
+        gd_prev = 0;
+        continue;
+      } else {
+        s.reason = StopReason::Stalled;
+        s.energy = e;
+        s.max_force = max_particle_force(g);
+        finish_relative_force(f, x, s);
+        return s;
+      }
+      a = a_lo;
+    }
+    // Polak–Ribière+: β = max(0, g_new·(g_new − g)/|g|²); restart every 2N iterations.
+    const double gg = g.squaredNorm();
+    double beta = gg > 0 ? std::max(0.0, gt.dot(gt - g) / gg) : 0.0;
+    if ((s.iterations + 1) % std::max<Eigen::Index>(x.size(), 1) == 0) beta = 0;
+    x.swap(xt);
+    g.swap(gt);
+    e_prev = e;
+    e = e_t;
+    d = -g + beta * d;
+    alpha_prev = a;
+    gd_prev = gd;
+  }
+  s.reason = StopReason::MaxIterations;
+  s.energy = e;
+  s.max_force = max_particle_force(g);
+  finish_relative_force(f, x, s);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// FIRE (Bitzek et al., PRL 97, 170201 (2006)) with unit masses and semi-implicit Euler
+// steps, made monotone: a step that raises the energy beyond rounding noise is undone,
+// velocities are zeroed and dt halved (so the energy never rises, SPEC §9 tests).
+MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) {
+  constexpr double dt0 = 0.1, dt_max = 0.5, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
+  constexpr int n_min = 5;
+  MinimizeSummary s;
+  const int n = f.particles();
+  Vec g(x.size()), gt(x.size()), xt(x.size()), v = Vec::Zero(x.size());
+  double e = f.value_gradient(x, g);
+  ++s.evaluations;
+  double e_prev = std::numeric_limits<double>::infinity();
+  double dt = dt0, alpha = alpha0;
+  int n_pos = 0, rejections = 0;
+  for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
+    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    const double power = -g.dot(v);
+    if (power > 0) {
+      if (++n_pos > n_min) {
+        dt = std::min(dt * f_inc, dt_max);
+        alpha *= f_alpha;
+      }
+    } else {
+      n_pos = 0;
+      dt *= f_dec;
+      alpha = alpha0;
+      v.setZero();
+    }
+    v -= dt * g;
+    const double vn = v.norm(), fn = g.norm();
+    if (fn > 0) v = (1.0 - alpha) * v - alpha * (vn / fn) * g;
+    Vec step = dt * v;
+    const double cap = step_cap(step, opt.max_step);
+    if (cap < 1.0) step *= cap;
+    xt = x + step;
+    const double e_t = f.value_gradient(xt, gt);
+    ++s.evaluations;
+    if (e_t > e + energy_noise(e, n)) {  // uphill: undo, stop the motion, smaller dt
+      v.setZero();
+      dt *= f_dec;
+      alpha = alpha0;
+      n_pos = 0;
+      if (++rejections > 60 || dt < 1e-14) {
+        s.reason = StopReason::Stalled;
+        s.energy = e;
+        s.max_force = max_particle_force(g);
+        finish_relative_force(f, x, s);
+        return s;
+      }
+      continue;
+    }
+    rejections = 0;
+    x.swap(xt);
+    g.swap(gt);
+    e_prev = e;
+    e = e_t;
+  }
+  s.reason = StopReason::MaxIterations;
+  s.energy = e;
+  s.max_force = max_particle_force(g);
+  finish_relative_force(f, x, s);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Levenberg–Marquardt-damped Newton: step (H + μI) p = −g with the exact Hessian H,
+// gain ratio ϱ = actual/predicted decrease, μ updated as in Nielsen (1999):
+// ϱ > 0 → μ ← μ·max(1/3, 1 − (2ϱ−1)³), else μ ← μ·ν, ν ← 2ν. Far from a minimum (or
+// where H is indefinite) large μ makes it steepest descent; near one it is Newton and
+// converges quadratically where CG creeps (SPEC §10.2). μI also regularises the two
+// translation modes and contact-free rattlers, whose Hessian rows vanish. A step whose
+// energy change is within rounding noise is accepted if it lowers the force: that is
+// how it converges where energy-only acceptance stalls.
+MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
+  MinimizeSummary s;
+  const int n = f.particles();
+  const Eigen::Index dim = x.size();
+  Vec g(dim), gt(dim), xt(dim), p(dim);
+  Mat A(dim, dim), At(dim, dim), M(dim, dim);
+  double e = f.value_gradient_hessian(x, g, A);
+  ++s.evaluations;
+  ++s.hessian_evaluations;
+  double mu = 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12), nu = 2.0;
+  double e_prev = std::numeric_limits<double>::infinity();
+  Eigen::LDLT<Mat> ldlt(dim);
+  int failures = 0;
+  for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
+    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    M = A;
+    M.diagonal().array() += mu;
+    ldlt.compute(M);
+    p = -ldlt.solve(g);
+    const double cap = step_cap(p, opt.max_step);
+    if (cap < 1.0) p *= cap;
+    const double predicted = -(g.dot(p) + 0.5 * p.dot(A * p));
+    xt = x + p;
+    const double e_t = f.value_gradient_hessian(xt, gt, At);
+    ++s.evaluations;
+    ++s.hessian_evaluations;
+    const double actual = e - e_t;
+    const double gain = predicted > 0 ? actual / predicted : -1.0;
+    const bool noise_level = std::abs(actual) <= energy_noise(e, n);
+    if ((gain > 0 && !noise_level) ||
+        (noise_level && max_particle_force(gt) < max_particle_force(g))) {
+      x.swap(xt);
+      g.swap(gt);
+      A.swap(At);
+      e_prev = e;
+      e = e_t;
+      const double t = 2.0 * std::clamp(gain, 0.0, 1.0) - 1.0;
+      mu *= std::max(1.0 / 3.0, 1.0 - t * t * t);
+      mu = std::max(mu, 1e-300);
+      nu = 2.0;
+      failures = 0;
+    } else {
+      mu *= nu;
+      nu *= 2.0;
+      if (++failures > 60) {
+        s.reason = StopReason::Stalled;
+        s.energy = e;
+        s.max_force = max_particle_force(g);
+        finish_relative_force(f, x, s);
+        return s;
+      }
+    }
+  }
+  s.reason = StopReason::MaxIterations;
+  s.energy = e;
+  s.max_force = max_particle_force(g);
+  finish_relative_force(f, x, s);
+  return s;
+}
+
+MinimizeSummary minimize(MinimizerKind kind, Objective& f, Vec& x, const MinimizeOptions& opt) {
+  switch (kind) {
+    case MinimizerKind::CG: return minimize_cg(f, x, opt);
+    case MinimizerKind::FIRE: return minimize_fire(f, x, opt);
+    case MinimizerKind::LM: return minimize_lm(f, x, opt);
+  }
+  throw std::logic_error("minimize: bad kind");
+}
+
+}  // namespace msfam::sim

@@ -1,0 +1,80 @@
+#pragma once
+// Energy minimizers for massless particles: Polak–Ribière conjugate gradients (the
+// published method), FIRE, and Levenberg–Marquardt on the overlap residuals (a
+// Newton-type method that suits these tiny systems, SPEC §10.2).
+//
+// A minimizer sees an Objective (energy + gradient, optionally Gauss–Newton pieces),
+// never particles. It returns a MinimizeSummary with the stop reason, counts and final
+// residuals (Ceres/LAMMPS style).
+//
+// Convergence (SPEC §10.2): near the jamming onset V/N ≈ 1e-16 and the energy is known
+// only to ~1e-8 relative (overlaps come from 1 − r/σ in double precision), so a
+// criterion on the energy change cannot work. Minimizers stop on
+//   * ZeroEnergy:     V/N < zero_energy_per_particle (the packing has gaps: unjammed),
+//   * ForceConverged: max_i |∇_i V| < force_tolerance × typical contact force + force_floor
+//                     (forces are sums of terms each known to ~1e-16, so below ~1e-15
+//                     a force is rounding noise: at V/N ≈ 1e-16 contact forces are ~1e-8
+//                     and the floor is ~1e-7 of them),
+//   * EnergyChange:   |ΔV|/N < energy_change_per_particle (the published criterion; off
+//                     by default because it stops minimizers that creep),
+//   * MaxIterations / Stalled (no further progress possible in double precision).
+#include <string>
+
+#include "sim/disks.hpp"
+
+namespace msfam::sim {
+
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  [[nodiscard]] virtual int dimension() const = 0;
+  /// Number of particles, for per-particle energies.
+  [[nodiscard]] virtual int particles() const = 0;
+  /// Energy; g receives the gradient (never null).
+  virtual double value_gradient(const Vec& x, Vec& g) = 0;
+  /// Energy, gradient and Hessian (for Newton-type minimizers).
+  virtual double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) = 0;
+  /// Typical contact force |dV2/dr| at x (scale for the force criterion); 0 if none.
+  virtual double force_scale(const Vec& x) = 0;
+};
+
+enum class StopReason { ZeroEnergy, ForceConverged, EnergyChange, MaxIterations, Stalled };
+const char* to_string(StopReason r);
+
+struct MinimizeOptions {
+  int max_iterations = 20000;
+  double zero_energy_per_particle = 1e-16;  ///< V/N below this: unjammed (SPEC §2)
+  double force_tolerance = 1e-9;            ///< relative to the typical contact force
+  double force_floor = 1e-15;               ///< absolute rounding floor of a force (ε/σ_s)
+  double energy_change_per_particle = 0.0;  ///< published criterion; 0 = off
+  double max_step = 0.25;                   ///< largest displacement of one disk per step (σ_s)
+  /// Empty when valid, else a one-line reason.
+  [[nodiscard]] std::string validate() const;
+};
+
+struct MinimizeSummary {
+  StopReason reason = StopReason::MaxIterations;
+  int iterations = 0;
+  int evaluations = 0;           ///< energy+gradient evaluations
+  int hessian_evaluations = 0;   ///< Gauss–Newton / Hessian assemblies
+  double energy = 0;             ///< final V
+  double max_force = 0;          ///< final max |∇_i V|
+  double relative_force = 0;     ///< max_force / typical contact force (0 if no contact)
+  [[nodiscard]] bool jammed() const { return reason != StopReason::ZeroEnergy; }
+  [[nodiscard]] std::string brief() const;
+};
+
+enum class MinimizerKind { CG, FIRE, LM };
+const char* to_string(MinimizerKind k);
+/// "cg", "fire", "lm" (also "newton"); throws std::invalid_argument for anything else.
+MinimizerKind minimizer_from_string(const std::string& name);
+
+MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt);
+MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt);
+MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt);
+MinimizeSummary minimize(MinimizerKind kind, Objective& f, Vec& x, const MinimizeOptions& opt);
+
+/// Largest per-particle force magnitude max_i |(g_2i, g_2i+1)|.
+double max_particle_force(const Vec& g);
+
+}  // namespace msfam::sim

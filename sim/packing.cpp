@@ -1,0 +1,73 @@
+#include "sim/packing.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include "sim/rng.hpp"
+
+namespace msfam::sim {
+
+void wrap_positions(const Cell& cell, Vec& x) {
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
+    double v = x[i + 1] / cell.L;
+    const double fv = std::floor(v);
+    v -= fv;
+    double u = x[i] / cell.L - cell.gamma * (x[i + 1] / cell.L);
+    u -= std::floor(u);
+    // y wrapped by −fv·L shifts x by −fv·γL (Lees–Edwards); u is invariant under it.
+    x[i + 1] = v * cell.L;
+    x[i] = (u + cell.gamma * v) * cell.L;
+  }
+}
+
+Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions& opt) {
+  Packing p;
+  p.minimizations = jr.minimizations;
+  p.evaluations = jr.evaluations;
+  p.hessian_evaluations = jr.hessian_evaluations;
+  if (!jr.success) {
+    p.failure = jr.failure;
+    return p;
+  }
+  p.cell = jr.cell;
+  p.x = jr.x;
+  wrap_positions(p.cell, p.x);
+  p.phi_protocol = jr.phi;
+  p.energy_per_particle = jr.energy_per_particle;
+  const Backbone b = find_backbone(pot.contacts(p.cell, p.x), pot.n());
+  p.rattler = b.rattler;
+  p.contacts = b.contacts;
+  p.backbone_size = b.size;
+  p.stability = check_stability(dynamical_matrix(pot, b), b.size, opt.ms_threshold);
+  if (!p.stability.mechanically_stable) {
+    p.failure = "not mechanically stable";
+    return p;
+  }
+  const JammingPoint jp = solve_jamming_point(pot.disks(), p.cell, p.x, b);
+  if (!jp.converged) {
+    p.failure = "jamming point: " + jp.failure;
+    return p;
+  }
+  p.phi_j = jp.phi_j;
+  p.jam_cell = jp.cell;
+  p.x_jam = jp.x;
+  wrap_positions(p.jam_cell, p.x_jam);
+  p.forces = jp.forces;
+  p.jam_residual = jp.max_residual;
+  Backbone at_jamming = b;
+  at_jamming.contacts = jp.contacts;
+  Eigen::SelfAdjointEigenSolver<Mat> es(stiffness_matrix(at_jamming, pot.n()),
+                                        Eigen::EigenvaluesOnly);
+  p.fingerprint = es.eigenvalues();
+  p.mechanically_stable = true;
+  return p;
+}
+
+Packing run_trial(const Potential& pot, double gamma, const ProtocolOptions& protocol,
+                  std::uint64_t seed, std::int64_t trial, const AnalysisOptions& opt) {
+  Stream rng(seed, static_cast<std::uint64_t>(trial));
+  const Cell start{pot.disks().side_for_phi(protocol.phi_start), gamma};
+  Vec x = random_positions(pot.n(), start, rng);
+  return analyze(pot, jam(pot, gamma, std::move(x), protocol), opt);
+}
+
+}  // namespace msfam::sim

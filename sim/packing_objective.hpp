@@ -1,0 +1,27 @@
+#pragma once
+// The Objective of a packing: the potential's energy in one cell, as a function of the
+// 2N coordinates (the cell is held fixed while minimizing).
+#include "sim/minimize.hpp"
+#include "sim/potential.hpp"
+
+namespace msfam::sim {
+
+class PackingObjective final : public Objective {
+ public:
+  PackingObjective(const Potential& pot, const Cell& cell) : pot_(pot), cell_(cell) {}
+  [[nodiscard]] int dimension() const override { return 2 * pot_.n(); }
+  [[nodiscard]] int particles() const override { return pot_.n(); }
+  double value_gradient(const Vec& x, Vec& g) override { return pot_.energy_gradient(cell_, x, g); }
+  double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) override {
+    return pot_.hessian(cell_, x, g, H);
+  }
+  double force_scale(const Vec& x) override { return pot_.typical_force(cell_, x); }
+  void set_cell(const Cell& c) { cell_ = c; }
+  [[nodiscard]] const Cell& cell() const { return cell_; }
+
+ private:
+  const Potential& pot_;
+  Cell cell_;
+};
+
+}  // namespace msfam::sim

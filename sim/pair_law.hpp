@@ -1,0 +1,42 @@
+#pragma once
+// Purely repulsive finite-range pair law (SPEC §1):
+//   V2(r) = (ε/α) (1 − r/σ_ij)^α   for r < σ_ij, else 0,  ε = 1,
+// σ_ij = (σ_i + σ_j)/2. α = 2 (linear springs) is the default; α = 5/2 is Hertz.
+// With δ = 1 − r/σ (the relative overlap):
+//   t(r) = dV2/dr   = −δ^(α−1)/σ           (negative: repulsive)
+//   c(r) = d²V2/dr² = (α−1) δ^(α−2)/σ²
+// Least-squares form used by Gauss–Newton minimizers: V2 = ½ ρ² with
+//   ρ = sqrt(2/α) δ^(α/2),  dρ/dr = −sqrt(α/2) δ^(α/2−1)/σ.
+#include <cmath>
+
+namespace msfam::sim {
+
+struct PairLaw {
+  double alpha = 2.0;
+
+  [[nodiscard]] bool is_harmonic() const { return alpha == 2.0; }
+
+  [[nodiscard]] double energy(double delta) const {
+    return is_harmonic() ? 0.5 * delta * delta : std::pow(delta, alpha) / alpha;
+  }
+  /// dV2/dr at overlap delta for contact diameter sigma.
+  [[nodiscard]] double dvdr(double delta, double sigma) const {
+    return is_harmonic() ? -delta / sigma : -std::pow(delta, alpha - 1.0) / sigma;
+  }
+  /// d²V2/dr².
+  [[nodiscard]] double d2vdr2(double delta, double sigma) const {
+    return is_harmonic() ? 1.0 / (sigma * sigma)
+                         : (alpha - 1.0) * std::pow(delta, alpha - 2.0) / (sigma * sigma);
+  }
+  /// Residual ρ with V2 = ½ρ².
+  [[nodiscard]] double residual(double delta) const {
+    return is_harmonic() ? delta : std::sqrt(2.0 / alpha) * std::pow(delta, 0.5 * alpha);
+  }
+  /// dρ/dr.
+  [[nodiscard]] double dresidual_dr(double delta, double sigma) const {
+    return is_harmonic() ? -1.0 / sigma
+                         : -std::sqrt(0.5 * alpha) * std::pow(delta, 0.5 * alpha - 1.0) / sigma;
+  }
+};
+
+}  // namespace msfam::sim

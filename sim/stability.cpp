@@ -1,0 +1,108 @@
+#include "sim/stability.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace msfam::sim {
+
+std::vector<int> Backbone::index() const {
+  std::vector<int> idx(rattler.size(), -1);
+  int k = 0;
+  for (std::size_t i = 0; i < rattler.size(); ++i)
+    if (!rattler[i]) idx[i] = k++;
+  return idx;
+}
+
+Backbone find_backbone(const std::vector<Contact>& contacts, int n) {
+  Backbone b;
+  b.rattler.assign(static_cast<std::size_t>(n), 0);
+  std::vector<int> z(static_cast<std::size_t>(n), 0);
+  for (const auto& c : contacts) {
+    ++z[static_cast<std::size_t>(c.i)];
+    ++z[static_cast<std::size_t>(c.j)];
+  }
+  bool changed = true;
+  while (changed) {  // remove particles with < 3 contacts until none is left
+    changed = false;
+    for (int i = 0; i < n; ++i) {
+      auto ui = static_cast<std::size_t>(i);
+      if (b.rattler[ui] || z[ui] >= 3) continue;
+      b.rattler[ui] = 1;
+      changed = true;
+      for (const auto& c : contacts) {
+        if (c.i == i && !b.rattler[static_cast<std::size_t>(c.j)]) --z[static_cast<std::size_t>(c.j)];
+        if (c.j == i && !b.rattler[static_cast<std::size_t>(c.i)]) --z[static_cast<std::size_t>(c.i)];
+      }
+    }
+  }
+  for (const auto& c : contacts)
+    if (!b.rattler[static_cast<std::size_t>(c.i)] && !b.rattler[static_cast<std::size_t>(c.j)])
+      b.contacts.push_back(c);
+  for (auto r : b.rattler) b.size += r ? 0 : 1;
+  return b;
+}
+
+namespace {
+void add_contact_block(Mat& M, int a, int b, double kxx, double kxy, double kyy) {
+  const int ia[2] = {2 * a, 2 * a + 1}, ib[2] = {2 * b, 2 * b + 1};
+  const double k[2][2] = {{kxx, kxy}, {kxy, kyy}};
+  for (int p = 0; p < 2; ++p)
+    for (int q = 0; q < 2; ++q) {
+      M(ia[p], ia[q]) += k[p][q];
+      M(ib[p], ib[q]) += k[p][q];
+      M(ia[p], ib[q]) -= k[p][q];
+      M(ib[p], ia[q]) -= k[p][q];
+    }
+}
+}  // namespace
+
+Mat dynamical_matrix(const Potential& pot, const Backbone& b) {
+  const auto idx = b.index();
+  Mat M = Mat::Zero(2 * b.size, 2 * b.size);
+  for (const auto& c : b.contacts) {
+    const double delta = c.delta();
+    const double t_over_r = pot.law().dvdr(delta, c.sigma) / c.r;
+    const double cc = pot.law().d2vdr2(delta, c.sigma);
+    const double nx = c.vx / c.r, ny = c.vy / c.r;
+    add_contact_block(M, idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
+                      cc * nx * nx + t_over_r * (1 - nx * nx), (cc - t_over_r) * nx * ny,
+                      cc * ny * ny + t_over_r * (1 - ny * ny));
+  }
+  return M;
+}
+
+Mat stiffness_matrix(const Backbone& b, int /*n_particles*/) {
+  const auto idx = b.index();
+  Mat M = Mat::Zero(2 * b.size, 2 * b.size);
+  for (const auto& c : b.contacts) {
+    const double k = 1.0 / (c.sigma * c.sigma);
+    const double nx = c.vx / c.r, ny = c.vy / c.r;
+    add_contact_block(M, idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
+                      k * nx * nx, k * nx * ny, k * ny * ny);
+  }
+  return M;
+}
+
+StabilityReport check_stability(const Mat& dynamical, int backbone_size, double relative_threshold) {
+  StabilityReport r;
+  r.backbone_size = backbone_size;
+  r.expected_modes = backbone_size > 0 ? 2 * (backbone_size - 1) : 0;
+  if (backbone_size == 0) return r;
+  Eigen::SelfAdjointEigenSolver<Mat> es(dynamical, Eigen::EigenvaluesOnly);
+  r.eigenvalues = es.eigenvalues();
+  r.lambda_max = r.eigenvalues.maxCoeff();
+  const double cut = relative_threshold * r.lambda_max;
+  double smallest = r.lambda_max;
+  for (Eigen::Index k = 0; k < r.eigenvalues.size(); ++k)
+    if (r.eigenvalues[k] > cut) {
+      ++r.positive_modes;
+      smallest = std::min(smallest, r.eigenvalues[k]);
+    }
+  r.smallest_positive_ratio = r.lambda_max > 0 ? smallest / r.lambda_max : 0;
+  // MS: every non-translation mode positive, and no negative mode beyond rounding.
+  const double most_negative = r.eigenvalues.minCoeff();
+  r.mechanically_stable = r.lambda_max > 0 && r.positive_modes == r.expected_modes &&
+                          most_negative > -cut;
+  return r;
+}
+
+}  // namespace msfam::sim
