@@ -8,6 +8,9 @@ add_library(msfam_sim
   jamming_point.cpp
   stability.cpp
   packing.cpp
+  symmetry.cpp
+  catalog.cpp
+  enumerate.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})

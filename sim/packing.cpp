@@ -21,6 +21,7 @@ void wrap_positions(const Cell& cell, Vec& x) {
 
 Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions& opt) {
   Packing p;
+  p.diameter = pot.disks().diameter;
   p.minimizations = jr.minimizations;
   p.evaluations = jr.evaluations;
   p.hessian_evaluations = jr.hessian_evaluations;

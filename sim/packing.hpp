@@ -18,6 +18,7 @@ struct AnalysisOptions {
 struct Packing {
   bool mechanically_stable = false;
   std::string failure;           ///< why not MS (empty if MS)
+  std::vector<double> diameter;  ///< of every disk (σ_s = 1)
   // the protocol's stopping state (inside the target window)
   Cell cell;
   Vec x;                         ///< positions wrapped into the cell

@@ -1,0 +1,97 @@
+#include "sim/catalog.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace msfam::sim {
+
+bool Catalog::same_class(const Packing& a, const Packing& b) const {
+  if (a.backbone_size != b.backbone_size) return false;
+  if (std::abs(a.phi_j - b.phi_j) > opt_.phi_tolerance) return false;
+  if (a.fingerprint.size() != b.fingerprint.size()) return false;
+  const double scale = std::max(a.fingerprint.maxCoeff(), b.fingerprint.maxCoeff());
+  return ((a.fingerprint - b.fingerprint).array().abs() <= opt_.fingerprint_tolerance * scale).all();
+}
+
+int Catalog::add(Packing p, std::int64_t trial, std::int64_t count) {
+  StateGeometry geom = state_geometry(p);
+  for (std::size_t c = 0; c < classes_.size(); ++c) {
+    EigenClass& cls = classes_[c];
+    if (!same_class(states_[static_cast<std::size_t>(cls.states.front())].packing, p)) continue;
+    cls.count += count;
+    for (int s : cls.states) {
+      CatalogState& st = states_[static_cast<std::size_t>(s)];
+      if (same_state(st.geometry, geom, opt_.position_tolerance)) {
+        st.count += count;
+        st.first_trial = std::min(st.first_trial, trial);
+        return s;
+      }
+    }
+    const int index = static_cast<int>(states_.size());
+    states_.push_back({std::move(p), std::move(geom), count, trial, static_cast<int>(c),
+                       static_cast<int>(cls.states.size())});
+    cls.states.push_back(index);
+    return index;
+  }
+  const int index = static_cast<int>(states_.size());
+  states_.push_back({std::move(p), std::move(geom), count, trial,
+                     static_cast<int>(classes_.size()), 0});
+  EigenClass cls;
+  cls.states.push_back(index);
+  cls.count = count;
+  classes_.push_back(std::move(cls));
+  return index;
+}
+
+std::vector<int> Catalog::finalize() {
+  std::vector<int> order(states_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const auto& sa = states_[static_cast<std::size_t>(a)];
+    const auto& sb = states_[static_cast<std::size_t>(b)];
+    if (sa.packing.phi_j != sb.packing.phi_j) return sa.packing.phi_j > sb.packing.phi_j;
+    return sa.first_trial < sb.first_trial;
+  });
+  std::vector<int> old_to_new(states_.size());
+  std::vector<CatalogState> sorted;
+  sorted.reserve(states_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    old_to_new[static_cast<std::size_t>(order[k])] = static_cast<int>(k);
+    sorted.push_back(std::move(states_[static_cast<std::size_t>(order[k])]));
+  }
+  states_ = std::move(sorted);
+  // Renumber classes in order of their first state; polarization index by first trial.
+  std::vector<int> class_map(classes_.size(), -1);
+  std::vector<EigenClass> classes;
+  for (std::size_t s = 0; s < states_.size(); ++s) {
+    int& c = class_map[static_cast<std::size_t>(states_[s].class_id)];
+    if (c < 0) {
+      c = static_cast<int>(classes.size());
+      EigenClass cls;
+      cls.count = classes_[static_cast<std::size_t>(states_[s].class_id)].count;
+      classes.push_back(cls);
+    }
+    states_[s].class_id = c;
+    classes[static_cast<std::size_t>(c)].states.push_back(static_cast<int>(s));
+  }
+  for (auto& cls : classes) {
+    std::stable_sort(cls.states.begin(), cls.states.end(), [&](int a, int b) {
+      return states_[static_cast<std::size_t>(a)].first_trial <
+             states_[static_cast<std::size_t>(b)].first_trial;
+    });
+    for (std::size_t k = 0; k < cls.states.size(); ++k)
+      states_[static_cast<std::size_t>(cls.states[k])].polarization = static_cast<int>(k);
+    cls.predicted_states = count_polarizations(
+        states_[static_cast<std::size_t>(cls.states.front())].geometry, opt_.position_tolerance);
+  }
+  classes_ = std::move(classes);
+  return old_to_new;
+}
+
+int Catalog::predicted_polarized() const {
+  int total = 0;
+  for (const auto& c : classes_) total += std::max(c.predicted_states, static_cast<int>(c.states.size()));
+  return total;
+}
+
+}  // namespace msfam::sim

@@ -1,0 +1,76 @@
+#pragma once
+// A catalog of distinct MS packings at one strain (SPEC §4): eigenvalue classes (N_s)
+// and, inside each, the distinct states with polarizations told apart (N_s^p).
+//
+// Identity is decided in two steps:
+//  1. class: same backbone size, φ_J within phi_tolerance (a cheap first key) and
+//     sorted fingerprints within fingerprint_tolerance·λ_max eigenvalue by eigenvalue;
+//  2. state: the backbones map onto each other by translation, same-size relabeling
+//     and rotation by π (symmetry.hpp).
+// Fingerprints come from the Newton-solved jamming geometry, so the same packing reached
+// from different trials agrees to ~1e-13 relative; distinct classes at N ≤ 10 differ by
+// > 1e-6 (bench/RESULTS.md has the measured spread and the counts against tolerance).
+// 1e-8 sits between with margins of ~1e5 and ~1e2.
+//
+// Insertion order decides which trial's packing represents a state (the first), and
+// finalize() sorts deterministically (φ_J descending, then first trial), so a catalog
+// built from trials in order does not depend on how they were scheduled.
+#include <cstdint>
+#include <vector>
+
+#include "sim/packing.hpp"
+#include "sim/symmetry.hpp"
+
+namespace msfam::sim {
+
+struct CatalogOptions {
+  double phi_tolerance = 1e-10;         ///< |Δφ_J| for the same class
+  double fingerprint_tolerance = 1e-8;  ///< max |Δλ_k| / λ_max for the same class
+  double position_tolerance = 1e-7;     ///< per-disk distance for the same state (σ_s)
+};
+
+struct CatalogState {
+  Packing packing;
+  StateGeometry geometry;
+  std::int64_t count = 0;
+  std::int64_t first_trial = 0;
+  int class_id = 0;
+  int polarization = 0;  ///< index of this state inside its class (order of discovery)
+};
+
+struct EigenClass {
+  std::vector<int> states;       ///< indices into Catalog::states()
+  std::int64_t count = 0;
+  int predicted_states = 0;      ///< distinct lattice-symmetry images of the representative
+};
+
+class Catalog {
+ public:
+  explicit Catalog(CatalogOptions opt = {}) : opt_(opt) {}
+
+  /// Insert an MS packing reached `count` times, first at `trial`. Returns the state index.
+  int add(Packing p, std::int64_t trial, std::int64_t count = 1);
+
+  /// Sort states (φ_J descending, then first trial), renumber classes in order of their
+  /// first state, and predict polarizations per class. Returns old→new state indices.
+  std::vector<int> finalize();
+
+  [[nodiscard]] const std::vector<CatalogState>& states() const { return states_; }
+  [[nodiscard]] const std::vector<EigenClass>& classes() const { return classes_; }
+  [[nodiscard]] int distinct() const { return static_cast<int>(classes_.size()); }
+  [[nodiscard]] int distinct_polarized() const { return static_cast<int>(states_.size()); }
+  /// Σ over classes of predicted_states (valid after finalize): the N_s^p a saturated
+  /// enumeration must reach (SPEC §10.7).
+  [[nodiscard]] int predicted_polarized() const;
+  [[nodiscard]] const CatalogOptions& options() const { return opt_; }
+
+  /// True iff the two packings are in the same eigenvalue class.
+  [[nodiscard]] bool same_class(const Packing& a, const Packing& b) const;
+
+ private:
+  CatalogOptions opt_;
+  std::vector<CatalogState> states_;
+  std::vector<EigenClass> classes_;
+};
+
+}  // namespace msfam::sim
