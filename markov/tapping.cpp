@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -346,40 +347,71 @@ struct BlockStats {
 #define MSFAM_MARKOV_CLONES
 #endif
 
+// One SIMD vector = the kL lanes (subdomains) of a block. GCC vector extensions lower it
+// to one zmm (AVX-512), two ymm (AVX2) or four xmm registers (SSE2) per clone, so the
+// kernel is vectorised on every target without relying on the auto-vectoriser.
+// The helpers below are always inlined into the clones, so the -Wpsabi note about passing
+// 64-byte vectors by value (an ABI question for out-of-line calls only) does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double v8d __attribute__((vector_size(8 * sizeof(double))));
+typedef std::int64_t v8i __attribute__((vector_size(8 * sizeof(double))));
+typedef std::uint64_t v8u __attribute__((vector_size(8 * sizeof(double))));
+static_assert(kL == 8);
+
+[[gnu::always_inline]] inline v8d load(const double* p) {
+  v8d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+[[gnu::always_inline]] inline void store(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
+
+// fast_log (markov/fast_log.hpp) on 8 lanes at once; same steps and constants.
+[[gnu::always_inline]] inline v8d fast_log8(v8d x) {
+  const v8u kSqrtHalfBits = v8u{} + 0x3fe6a09e667f3bcdULL;
+  const v8u u = (v8u)x - kSqrtHalfBits;
+  const v8d e = __builtin_convertvector((v8i)u >> 52, v8d);
+  const v8d f = (v8d)((u & 0x000fffffffffffffULL) + kSqrtHalfBits);
+  const v8d s = (f - 1.0) / (f + 1.0);
+  const v8d z = s * s;
+  v8d p = v8d{} + 1.0 / 19.0;
+  p = p * z + 1.0 / 17.0;
+  p = p * z + 1.0 / 15.0;
+  p = p * z + 1.0 / 13.0;
+  p = p * z + 1.0 / 11.0;
+  p = p * z + 1.0 / 9.0;
+  p = p * z + 1.0 / 7.0;
+  p = p * z + 1.0 / 5.0;
+  p = p * z + 1.0 / 3.0;
+  p = p * z + 1.0;
+  return e * 0.6931471805599453094 + 2.0 * s * p;
+}
+
 MSFAM_MARKOV_CLONES
 void run_block(int m, int steps, const double* __restrict M, const double* __restrict vol,
                const double* __restrict valid, double* __restrict P, double* __restrict Pn,
                double* __restrict out /* [steps][2]: volume, entropy */, BlockStats& st) {
-  double mass_old[kL];
-  for (int b = 0; b < kL; ++b) mass_old[b] = 0;
-  for (int k = 0; k < m; ++k)
-    for (int b = 0; b < kL; ++b) mass_old[b] += P[k * kL + b];
+  const v8d zero{};
+  v8d mass_old = zero;
+  for (int k = 0; k < m; ++k) mass_old += load(P + k * kL);
+  const v8d tiny = zero + 1e-300;
   for (int s = 0; s < steps; ++s) {
-    // Pn = M P, vectorised across the kL lanes (subdomains).
+    // Pn = M P, one lane per subdomain; then the per-lane observables.
+    v8d v = zero, e = zero, mass = zero, pmin = zero + 1.0;
     for (int k = 0; k < m; ++k) {
-      double acc[kL];
-#pragma omp simd
-      for (int b = 0; b < kL; ++b) acc[b] = 0;
       const double* row = M + static_cast<std::size_t>(k) * m * kL;
-      for (int kp = 0; kp < m; ++kp) {
-#pragma omp simd
-        for (int b = 0; b < kL; ++b) acc[b] += row[kp * kL + b] * P[kp * kL + b];
+      v8d acc0 = zero, acc1 = zero;  // two chains hide the FMA latency
+      int kp = 0;
+      for (; kp + 1 < m; kp += 2) {
+        acc0 += load(row + kp * kL) * load(P + kp * kL);
+        acc1 += load(row + (kp + 1) * kL) * load(P + (kp + 1) * kL);
       }
-#pragma omp simd
-      for (int b = 0; b < kL; ++b) Pn[k * kL + b] = acc[b];
-    }
-    double v[kL], e[kL], mass[kL], pmin[kL];
-#pragma omp simd
-    for (int b = 0; b < kL; ++b) v[b] = e[b] = mass[b] = 0, pmin[b] = 1;
-    for (int k = 0; k < m; ++k) {
-#pragma omp simd
-      for (int b = 0; b < kL; ++b) {
-        const double q = Pn[k * kL + b];
-        v[b] += vol[k * kL + b] * q;
-        e[b] -= q * fast_log(q > 1e-300 ? q : 1e-300);
-        mass[b] += q;
-        pmin[b] = q < pmin[b] ? q : pmin[b];
-      }
+      if (kp < m) acc0 += load(row + kp * kL) * load(P + kp * kL);
+      const v8d q = acc0 + acc1;
+      store(Pn + k * kL, q);
+      v += load(vol + k * kL) * q;
+      e -= q * fast_log8(q > tiny ? q : tiny);
+      mass += q;
+      pmin = q < pmin ? q : pmin;
     }
     double vs = 0, es = 0;
     for (int b = 0; b < kL; ++b) {
@@ -390,8 +422,8 @@ void run_block(int m, int steps, const double* __restrict M, const double* __res
         st.max_mass_error = std::max(st.max_mass_error, std::abs(mass[b] - 1));
         st.min_probability = std::min(st.min_probability, pmin[b]);
       }
-      mass_old[b] = mass[b];
     }
+    mass_old = mass;
     out[2 * s] = vs;
     out[2 * s + 1] = es;
     std::swap(P, Pn);

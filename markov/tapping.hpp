@@ -90,7 +90,7 @@ struct TapParams {
   double r_width = 0.005;       ///< r ~ U[1−r_width, 1+r_width], 0 ≤ r_width < 1
   double rw_width = 0.5;        ///< r_w ~ U[1−rw_width, 1+rw_width], 0 ≤ rw_width ≤ 1
   bool shared_w = false;        ///< all subdomains share subdomain 0's r_w
-  double sigma0 = 0.25;         ///< Gaussian width per unit λ (> 0)
+  double sigma0 = 0.3;          ///< Gaussian width per unit λ (> 0)
   double b_min = 0.9;           ///< bias at λ = 1/2 (≥ 0)
   double b0 = 0.6;              ///< bias slope: b = b_min + b0 (1 − 2λ) (≥ 0)
   double C = 0.0;               ///< normalisation; 0 = "auto" (see header comment)
@@ -99,7 +99,7 @@ struct TapParams {
   double lambda_min = 0.05;     ///< > 0
   double lambda_max = 0.65;     ///< ≥ lambda_min
   int lambda_values = 25;       ///< grid points per ramp (≥ 2)
-  int steps_per_lambda = 400;   ///< master-equation steps per grid value (≥ 1)
+  int steps_per_lambda = 500;   ///< master-equation steps per grid value (≥ 1)
   int cycles = 4;               ///< up+down cycles (≥ 2)
   std::string init = "loose";   ///< "loose" | "dense" | "uniform"
   double reach_tol = 1e-3;      ///< |Δφ| tolerance for steps_to_reversible (> 0)
