@@ -8,11 +8,17 @@ target_include_directories(msfam_io SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(msfam_io PUBLIC ${HDF5_C_LIBRARIES} CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
 
+# msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md).
+add_library(msfam_catalog_io io/catalog_file.cpp)
+add_library(msfam::catalog_io ALIAS msfam_catalog_io)
+target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam::warnings)
+
 # One source file per subcommand; each registers itself with msfam::cli.
 set(MSFAM_COMMAND_SOURCES
+  cmd_enumerate.cpp
   cmd_master.cpp
   cmd_orbits.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})
-target_link_libraries(msfam PRIVATE msfam::io msfam::sim msfam::graph msfam::markov msfam::warnings)
+target_link_libraries(msfam PRIVATE msfam::io msfam::catalog_io msfam::sim msfam::graph msfam::markov msfam::warnings)

@@ -196,8 +196,11 @@ std::vector<std::string> H5Reader::read_strings(const std::string& path) const {
   hid_t space = H5Dget_space(ds);
   hssize_t n = H5Sget_simple_extent_npoints(space);
   std::vector<char*> raw(static_cast<std::size_t>(n), nullptr);
+  hid_t ftype = H5Dget_type(ds);
   hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5Tget_cset(ftype));
+  H5Tclose(ftype);
   herr_t st = n ? H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) : 0;
   std::vector<std::string> out;
   for (char* p : raw) out.emplace_back(p ? p : "");
@@ -230,6 +233,7 @@ std::string H5Reader::attr_string(const std::string& object, const std::string& 
   if (H5Tis_variable_str(ftype) > 0) {
     hid_t type = H5Tcopy(H5T_C_S1);
     H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5Tget_cset(ftype));  // HDF5 will not convert UTF-8 to ASCII
     char* p = nullptr;
     if (H5Aread(a, type, &p) >= 0 && p) {
       out = p;

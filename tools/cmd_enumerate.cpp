@@ -1,0 +1,240 @@
+// msfam enumerate — distinct MS packings at one strain from random starts.
+// msfam merge     — combine trial slices of one run into the file the whole run gives.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include "io/catalog_file.hpp"
+#include "io/cli.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct EnumerateArgs {
+  int n = 6;
+  double gamma = 0;
+  std::int64_t trials = 10000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string protocol = "fast";
+  std::string minimizer;  // empty: the protocol's default
+  double alpha = 2.0;
+  std::string trial_range;
+  std::string output;
+  bool json = false;
+  double fingerprint_tolerance = 1e-8;
+  double phi_start = 0.5;
+};
+
+/// Fail early (exit 2) if the output cannot be written, before hours of work.
+void check_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw UsageError("output directory " + dir.string() + " is not writable");
+  if (fs::is_directory(path)) throw UsageError("output " + path + " is a directory");
+}
+
+std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t trials) {
+  if (s.empty()) return {0, trials};
+  const auto colon = s.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    std::size_t used_a = 0, used_b = 0;
+    const std::int64_t a = std::stoll(s.substr(0, colon), &used_a);
+    const std::int64_t b = std::stoll(s.substr(colon + 1), &used_b);
+    if (used_a != colon || used_b != s.size() - colon - 1) throw std::invalid_argument("junk");
+    if (a < 0 || b < a) throw UsageError("--trial-range " + s + ": need 0 <= A <= B");
+    return {a, b};
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw UsageError("--trial-range must be A:B with integers, got '" + s + "'");
+  }
+}
+
+void print_table(const io::CatalogRun& run, double seconds) {
+  const auto& cat = run.result.catalog;
+  std::cout << fmt::format(
+      "N = {}  gamma = {}  protocol = {}  seed = {}\n"
+      "trials {}  MS packings {}  distinct N_s = {}  distinct polarized N_s^p = {}  "
+      "(predicted from symmetry: {})  {:.2f} s\n\n",
+      run.n, run.gamma, run.protocol, run.seed, run.result.trials.size(), run.result.ms_packings,
+      cat.distinct(), cat.distinct_polarized(), cat.predicted_polarized(), seconds);
+  std::cout << fmt::format("{:>5} {:>18} {:>4} {:>8} {:>9} {:>7} {:>9}\n", "class", "phi_J", "N'",
+                           "contacts", "frequency", "states", "predicted");
+  const double ms = std::max<double>(1, static_cast<double>(run.result.ms_packings));
+  for (std::size_t c = 0; c < cat.classes().size(); ++c) {
+    const auto& cls = cat.classes()[c];
+    const auto& p = cat.states()[static_cast<std::size_t>(cls.states.front())].packing;
+    std::cout << fmt::format("{:>5} {:>18.15f} {:>4} {:>8} {:>9.5f} {:>7} {:>9}\n", c, p.phi_j,
+                             p.backbone_size, p.contacts.size(), static_cast<double>(cls.count) / ms,
+                             cls.states.size(), cls.predicted_states);
+  }
+}
+
+nlohmann::json summary(const io::CatalogRun& run, double seconds) {
+  const auto& cat = run.result.catalog;
+  return {{"n", run.n},
+          {"gamma", run.gamma},
+          {"trials", run.result.trials.size()},
+          {"ms_packings", run.result.ms_packings},
+          {"distinct", cat.distinct()},
+          {"distinct_polarized", cat.distinct_polarized()},
+          {"predicted_polarized", cat.predicted_polarized()},
+          {"seconds", seconds},
+          {"protocol", run.protocol},
+          {"seed", run.seed}};
+}
+
+void run_enumerate(const EnumerateArgs& a) {
+  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
+  if (a.trials < 0) throw UsageError("--trials must be >= 0, got " + std::to_string(a.trials));
+  if (!std::isfinite(a.gamma)) throw UsageError("--gamma must be finite");
+  if (!(a.alpha > 1.0)) throw UsageError("--alpha must be > 1, got " + std::to_string(a.alpha));
+  if (!(a.fingerprint_tolerance > 0)) throw UsageError("--fingerprint-tol must be > 0");
+  if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
+  sim::EnumerationOptions opt;
+  try {
+    opt.protocol = sim::ProtocolOptions::named(a.protocol);
+    if (!a.minimizer.empty()) opt.protocol.minimizer = sim::minimizer_from_string(a.minimizer);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  opt.protocol.phi_start = a.phi_start;
+  if (const std::string why = opt.protocol.validate(); !why.empty()) throw UsageError(why);
+  check_writable(a.output);
+  const auto [begin, end] = parse_range(a.trial_range, a.trials);
+  opt.n = a.n;
+  opt.gamma = a.gamma;
+  opt.alpha = a.alpha;
+  opt.seed = a.seed;
+  opt.trial_begin = begin;
+  opt.trial_end = end;
+  opt.threads = cli::resolve_threads(a.threads);
+  opt.catalog.fingerprint_tolerance = a.fingerprint_tolerance;
+  cli::Progress progress("enumerate", end - begin);
+  opt.progress = [&](std::int64_t k) { progress.tick(k); };
+
+  io::CatalogRun run;
+  run.n = a.n;
+  run.gamma = a.gamma;
+  run.alpha = a.alpha;
+  run.seed = a.seed;
+  run.protocol = a.protocol;
+  run.parameters = {{"n", a.n},
+                    {"gamma", a.gamma},
+                    {"alpha", a.alpha},
+                    {"seed", a.seed},
+                    {"trials", a.trials},
+                    {"trial_begin", begin},
+                    {"trial_end", end},
+                    {"protocol", a.protocol},
+                    {"minimizer", sim::to_string(opt.protocol.minimizer)},
+                    {"phi_start", opt.protocol.phi_start},
+                    {"dphi_initial", opt.protocol.dphi_initial},
+                    {"fast_dphi_initial", opt.protocol.fast_dphi_initial},
+                    {"fast_bracket", opt.protocol.fast_bracket},
+                    {"window_lo", opt.protocol.window_lo},
+                    {"window_hi", opt.protocol.window_hi},
+                    {"force_tolerance", opt.protocol.minimize.force_tolerance},
+                    {"force_floor", opt.protocol.minimize.force_floor},
+                    {"max_step", opt.protocol.minimize.max_step},
+                    {"max_iterations", opt.protocol.minimize.max_iterations},
+                    {"ms_threshold", opt.analysis.ms_threshold},
+                    {"phi_tolerance", opt.catalog.phi_tolerance},
+                    {"fingerprint_tolerance", opt.catalog.fingerprint_tolerance},
+                    {"position_tolerance", opt.catalog.position_tolerance}};
+  run.result = sim::enumerate(opt);
+  progress.finish();
+  io::write_catalog(a.output, "enumerate", run);
+  if (a.json)
+    cli::print_json(summary(run, run.result.seconds));
+  else
+    print_table(run, run.result.seconds);
+}
+
+void setup_enumerate(CLI::App& app) {
+  auto a = std::make_shared<EnumerateArgs>();
+  app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
+  app.add_option("--gamma", a->gamma, "shear strain of the cell")->default_val(0.0);
+  app.add_option("--trials", a->trials, "number of random starts")->default_val(10000);
+  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  cli::add_threads_option(app, a->threads);
+  app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast")->default_val("fast");
+  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
+  app.add_option("--alpha", a->alpha, "pair-law exponent (2 = harmonic, 2.5 = Hertz)")->default_val(2.0);
+  app.add_option("--phi-start", a->phi_start, "packing fraction of the random start")->default_val(0.5);
+  app.add_option("--fingerprint-tol", a->fingerprint_tolerance,
+                 "eigenvalue fingerprint tolerance, relative to the largest eigenvalue")
+      ->default_val(1e-8);
+  app.add_option("--trial-range", a->trial_range, "run only trials A:B (for slices; see merge)");
+  app.add_option("-o,--output", a->output, "output catalog (HDF5)")->required();
+  app.add_flag("--json", a->json, "print a JSON summary on stdout");
+  app.callback([a] { run_enumerate(*a); });
+}
+
+void run_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {
+  if (inputs.empty()) throw UsageError("merge needs at least one input file");
+  check_writable(output);
+  std::vector<io::CatalogRun> runs;
+  for (const auto& path : inputs) {
+    try {
+      runs.push_back(io::read_catalog(path));
+    } catch (const std::exception& e) {
+      throw UsageError(e.what());
+    }
+  }
+  // Slices of one run: equal parameters except the trial range, disjoint ranges.
+  auto strip = [](nlohmann::json p) {
+    p.erase("trial_begin");
+    p.erase("trial_end");
+    return p;
+  };
+  const nlohmann::json base = strip(runs.front().parameters);
+  std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (strip(runs[k].parameters) != base)
+      throw UsageError(inputs[k] + " was made with other parameters than " + inputs[0]);
+    ranges.emplace_back(runs[k].parameters.value("trial_begin", 0), runs[k].parameters.value("trial_end", 0));
+  }
+  std::sort(ranges.begin(), ranges.end());
+  for (std::size_t k = 1; k < ranges.size(); ++k)
+    if (ranges[k].first < ranges[k - 1].second) throw UsageError("input trial ranges overlap");
+  io::CatalogRun out = runs.front();
+  std::vector<sim::EnumerationResult> slices;
+  for (auto& r : runs) slices.push_back(std::move(r.result));
+  out.result = sim::merge(std::move(slices), out.result.catalog.options());
+  out.parameters["trial_begin"] = ranges.front().first;
+  out.parameters["trial_end"] = ranges.back().second;
+  io::write_catalog(output, "merge", out);
+  if (json)
+    cli::print_json(summary(out, out.result.seconds));
+  else
+    print_table(out, out.result.seconds);
+}
+
+void setup_merge(CLI::App& app) {
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto output = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  app.add_option("inputs", *inputs, "catalog slices (enumerate --trial-range)")->required();
+  app.add_option("-o,--output", *output, "merged catalog (HDF5)")->required();
+  app.add_flag("--json", *json, "print a JSON summary on stdout");
+  app.callback([=] { run_merge(*inputs, *output, *json); });
+}
+
+const bool registered_enumerate = cli::register_command(
+    {"enumerate", "enumerate distinct MS packings at one strain", setup_enumerate});
+const bool registered_merge = cli::register_command(
+    {"merge", "merge catalog slices of one enumeration run", setup_merge});
+
+}  // namespace
+}  // namespace msfam

@@ -1,0 +1,234 @@
+#include "io/catalog_file.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "io/cli.hpp"
+#include "io/h5.hpp"
+
+namespace msfam::io {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}
+
+void write_catalog(const std::string& path, const std::string& stage, const CatalogRun& run) {
+  const auto& cat = run.result.catalog;
+  const auto& states = cat.states();
+  const auto K = static_cast<hsize_t>(states.size());
+  const int n = run.n;
+  const auto N = static_cast<hsize_t>(n);
+  std::vector<double> positions, positions_jam, diameters, box, box_jam, gamma, phi_j, phi_p,
+      energy, fingerprint, jam_residual, lambda_max;
+  std::vector<std::int64_t> count, first_trial, class_id, polarization, backbone, n_contacts;
+  std::vector<std::uint8_t> rattler;
+  std::vector<std::int64_t> c_packing, c_i, c_j, c_m, c_n;
+  std::vector<double> c_force;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const auto& s = states[k];
+    const auto& p = s.packing;
+    for (int i = 0; i < 2 * n; ++i) positions.push_back(p.x[i]);
+    for (int i = 0; i < 2 * n; ++i) positions_jam.push_back(p.x_jam[i]);
+    diameters.insert(diameters.end(), p.diameter.begin(), p.diameter.end());
+    box.push_back(p.cell.L);
+    box_jam.push_back(p.jam_cell.L);
+    gamma.push_back(p.cell.gamma);
+    phi_j.push_back(p.phi_j);
+    phi_p.push_back(p.phi_protocol);
+    energy.push_back(p.energy_per_particle);
+    jam_residual.push_back(p.jam_residual);
+    lambda_max.push_back(p.stability.lambda_max);
+    for (int i = 0; i < 2 * n; ++i)
+      fingerprint.push_back(i < p.fingerprint.size() ? p.fingerprint[i] : kNaN);
+    count.push_back(s.count);
+    first_trial.push_back(s.first_trial);
+    class_id.push_back(s.class_id);
+    polarization.push_back(s.polarization);
+    backbone.push_back(p.backbone_size);
+    n_contacts.push_back(static_cast<std::int64_t>(p.contacts.size()));
+    rattler.insert(rattler.end(), p.rattler.begin(), p.rattler.end());
+    for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+      c_packing.push_back(static_cast<std::int64_t>(k));
+      c_i.push_back(p.contacts[c].i);
+      c_j.push_back(p.contacts[c].j);
+      c_m.push_back(p.contacts[c].m);
+      c_n.push_back(p.contacts[c].n);
+      c_force.push_back(c < p.forces.size() ? p.forces[c] : kNaN);
+    }
+  }
+  H5Writer out(path);
+  out.write("/packings/positions", positions, {K, N, 2});
+  out.write("/packings/positions_jamming", positions_jam, {K, N, 2});
+  out.write("/packings/diameters", diameters, {K, N});
+  out.write("/packings/box_length", box, {K});
+  out.write("/packings/box_length_jamming", box_jam, {K});
+  out.write("/packings/gamma", gamma, {K});
+  out.write("/packings/phi_j", phi_j, {K});
+  out.write("/packings/phi_protocol", phi_p, {K});
+  out.write("/packings/energy_per_particle", energy, {K});
+  out.write("/packings/jamming_residual", jam_residual, {K});
+  out.write("/packings/lambda_max", lambda_max, {K});
+  out.write("/packings/fingerprint", fingerprint, {K, 2 * N});
+  out.write("/packings/count", count, {K});
+  out.write("/packings/first_trial", first_trial, {K});
+  out.write("/packings/eigen_class", class_id, {K});
+  out.write("/packings/polarization", polarization, {K});
+  out.write("/packings/backbone_size", backbone, {K});
+  out.write("/packings/n_contacts", n_contacts, {K});
+  out.write("/packings/rattler", rattler, {K, N});
+  out.write("/contacts/packing", c_packing);
+  out.write("/contacts/i", c_i);
+  out.write("/contacts/j", c_j);
+  out.write("/contacts/m", c_m);
+  out.write("/contacts/n", c_n);
+  out.write("/contacts/force", c_force);
+  std::vector<std::int64_t> cls_count, cls_states, cls_pred, cls_rep;
+  for (const auto& c : cat.classes()) {
+    cls_count.push_back(c.count);
+    cls_states.push_back(static_cast<std::int64_t>(c.states.size()));
+    cls_pred.push_back(c.predicted_states);
+    cls_rep.push_back(c.states.front());
+  }
+  out.write("/classes/count", cls_count);
+  out.write("/classes/states", cls_states);
+  out.write("/classes/predicted_states", cls_pred);
+  out.write("/classes/representative", cls_rep);
+  std::vector<std::int64_t> t_trial, t_state, t_min, t_eval, t_hess;
+  std::vector<double> t_bias;
+  for (const auto& r : run.result.trials) {
+    t_trial.push_back(r.trial);
+    t_state.push_back(r.state);
+    t_min.push_back(r.minimizations);
+    t_eval.push_back(r.evaluations);
+    t_hess.push_back(r.hessian_evaluations);
+    t_bias.push_back(r.phi_bias);
+  }
+  out.write("/trials/trial", t_trial);
+  out.write("/trials/state", t_state);
+  out.write("/trials/phi_bias", t_bias);
+  out.write("/trials/minimizations", t_min);
+  out.write("/trials/evaluations", t_eval);
+  out.write("/trials/hessian_evaluations", t_hess);
+  cli::write_provenance(out, stage, run.parameters);
+  out.attr("/", "n", static_cast<std::int64_t>(run.n));
+  out.attr("/", "gamma", run.gamma);
+  out.attr("/", "alpha", run.alpha);
+  out.attr("/", "protocol", run.protocol);
+  out.attr("/", "trials", static_cast<std::int64_t>(run.result.trials.size()));
+  out.attr("/", "ms_packings", run.result.ms_packings);
+  out.attr("/", "distinct", static_cast<std::int64_t>(cat.distinct()));
+  out.attr("/", "distinct_polarized", static_cast<std::int64_t>(cat.distinct_polarized()));
+  out.attr("/", "predicted_polarized", static_cast<std::int64_t>(cat.predicted_polarized()));
+  out.attr("/", "seconds", run.result.seconds);
+  out.commit();
+}
+
+CatalogRun read_catalog(const std::string& path) {
+  H5Reader in(path);
+  CatalogRun run;
+  if (!in.has_attr("/", "stage") ||
+      (in.attr_string("/", "stage") != "enumerate" && in.attr_string("/", "stage") != "merge"))
+    throw std::runtime_error(path + " is not a catalog file (written by enumerate or merge)");
+  run.n = static_cast<int>(in.attr_int("/", "n"));
+  run.gamma = in.attr_double("/", "gamma");
+  run.alpha = in.attr_double("/", "alpha");
+  run.seed = static_cast<std::uint64_t>(in.attr_int("/", "seed"));
+  run.protocol = in.attr_string("/", "protocol");
+  run.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+  run.result.seconds = in.attr_double("/", "seconds");
+  sim::CatalogOptions copt;
+  copt.phi_tolerance = run.parameters.at("phi_tolerance").get<double>();
+  copt.fingerprint_tolerance = run.parameters.at("fingerprint_tolerance").get<double>();
+  copt.position_tolerance = run.parameters.at("position_tolerance").get<double>();
+  const int n = run.n;
+  const auto pos = in.read_double("/packings/positions");
+  const auto pos_j = in.read_double("/packings/positions_jamming");
+  const auto diam = in.read_double("/packings/diameters");
+  const auto box = in.read_double("/packings/box_length");
+  const auto box_j = in.read_double("/packings/box_length_jamming");
+  const auto gam = in.read_double("/packings/gamma");
+  const auto phi_j = in.read_double("/packings/phi_j");
+  const auto phi_p = in.read_double("/packings/phi_protocol");
+  const auto energy = in.read_double("/packings/energy_per_particle");
+  const auto jres = in.read_double("/packings/jamming_residual");
+  const auto lmax = in.read_double("/packings/lambda_max");
+  const auto fp = in.read_double("/packings/fingerprint");
+  const auto count = in.read_int("/packings/count");
+  const auto first = in.read_int("/packings/first_trial");
+  const auto backbone = in.read_int("/packings/backbone_size");
+  const auto ratt = in.read_uint8("/packings/rattler");
+  const auto cp = in.read_int("/contacts/packing");
+  const auto ci = in.read_int("/contacts/i");
+  const auto cj = in.read_int("/contacts/j");
+  const auto cm = in.read_int("/contacts/m");
+  const auto cn = in.read_int("/contacts/n");
+  const auto cf = in.read_double("/contacts/force");
+  const std::size_t K = phi_j.size();
+  if (pos.size() != K * 2 * static_cast<std::size_t>(n))
+    throw std::runtime_error(path + ": /packings/positions does not match n and K");
+  std::vector<sim::Packing> packings(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    sim::Packing& p = packings[k];
+    p.mechanically_stable = true;
+    p.diameter.assign(diam.data.begin() + static_cast<long>(k * n), diam.data.begin() + static_cast<long>((k + 1) * n));
+    p.cell = {box.data[k], gam.data[k]};
+    p.jam_cell = {box_j.data[k], gam.data[k]};
+    p.x = Eigen::Map<const sim::Vec>(pos.data.data() + k * 2 * n, 2 * n);
+    p.x_jam = Eigen::Map<const sim::Vec>(pos_j.data.data() + k * 2 * n, 2 * n);
+    p.phi_j = phi_j.data[k];
+    p.phi_protocol = phi_p.data[k];
+    p.energy_per_particle = energy.data[k];
+    p.jam_residual = jres.data[k];
+    p.stability.lambda_max = lmax.data[k];
+    p.backbone_size = static_cast<int>(backbone.data[k]);
+    p.rattler.assign(ratt.data.begin() + static_cast<long>(k * n), ratt.data.begin() + static_cast<long>((k + 1) * n));
+    const int m = 2 * p.backbone_size;
+    p.fingerprint = Eigen::Map<const sim::Vec>(fp.data.data() + k * 2 * n, m);
+  }
+  for (std::size_t c = 0; c < cp.size(); ++c) {
+    sim::Packing& p = packings[static_cast<std::size_t>(cp.data[c])];
+    sim::Contact ct;
+    ct.i = static_cast<int>(ci.data[c]);
+    ct.j = static_cast<int>(cj.data[c]);
+    ct.m = static_cast<int>(cm.data[c]);
+    ct.n = static_cast<int>(cn.data[c]);
+    ct.sigma = 0.5 * (p.diameter[static_cast<std::size_t>(ct.i)] + p.diameter[static_cast<std::size_t>(ct.j)]);
+    ct.vx = p.x[2 * ct.j] - p.x[2 * ct.i] + p.cell.L * (ct.m + ct.n * p.cell.gamma);
+    ct.vy = p.x[2 * ct.j + 1] - p.x[2 * ct.i + 1] + p.cell.L * ct.n;
+    ct.r = std::hypot(ct.vx, ct.vy);
+    p.contacts.push_back(ct);
+    p.forces.push_back(cf.data[c]);
+  }
+  // Rebuild the catalog by re-inserting in order of first trial: the same identities.
+  std::vector<std::size_t> order(K);
+  for (std::size_t k = 0; k < K; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return first.data[a] < first.data[b]; });
+  run.result.catalog = sim::Catalog(copt);
+  std::vector<int> file_to_insert(K);
+  for (std::size_t k : order)
+    file_to_insert[k] = run.result.catalog.add(packings[k], first.data[k], count.data[k]);
+  const std::vector<int> remap = run.result.catalog.finalize();
+  const auto t_trial = in.read_int("/trials/trial");
+  const auto t_state = in.read_int("/trials/state");
+  const auto t_bias = in.read_double("/trials/phi_bias");
+  const auto t_min = in.read_int("/trials/minimizations");
+  const auto t_eval = in.read_int("/trials/evaluations");
+  const auto t_hess = in.read_int("/trials/hessian_evaluations");
+  for (std::size_t t = 0; t < t_trial.size(); ++t) {
+    sim::TrialRecord r;
+    r.trial = t_trial.data[t];
+    const auto s = t_state.data[t];
+    r.state = s >= 0 ? remap[static_cast<std::size_t>(file_to_insert[static_cast<std::size_t>(s)])] : -1;
+    r.phi_bias = t_bias.data[t];
+    r.minimizations = static_cast<int>(t_min.data[t]);
+    r.evaluations = t_eval.data[t];
+    r.hessian_evaluations = t_hess.data[t];
+    if (r.state >= 0) ++run.result.ms_packings;
+    run.result.trials.push_back(r);
+  }
+  return run;
+}
+
+}  // namespace msfam::io
