@@ -201,6 +201,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     g.swap(gt);
     e_prev = e;
     e = e_t;
+    if (opt.observer) opt.observer(s.iterations, e);
     d = -g + beta * d;
     alpha_prev = a;
     gd_prev = gd;
@@ -269,6 +270,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
     g.swap(gt);
     e_prev = e;
     e = e_t;
+    if (opt.observer) opt.observer(s.iterations, e);
   }
   s.reason = StopReason::MaxIterations;
   s.energy = e;
@@ -322,6 +324,7 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
       A.swap(At);
       e_prev = e;
       e = e_t;
+      if (opt.observer) opt.observer(s.iterations, e);
       const double t = 2.0 * std::clamp(gain, 0.0, 1.0) - 1.0;
       mu *= std::max(1.0 / 3.0, 1.0 - t * t * t);
       mu = std::max(mu, 1e-300);

@@ -18,6 +18,7 @@
 //   * EnergyChange:   |ΔV|/N < energy_change_per_particle (the published criterion; off
 //                     by default because it stops minimizers that creep),
 //   * MaxIterations / Stalled (no further progress possible in double precision).
+#include <functional>
 #include <string>
 
 #include "sim/disks.hpp"
@@ -48,6 +49,8 @@ struct MinimizeOptions {
   double force_floor = 1e-15;               ///< absolute rounding floor of a force (ε/σ_s)
   double energy_change_per_particle = 0.0;  ///< published criterion; 0 = off
   double max_step = 0.25;                   ///< largest displacement of one disk per step (σ_s)
+  /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
+  std::function<void(int, double)> observer;
   /// Empty when valid, else a one-line reason.
   [[nodiscard]] std::string validate() const;
 };

@@ -1,1 +1,13 @@
-# tests for sim/
+add_executable(sim_tests
+  test_potential.cpp
+  test_minimize.cpp
+  test_jamming.cpp
+  test_symmetry.cpp
+  test_enumeration.cpp
+)
+target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main msfam::warnings)
+gtest_discover_tests(sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
+
+# Command-line behaviour: exit codes, one-line errors, no half-written files.
+add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:msfam>)
+set_tests_properties(cli.bad_input PROPERTIES LABELS "sim;cli")

@@ -1,0 +1,133 @@
+// Enumeration: published counts, determinism, slices, and an independent check of every
+// stored packing (issue 2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "sim/enumerate.hpp"
+#include "sim/jamming_point.hpp"
+
+using namespace msfam::sim;
+
+namespace {
+
+EnumerationOptions options(int n, double gamma, std::int64_t trials, std::uint64_t seed,
+                           const std::string& protocol = "fast", int threads = 2) {
+  EnumerationOptions o;
+  o.n = n;
+  o.gamma = gamma;
+  o.trial_end = trials;
+  o.seed = seed;
+  o.threads = threads;
+  o.protocol = ProtocolOptions::named(protocol);
+  return o;
+}
+
+TEST(Enumeration, FourDisksGiveThreeClassesAndSixStates) {
+  const auto r = enumerate(options(4, 0.0, 1500, 1));
+  EXPECT_EQ(r.catalog.distinct(), 3);
+  EXPECT_EQ(r.catalog.distinct_polarized(), 6);
+  EXPECT_EQ(r.catalog.predicted_polarized(), 6);
+}
+
+TEST(Enumeration, ReferenceProtocolFindsTheSameFourDiskCatalog) {
+  const auto fast = enumerate(options(4, 0.0, 1500, 1));
+  const auto ref = enumerate(options(4, 0.0, 300, 2, "reference"));
+  ASSERT_EQ(ref.catalog.distinct(), 3);
+  ASSERT_EQ(ref.catalog.distinct_polarized(), 6);
+  // Same set of jamming points to 1e-13 (state by state, both sorted by φ_J).
+  for (int c = 0; c < 3; ++c) {
+    const auto& a = fast.catalog.states()[static_cast<std::size_t>(fast.catalog.classes()[c].states[0])].packing;
+    const auto& b = ref.catalog.states()[static_cast<std::size_t>(ref.catalog.classes()[c].states[0])].packing;
+    EXPECT_NEAR(a.phi_j, b.phi_j, 1e-13);
+  }
+}
+
+TEST(Enumeration, SixDisksGiveTwentyClassesAndSixtyEightStates) {
+  const auto r = enumerate(options(6, 0.0, 20000, 1));
+  EXPECT_EQ(r.catalog.distinct(), 20);
+  EXPECT_EQ(r.catalog.distinct_polarized(), 68);
+  EXPECT_EQ(r.catalog.predicted_polarized(), 68);
+}
+
+TEST(Enumeration, IdenticalForOneAndTwoThreads) {
+  const auto a = enumerate(options(6, 0.23, 600, 9, "fast", 1));
+  const auto b = enumerate(options(6, 0.23, 600, 9, "fast", 2));
+  ASSERT_EQ(a.trials.size(), b.trials.size());
+  for (std::size_t t = 0; t < a.trials.size(); ++t) {
+    EXPECT_EQ(a.trials[t].state, b.trials[t].state);
+    EXPECT_EQ(a.trials[t].evaluations, b.trials[t].evaluations);
+  }
+  ASSERT_EQ(a.catalog.states().size(), b.catalog.states().size());
+  for (std::size_t k = 0; k < a.catalog.states().size(); ++k) {
+    EXPECT_EQ(a.catalog.states()[k].packing.phi_j, b.catalog.states()[k].packing.phi_j);
+    EXPECT_EQ(a.catalog.states()[k].count, b.catalog.states()[k].count);
+    EXPECT_TRUE((a.catalog.states()[k].packing.x.array() == b.catalog.states()[k].packing.x.array()).all());
+  }
+}
+
+TEST(Enumeration, MergedSlicesEqualTheWholeRun) {
+  const auto whole = enumerate(options(6, 0.0, 900, 4));
+  std::vector<EnumerationResult> slices;
+  for (auto [a, b] : {std::pair<int, int>{500, 900}, {0, 137}, {137, 500}}) {
+    auto o = options(6, 0.0, 900, 4);
+    o.trial_begin = a;
+    o.trial_end = b;
+    slices.push_back(enumerate(o));
+  }
+  const auto merged = merge(std::move(slices), CatalogOptions{});
+  ASSERT_EQ(merged.catalog.states().size(), whole.catalog.states().size());
+  for (std::size_t k = 0; k < whole.catalog.states().size(); ++k) {
+    EXPECT_EQ(merged.catalog.states()[k].count, whole.catalog.states()[k].count);
+    EXPECT_EQ(merged.catalog.states()[k].first_trial, whole.catalog.states()[k].first_trial);
+    EXPECT_EQ(merged.catalog.states()[k].class_id, whole.catalog.states()[k].class_id);
+  }
+  ASSERT_EQ(merged.trials.size(), whole.trials.size());
+  for (std::size_t t = 0; t < whole.trials.size(); ++t) EXPECT_EQ(merged.trials[t].state, whole.trials[t].state);
+}
+
+// Independent check of every stored packing (issue 2): energy in the window, exactly
+// 2(N'−1) positive backbone eigenvalues recomputed from scratch, the stored φ_J equal to
+// a fresh Newton solve of its contact network, the protocol's stop within 1e-7 above it.
+void check_catalog(const EnumerationResult& r, const Potential& pot) {
+  for (const auto& s : r.catalog.states()) {
+    const Packing& p = s.packing;
+    const double e = pot.energy(p.cell, p.x) / pot.n();
+    EXPECT_GT(e, 1e-16);
+    EXPECT_LT(e, 2e-16);
+    const Backbone b = find_backbone(pot.contacts(p.cell, p.x), pot.n());
+    EXPECT_EQ(b.size, p.backbone_size);
+    const StabilityReport st = check_stability(dynamical_matrix(pot, b), b.size);
+    EXPECT_TRUE(st.mechanically_stable);
+    EXPECT_EQ(st.positive_modes, 2 * (b.size - 1));
+    const JammingPoint jp = solve_jamming_point(pot.disks(), p.cell, p.x, b);
+    ASSERT_TRUE(jp.converged);
+    EXPECT_NEAR(jp.phi_j, p.phi_j, 1e-13);
+    EXPECT_GT(p.phi_protocol - p.phi_j, 0);
+    EXPECT_LT(p.phi_protocol - p.phi_j, 1e-7);
+  }
+}
+
+TEST(Enumeration, EveryStoredPackingPassesAnIndependentCheck) {
+  for (double gamma : {0.0, 0.23, 0.5}) {
+    const auto r = enumerate(options(6, gamma, 1500, 3));
+    check_catalog(r, Potential(Disks::bidisperse(6)));
+  }
+  check_catalog(enumerate(options(4, 0.0, 200, 3, "reference")), Potential(Disks::bidisperse(4)));
+}
+
+TEST(Enumeration, SamePackingFromDifferentSeedsHasTheSameJammingPoint) {
+  const auto a = enumerate(options(6, 0.0, 3000, 11));
+  const auto b = enumerate(options(6, 0.0, 3000, 12));
+  int matched = 0;
+  for (const auto& sa : a.catalog.states())
+    for (const auto& sb : b.catalog.states())
+      if (same_state(sa.geometry, sb.geometry)) {
+        EXPECT_NEAR(sa.packing.phi_j, sb.packing.phi_j, 1e-13);
+        ++matched;
+      }
+  EXPECT_GE(matched, 50);
+}
+
+}  // namespace

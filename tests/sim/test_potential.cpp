@@ -1,0 +1,164 @@
+// Energy, gradient and Hessian of the pair potential in the shear-periodic cell.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/potential.hpp"
+#include "sim/rng.hpp"
+#include "sim/jamming.hpp"
+
+using namespace msfam::sim;
+
+namespace {
+
+struct Case {
+  int n;
+  double alpha;
+  double gamma;
+  double phi;
+};
+
+// Dense random states (many overlaps, several images per pair when L < 2σ_l).
+Vec random_state(const Potential& pot, const Cell& cell, std::uint64_t seed) {
+  Stream rng(seed, 0);
+  return random_positions(pot.n(), cell, rng);
+}
+
+class PotentialDerivatives : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PotentialDerivatives, GradientAndHessianMatchFiniteDifferences) {
+  const Case c = GetParam();
+  const Potential pot(Disks::bidisperse(c.n), PairLaw{c.alpha});
+  const Cell cell{pot.disks().side_for_phi(c.phi), c.gamma};
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Vec x = random_state(pot, cell, seed);
+    Vec g, g2;
+    Mat H;
+    const double e = pot.energy_gradient(cell, x, g);
+    ASSERT_GT(e, 0.0) << "test state should have overlaps";
+    const double e_h = pot.hessian(cell, x, g2, H);
+    EXPECT_DOUBLE_EQ(e, e_h);
+    EXPECT_LT((g - g2).cwiseAbs().maxCoeff(), 1e-14);
+    const double h = 1e-6;
+    double worst_g = 0, worst_h = 0;
+    for (int k = 0; k < 2 * c.n; ++k) {
+      Vec xp = x, xm = x;
+      xp[k] += h;
+      xm[k] -= h;
+      const double fd = (pot.energy(cell, xp) - pot.energy(cell, xm)) / (2 * h);
+      worst_g = std::max(worst_g, std::abs(fd - g[k]) / (std::abs(g[k]) + 1e-3));
+      Vec gp, gm;
+      pot.energy_gradient(cell, xp, gp);
+      pot.energy_gradient(cell, xm, gm);
+      const Vec col = (gp - gm) / (2 * h);
+      worst_h = std::max(worst_h, (col - H.col(k)).cwiseAbs().maxCoeff() / (H.cwiseAbs().maxCoeff()));
+    }
+    EXPECT_LT(worst_g, 1e-6) << "gradient, seed " << seed;
+    EXPECT_LT(worst_h, 1e-5) << "Hessian, seed " << seed;
+    EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    LawsAndStrains, PotentialDerivatives,
+    ::testing::Values(Case{4, 2.0, 0.0, 0.85}, Case{4, 2.0, 0.23, 0.85}, Case{4, 2.5, 0.5, 0.85},
+                      Case{6, 2.0, 0.0, 0.80}, Case{6, 2.5, 0.0, 0.80}, Case{6, 2.0, 0.37, 0.80},
+                      Case{6, 2.5, -0.41, 0.80}, Case{10, 2.0, 0.5, 0.84}, Case{10, 2.5, 1.7, 0.84}));
+
+// Independent reference: plain sum over a block of images with no minimum-image
+// reduction at all, V = Σ_{i<j} Σ_{|m|,|n|≤3} V2(|x_j + m a1 + n a2 − x_i|).
+double brute_force_energy(const Potential& pot, const Cell& cell, const Vec& x) {
+  double e = 0;
+  for (int i = 0; i < pot.n(); ++i)
+    for (int j = i + 1; j < pot.n(); ++j)
+      for (int m = -4; m <= 4; ++m)
+        for (int n = -4; n <= 4; ++n) {
+          const double vx = x[2 * j] - x[2 * i] + m * cell.L + n * cell.gamma * cell.L;
+          const double vy = x[2 * j + 1] - x[2 * i + 1] + n * cell.L;
+          const double r = std::hypot(vx, vy), s = pot.disks().sigma(i, j);
+          if (r < s) e += pot.law().energy(1 - r / s);
+        }
+  return e;
+}
+
+TEST(Potential, AllImagesMatchBruteForceSumIncludingSmallCells) {
+  for (int n : {2, 4, 6}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (double gamma : {0.0, 0.2, 0.5, 0.9}) {
+      const Cell cell{pot.disks().side_for_phi(0.88), gamma};
+      const Vec x = random_state(pot, cell, 11);
+      EXPECT_NEAR(pot.energy(cell, x), brute_force_energy(pot, cell, x), 1e-13)
+          << "n=" << n << " gamma=" << gamma;
+    }
+  }
+}
+
+TEST(Potential, SmallCellHasPairsTouchingThroughTwoImages) {
+  // N=4 at φ≈0.83: L ≈ 2.37 < 2σ_l, so some pair must touch through two images in a
+  // dense state; minimum image alone would miss energy (SPEC §10.1).
+  const Potential pot(Disks::bidisperse(4));
+  const Cell cell{pot.disks().side_for_phi(0.9), 0.0};
+  bool found = false;
+  for (std::uint64_t seed = 1; seed < 50 && !found; ++seed) {
+    const Vec x = random_state(pot, cell, seed);
+    const auto cs = pot.contacts(cell, x);
+    for (std::size_t a = 0; a < cs.size(); ++a)
+      for (std::size_t b = a + 1; b < cs.size(); ++b)
+        found = found || (cs[a].i == cs[b].i && cs[a].j == cs[b].j);
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(Potential, ZeroStrainIsThePlainPeriodicCell) {
+  const Potential pot(Disks::bidisperse(6));
+  const Cell sheared{pot.disks().side_for_phi(0.82), 0.0};
+  const Vec x = random_state(pot, sheared, 5);
+  // Plain periodic cell: minimum image per coordinate, then all images, no shear term.
+  double e = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j)
+      for (int m = -2; m <= 2; ++m)
+        for (int n = -2; n <= 2; ++n) {
+          double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
+          dx -= sheared.L * std::round(dx / sheared.L);
+          dy -= sheared.L * std::round(dy / sheared.L);
+          const double r = std::hypot(dx + m * sheared.L, dy + n * sheared.L);
+          const double s = pot.disks().sigma(i, j);
+          if (r < s) e += 0.5 * (1 - r / s) * (1 - r / s);
+        }
+  EXPECT_NEAR(pot.energy(sheared, x), e, 1e-14);
+}
+
+TEST(Potential, StrainHasUnitPeriod) {
+  const Potential pot(Disks::bidisperse(6), PairLaw{2.5});
+  for (double gamma : {0.0, 0.13, 0.5, 0.77}) {
+    const Cell a{pot.disks().side_for_phi(0.84), gamma}, b{a.L, gamma + 1.0}, c{a.L, gamma - 3.0};
+    const Vec x = random_state(pot, a, 3);
+    Vec ga, gb, gc;
+    const double ea = pot.energy_gradient(a, x, ga);
+    EXPECT_NEAR(pot.energy_gradient(b, x, gb), ea, 1e-13 * std::max(1.0, ea));
+    EXPECT_NEAR(pot.energy_gradient(c, x, gc), ea, 1e-13 * std::max(1.0, ea));
+    EXPECT_LT((ga - gb).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((ga - gc).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Potential, MirrorStrainIsMirrorImage) {
+  // γ ↔ −γ under x → −x (SPEC §1).
+  const Potential pot(Disks::bidisperse(6));
+  const Cell a{pot.disks().side_for_phi(0.84), 0.31}, b{a.L, -0.31};
+  Vec x = random_state(pot, a, 9), y = x;
+  for (int i = 0; i < 6; ++i) y[2 * i] = -x[2 * i];
+  EXPECT_NEAR(pot.energy(a, x), pot.energy(b, y), 1e-14);
+}
+
+TEST(PairLaw, HertzDerivatives) {
+  const PairLaw law{2.5};
+  const double s = 1.2, r = 1.1, h = 1e-7;
+  auto V = [&](double rr) { return law.energy(1 - rr / s); };
+  EXPECT_NEAR(law.dvdr(1 - r / s, s), (V(r + h) - V(r - h)) / (2 * h), 1e-8);
+  EXPECT_NEAR(law.d2vdr2(1 - r / s, s), (law.dvdr(1 - (r + h) / s, s) - law.dvdr(1 - (r - h) / s, s)) / (2 * h), 1e-6);
+  EXPECT_NEAR(0.5 * std::pow(law.residual(1 - r / s), 2), V(r), 1e-15);
+}
+
+}  // namespace
