@@ -1,6 +1,7 @@
 #include "graph/functional_graph.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -131,49 +132,182 @@ FunctionalAnalysis analyze_functional_graph(std::span<const StateId> dest) {
   return a;
 }
 
+namespace {
+
+// Range minimum over a fixed array (iterative segment tree, 2n ints).
+class RangeMin {
+ public:
+  explicit RangeMin(const std::vector<std::int64_t>& v) : n_(v.size()), t_(2 * v.size()) {
+    for (std::size_t i = 0; i < n_; ++i) t_[n_ + i] = v[i];
+    for (std::size_t i = n_; i-- > 1;) t_[i] = std::min(t_[2 * i], t_[2 * i + 1]);
+  }
+  /// min of v[lo .. hi] (inclusive), lo <= hi.
+  [[nodiscard]] std::int64_t query(std::size_t lo, std::size_t hi) const {
+    std::int64_t m = std::numeric_limits<std::int64_t>::max();
+    for (lo += n_, hi += n_ + 1; lo < hi; lo >>= 1, hi >>= 1) {
+      if (lo & 1) m = std::min(m, t_[lo++]);
+      if (hi & 1) m = std::min(m, t_[--hi]);
+    }
+    return m;
+  }
+
+ private:
+  std::size_t n_;
+  std::vector<std::int64_t> t_;
+};
+
+}  // namespace
+
 ContractionCurve contraction_curve(std::span<const StateId> dest,
                                    const FunctionalAnalysis& analysis,
                                    std::span<const StateId> starts, std::int64_t max_strain) {
+  // Not by iterating the set (that costs Σ_t distinct[t], quadratic for deep trees) but by
+  // counting when trajectories merge. Start s sits at time t on the tree vertex f^t(s)
+  // while t < d_s (d_s = its transient) and on its orbit at phase (p_s + t) mod T from
+  // t = d_s on, with p_s = entry_s − d_s. Hence:
+  // - on the orbits, two starts coincide from max(d_s, d_s') on iff they share orbit and
+  //   phase class p: each (orbit, p) counts 1 from the smallest d_s in it;
+  // - in the trees (the in-forest rooted at the cycle states), two starts can only meet
+  //   while in the tree if d_s = d_s' (vertex depth = d − t); starts of one depth layer
+  //   sorted in preorder have contiguous groups of common t-th ancestors, so the layer's
+  //   count at time t is its size minus the adjacent pairs merged by t. Adjacent pair
+  //   (a, b) merges at t = d − depth(lca(a, b)), and depth(lca) = min depth over preorder
+  //   positions (pre(a), pre(b)] − 1 (a range-minimum query).
+  // Undetermined starts are the same with the forest rooted at the states of unknown
+  // destination: they are counted through t = depth (the root is still visited) and drop
+  // out after. Every contribution is an interval in t: a difference array sums them.
+  // O(K log K) time (the range minima), O(K) memory, no recursion.
   const std::size_t k = dest.size();
   if (analysis.transient.size() != k)
     throw std::invalid_argument("contraction_curve: analysis does not belong to this map");
-  ContractionCurve curve;
-  // last_seen[v] = the step at which v was last put into the current set (dedupe marker).
-  std::vector<std::int64_t> last_seen(k, -1);
-  std::vector<StateId> current, next;
-  current.reserve(starts.size());
+  std::vector<std::uint8_t> is_start(k, 0);
   for (const StateId s : starts) {
     if (s < 0 || static_cast<std::size_t>(s) >= k)
       throw std::invalid_argument("contraction_curve: start state " + std::to_string(s) +
                                   " out of range");
-    if (last_seen[static_cast<std::size_t>(s)] != 0) {
-      last_seen[static_cast<std::size_t>(s)] = 0;
-      current.push_back(s);
-    }
+    is_start[static_cast<std::size_t>(s)] = 1;
   }
-  curve.starts = static_cast<std::int64_t>(current.size());
-  curve.distinct.push_back(curve.starts);
-  for (std::int64_t t = 0;; ++t) {
-    if (max_strain >= 0) {
-      if (t >= max_strain) break;
-    } else {
-      const bool all_on_cycles = std::all_of(current.begin(), current.end(), [&](StateId v) {
-        return analysis.transient[static_cast<std::size_t>(v)] == 0;
-      });
-      if (all_on_cycles) break;  // includes the empty set
-    }
-    next.clear();
-    for (const StateId v : current) {
-      const StateId w = dest[static_cast<std::size_t>(v)];
-      if (w == kUnknownState) continue;
-      auto& seen = last_seen[static_cast<std::size_t>(w)];
-      if (seen != t + 1) {
-        seen = t + 1;
-        next.push_back(w);
+  ContractionCurve curve;
+  curve.starts = std::count(is_start.begin(), is_start.end(), std::uint8_t{1});
+
+  // In-forest: roots are the cycle states and the states with unknown destination.
+  auto is_root = [&](std::size_t v) {
+    return analysis.transient[v] == 0 || dest[v] == kUnknownState;
+  };
+  std::vector<std::int64_t> child_offset(k + 1, 0);
+  for (std::size_t v = 0; v < k; ++v)
+    if (!is_root(v)) ++child_offset[static_cast<std::size_t>(dest[v]) + 1];
+  for (std::size_t v = 0; v < k; ++v) child_offset[v + 1] += child_offset[v];
+  std::vector<StateId> children(static_cast<std::size_t>(child_offset[k]));
+  {
+    std::vector<std::int64_t> fill(child_offset.begin(), child_offset.end() - 1);
+    for (std::size_t v = 0; v < k; ++v)
+      if (!is_root(v))
+        children[static_cast<std::size_t>(fill[static_cast<std::size_t>(dest[v])]++)] =
+            static_cast<StateId>(v);
+  }
+  std::vector<std::int64_t> depth(k, 0), pre(k, 0), depth_by_pre(k, 0);
+  std::vector<StateId> order;  // states in preorder
+  order.reserve(k);
+  std::vector<StateId> stack;
+  for (std::size_t r = 0; r < k; ++r) {
+    if (!is_root(r)) continue;
+    stack.assign(1, static_cast<StateId>(r));
+    depth[r] = 0;
+    while (!stack.empty()) {
+      const auto u = static_cast<std::size_t>(stack.back());
+      stack.pop_back();
+      pre[u] = static_cast<std::int64_t>(order.size());
+      depth_by_pre[order.size()] = depth[u];
+      order.push_back(static_cast<StateId>(u));
+      for (auto c = child_offset[u]; c < child_offset[u + 1]; ++c) {
+        const auto w = static_cast<std::size_t>(children[static_cast<std::size_t>(c)]);
+        depth[w] = depth[u] + 1;
+        stack.push_back(static_cast<StateId>(w));
       }
     }
-    std::swap(current, next);
-    curve.distinct.push_back(static_cast<std::int64_t>(current.size()));
+  }
+  // Every state lies in exactly one tree: a state that is neither a root nor below one
+  // would be on a cycle, i.e. a root.
+  if (order.size() != k) throw std::logic_error("contraction_curve: forest does not cover the map");
+
+  // Length of the curve: the last start to settle (on its orbit, or gone).
+  std::int64_t t_end = 0;
+  for (std::size_t v = 0; v < k; ++v) {
+    if (!is_start[v]) continue;
+    t_end = std::max(t_end, analysis.orbit_of[v] >= 0 ? depth[v] : depth[v] + 1);
+  }
+  const std::int64_t len = (max_strain >= 0 ? max_strain : t_end) + 1;
+  std::vector<std::int64_t> diff(static_cast<std::size_t>(std::max(len, t_end + 1)) + 2, 0);
+  auto add = [&](std::int64_t lo, std::int64_t hi_exclusive, std::int64_t x) {
+    hi_exclusive = std::min<std::int64_t>(hi_exclusive, static_cast<std::int64_t>(diff.size()) - 1);
+    if (lo >= hi_exclusive) return;
+    diff[static_cast<std::size_t>(lo)] += x;
+    diff[static_cast<std::size_t>(hi_exclusive)] -= x;
+  };
+  const std::int64_t forever = static_cast<std::int64_t>(diff.size()) - 1;
+
+  // Orbit part: smallest transient per (orbit, phase class).
+  std::vector<std::int64_t> orbit_offset(analysis.orbits.size() + 1, 0);
+  for (std::size_t o = 0; o < analysis.orbits.size(); ++o)
+    orbit_offset[o + 1] = orbit_offset[o] + analysis.orbits[o].period();
+  const std::int64_t unset = std::numeric_limits<std::int64_t>::max();
+  std::vector<std::int64_t> min_d(static_cast<std::size_t>(orbit_offset.back()), unset);
+  for (std::size_t v = 0; v < k; ++v) {
+    const std::int64_t o = analysis.orbit_of[v];
+    if (!is_start[v] || o < 0) continue;
+    const std::int64_t period = analysis.orbits[static_cast<std::size_t>(o)].period();
+    const std::int64_t phase =
+        ((analysis.entry_position[v] - analysis.transient[v]) % period + period) % period;
+    auto& m = min_d[static_cast<std::size_t>(orbit_offset[static_cast<std::size_t>(o)] + phase)];
+    m = std::min(m, analysis.transient[v]);
+  }
+  for (const auto m : min_d)
+    if (m != unset) add(m, forever, 1);
+
+  // Tree part: layers keyed by (determined?, depth), members in preorder.
+  // Determined layer L >= 1 is counted on [0, L); undetermined layer L >= 0 on [0, L].
+  const std::int64_t max_depth = k ? *std::max_element(depth.begin(), depth.end()) : 0;
+  const auto layers = static_cast<std::size_t>(2 * (max_depth + 1));
+  auto layer_of = [&](std::size_t v) -> std::int64_t {
+    if (analysis.orbit_of[v] >= 0) return depth[v] == 0 ? -1 : 2 * depth[v];
+    return 2 * depth[v] + 1;
+  };
+  std::vector<std::int64_t> layer_offset(layers + 1, 0);
+  for (std::size_t v = 0; v < k; ++v)
+    if (is_start[v] && layer_of(v) >= 0) ++layer_offset[static_cast<std::size_t>(layer_of(v)) + 1];
+  for (std::size_t l = 0; l < layers; ++l) layer_offset[l + 1] += layer_offset[l];
+  std::vector<StateId> members(static_cast<std::size_t>(layer_offset[layers]));
+  {
+    std::vector<std::int64_t> fill(layer_offset.begin(), layer_offset.end() - 1);
+    for (const StateId v : order) {
+      const auto vi = static_cast<std::size_t>(v);
+      if (is_start[vi] && layer_of(vi) >= 0)
+        members[static_cast<std::size_t>(fill[static_cast<std::size_t>(layer_of(vi))]++)] = v;
+    }
+  }
+  const RangeMin rmq(depth_by_pre);
+  for (std::size_t l = 0; l < layers; ++l) {
+    const auto b = static_cast<std::size_t>(layer_offset[l]);
+    const auto e = static_cast<std::size_t>(layer_offset[l + 1]);
+    if (b == e) continue;
+    const auto depth_l = static_cast<std::int64_t>(l / 2);
+    const bool undetermined = (l % 2) == 1;
+    const std::int64_t end = undetermined ? depth_l + 1 : depth_l;  // exclusive
+    add(0, end, static_cast<std::int64_t>(e - b));
+    for (std::size_t i = b + 1; i < e; ++i) {
+      const auto pa = static_cast<std::size_t>(pre[static_cast<std::size_t>(members[i - 1])]);
+      const auto pb = static_cast<std::size_t>(pre[static_cast<std::size_t>(members[i])]);
+      const std::int64_t lca_depth = rmq.query(pa + 1, pb) - 1;  // -1: different trees
+      add(depth_l - lca_depth, end, -1);
+    }
+  }
+
+  curve.distinct.resize(static_cast<std::size_t>(len));
+  std::int64_t run = 0;
+  for (std::size_t t = 0; t < curve.distinct.size(); ++t) {
+    run += diff[t];
+    curve.distinct[t] = run;
   }
   return curve;
 }

@@ -80,7 +80,8 @@ struct FunctionalAnalysis {
 /// Trajectories that reach a state with unknown destination drop out of the count.
 /// The curve ends at the first t at which every remaining state lies on a cycle (from
 /// then on it is constant) or the set is empty, or at max_strain if that is >= 0.
-/// Cost: the sum over t of distinct[t] (each step maps the current set once).
+/// Computed from merge times of trajectories, not by iterating the set (which costs
+/// Σ_t distinct[t], quadratic in K for deep trees): O(K log K), iterative.
 struct ContractionCurve {
   std::vector<std::int64_t> distinct;
   std::int64_t starts = 0;  ///< number of distinct start states

@@ -143,11 +143,11 @@ std::string report_table(const OrbitReport& r) {
                    f.undetermined, f.undetermined == 1 ? "" : "s");
   o << "γ_t^max = longest transient in the basin (strain units); T = period; <φ_J> over the orbit's states;\n"
        "basin = states that reach the orbit, orbit included; starts = catalog states in the basin\n\n";
-  o << fmt::format("{:>5} {:>6} {:>6} {:>8} {:>10} {:>8} {:>8} {:>10}  {}\n", "orbit", "N",
+  o << fmt::format("{:>5} {:>6} {:>6} {:>8} {:>10} {:>8} {:>8} {:>11}  {}\n", "orbit", "N",
                    "T", "γ_t^max", "<φ_J>", "basin", "starts", "<transient>", "states");
   for (std::size_t k = 0; k < f.orbits.size(); ++k) {
     const auto& orb = f.orbits[k];
-    o << fmt::format("{:>5} {:>6} {:>6} {:>8} {:>10.6f} {:>8} {:>8} {:>10.3f}  {}\n", k, r.n,
+    o << fmt::format("{:>5} {:>6} {:>6} {:>8} {:>10.6f} {:>8} {:>8} {:>11.3f}  {}\n", k, r.n,
                      orb.period(), orb.transient_max, r.orbit_mean_phi_j[k], orb.basin_size,
                      r.orbit_basin_starts[k], r.orbit_mean_transient[k], state_list(orb.states, 12));
   }
