@@ -50,14 +50,12 @@ struct Tally {
   }
 };
 
-JamResult jam_reference(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
   JamResult r;
   Tally tally{r};
   const Disks& disks = pot.disks();
   const int n = pot.n();
-  Cell cell{disks.side_for_phi(opt.phi_start), gamma};
-  x *= 1.0;  // positions are given in this cell
-  double phi = opt.phi_start, dphi = opt.dphi_initial;
+  double phi = disks.phi(cell.L), dphi = opt.dphi_initial;
   int direction = +1;  // +1 compress, −1 decompress
   PackingObjective f(pot, cell);
   while (r.minimizations < opt.max_minimizations) {
@@ -90,12 +88,11 @@ JamResult jam_reference(const Potential& pot, double gamma, Vec x, const Protoco
   return r;
 }
 
-JamResult jam_fast(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
   JamResult r;
   Tally tally{r};
   const Disks& disks = pot.disks();
   const int n = pot.n();
-  Cell cell{disks.side_for_phi(opt.phi_start), gamma};
   PackingObjective f(pot, cell);
   auto relax = [&](Vec& pos, const Cell& c) {
     f.set_cell(c);
@@ -103,17 +100,39 @@ JamResult jam_fast(const Potential& pot, double gamma, Vec x, const ProtocolOpti
     tally.add(s);
     return s;
   };
-  // 1. Relax the random start; it must be unjammed at φ0.
-  if (relax(x, cell).jammed()) {
-    r.failure = "start is jammed at phi_start";
-    return r;
+  // 1. Relax the start. If it is jammed, decompress (doubling the step) until a relaxed
+  //    copy is unjammed; the jammed start then bounds the bracket from above.
+  double phi_lo = disks.phi(cell.L), dphi = opt.fast_dphi_initial;
+  {
+    Vec x0 = x;
+    if (relax(x, cell).jammed()) {
+      const double phi_jammed = phi_lo;
+      double down = opt.fast_dphi_initial;
+      bool found = false;
+      while (!found && down < 0.5 * phi_jammed && r.minimizations < opt.max_minimizations) {
+        Vec xt = x0;
+        Cell ct = cell;
+        rescale(disks, ct, xt, phi_jammed - down);
+        if (!relax(xt, ct).jammed()) {
+          x = std::move(xt);
+          cell = ct;
+          phi_lo = phi_jammed - down;
+          dphi = 0.5 * down;
+          found = true;
+        }
+        down *= 2.0;
+      }
+      if (!found) {
+        r.failure = "start is jammed and decompression did not unjam it";
+        return r;
+      }
+    }
   }
   // 2. Compress from the last unjammed state, halving the step whenever it jams.
   // 3. Once the jammed bracket is narrow, Newton-solve the contact network of the
   //    jammed state for the exact jamming point. A network that is not the one at φ_J
   //    (an extra contact closed by the overshoot) has no zero-residual solution with
   //    positive forces: then refine the bracket further and try again.
-  double phi_lo = opt.phi_start, dphi = opt.fast_dphi_initial;
   Vec x_lo = x;
   JammingPoint jp;
   while (r.minimizations < opt.max_minimizations && dphi > 1e-9) {
@@ -171,10 +190,14 @@ JamResult jam_fast(const Potential& pot, double gamma, Vec x, const ProtocolOpti
 
 }  // namespace
 
-JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
-  if (opt.name == "reference") return jam_reference(pot, gamma, std::move(x), opt);
-  if (opt.name == "fast") return jam_fast(pot, gamma, std::move(x), opt);
+JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
+  if (opt.name == "reference") return jam_reference(pot, cell, std::move(x), opt);
+  if (opt.name == "fast") return jam_fast(pot, cell, std::move(x), opt);
   throw std::invalid_argument("unknown protocol '" + opt.name + "'");
+}
+
+JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
+  return jam_from(pot, Cell{pot.disks().side_for_phi(opt.phi_start), gamma}, std::move(x), opt);
 }
 
 }  // namespace msfam::sim

@@ -56,6 +56,14 @@ struct JamResult {
 /// Run the protocol from positions x at φ = opt.phi_start in a cell of strain gamma.
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt);
 
+/// Re-jam from a given state (cell and positions, e.g. a packing after an affine strain
+/// step, SPEC §5): the protocol starts at the cell's current φ. The reference protocol
+/// starts with Δφ = dphi_initial; the fast one first decompresses (doubling the step
+/// from fast_dphi_initial) until it finds an unjammed state if the start is jammed,
+/// then compresses from below with the bracket it found. For a re-jam after a small
+/// strain step set fast_dphi_initial to ~1e-4 (the start is close to jamming).
+JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt);
+
 /// Uniform random positions in the cell (SPEC §2 step 1): x = L(u + γv), y = Lv.
 template <class Rng>
 Vec random_positions(int n, const Cell& cell, Rng& rng) {
