@@ -7,4 +7,12 @@ add_executable(graph_tests
   test_family_graph.cpp
   test_orbit_report.cpp)
 target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io GTest::gtest_main msfam::warnings)
-gtest_discover_tests(graph_tests)
+gtest_discover_tests(graph_tests PROPERTIES LABELS graph)
+
+# End to end through the msfam binary; map files come from make_test_map (H5Writer).
+add_executable(make_test_map make_test_map.cpp)
+target_link_libraries(make_test_map PRIVATE msfam::graph msfam::io msfam::warnings)
+add_test(NAME graph_orbits_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:msfam>
+                 $<TARGET_FILE:make_test_map> ${PROJECT_SOURCE_DIR}/tools/plot_orbits.py)
+set_tests_properties(graph_orbits_cli PROPERTIES LABELS graph)

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# End-to-end checks of `msfam orbits` on map files written by make_test_map (H5Writer):
+# the table, --json fields, -o REPORT.h5 with provenance, one-line errors with the right
+# exit codes and no output file on failure, thread independence, and plot_orbits.py.
+# Usage: cli_test.sh /path/to/msfam /path/to/make_test_map /path/to/plot_orbits.py
+set -euo pipefail
+MSFAM="$1"
+MAKE_MAP="$2"
+PLOT="$3"
+PY=/usr/bin/python3
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+expect_error() {  # rc args...: must exit rc with exactly one line on stderr, empty stdout
+  local want=$1; shift
+  set +e
+  "$MSFAM" "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  set -e
+  [ "$rc" -eq "$want" ] || fail "expected exit $want, got $rc: $*"
+  [ "$(grep -c 'error' "$T/err")" -eq 1 ] || fail "expected one error line for: $* -- got: $(cat "$T/err")"
+  [ ! -s "$T/out" ] || fail "stdout not empty for: $*"
+}
+
+"$MAKE_MAP" small "$T/small.h5"
+"$MAKE_MAP" noisy "$T/noisy.h5"
+"$MAKE_MAP" bad_dest "$T/bad.h5"
+"$MAKE_MAP" no_phi "$T/nophi.h5"
+"$MAKE_MAP" random "$T/random.h5" 5000 7
+
+# Usage errors: exit 2.
+expect_error 2 orbits
+expect_error 2 orbits --map "$T/small.h5" --classes sometimes
+expect_error 2 orbits --map "$T/small.h5" --threads -3
+expect_error 2 orbits --map "$T/small.h5" --contraction-strain -5
+# Bad input: exit 1, no report written.
+expect_error 1 orbits --map "$T/bad.h5" -o "$T/r.h5"
+grep -q 'dest\[3\] = 17' "$T/err" || fail "bad dest message: $(cat "$T/err")"
+expect_error 1 orbits --map "$T/nophi.h5" -o "$T/r.h5"
+grep -q 'missing dataset /map/phi_j' "$T/err" || fail "missing phi message: $(cat "$T/err")"
+expect_error 1 orbits --map "$T/does-not-exist.h5" -o "$T/r.h5"
+[ ! -e "$T/r.h5" ] || fail "a report was written by a failed run"
+ls "$T" | grep -q tmp && fail "temporary file left behind"
+
+# Table.
+"$MSFAM" orbits --map "$T/small.h5" >"$T/table.txt" 2>/dev/null
+grep -q "2 periodic orbits" "$T/table.txt" || fail "table: $(cat "$T/table.txt")"
+
+# JSON and report.
+"$MSFAM" orbits --map "$T/small.h5" --json -o "$T/report.h5" >"$T/small.json" 2>"$T/err"
+[ "$(wc -l <"$T/small.json")" -eq 1 ] || fail "--json must print one line"
+$PY - "$T/small.json" "$T/report.h5" <<'PYEOF' || fail "small map JSON/report"
+import json, sys, h5py
+j = json.load(open(sys.argv[1]))
+assert j["n"] == 6 and j["states"] == 6 and j["undetermined"] == 1, j
+o = j["orbits"]
+assert [x["period"] for x in o] == [1, 2], o
+assert o[0]["transient_max"] == 2 and o[0]["basin_size"] == 3 and o[0]["states"] == [2], o
+assert abs(o[1]["mean_phi_j"] - 0.825) < 1e-12, o
+assert j["contraction"]["distinct"] == [5, 4, 3], j
+assert "classes" not in j
+with h5py.File(sys.argv[2]) as f:
+    assert f.attrs["stage"] == "orbits"
+    assert "orbits --map" in f.attrs["command_line"]
+    assert json.loads(f.attrs["parameters"])["classes"] == "auto"
+    assert list(f["/states/transient"][:]) == [2, 1, 0, 0, 0, -1]
+PYEOF
+
+# Splitting map: closed classes and absorption in the JSON.
+"$MSFAM" orbits --map "$T/noisy.h5" --json 2>/dev/null >"$T/noisy.json"
+$PY - "$T/noisy.json" <<'PYEOF' || fail "noisy map JSON"
+import json, sys
+j = json.load(open(sys.argv[1]))
+c = j["classes"]
+assert c["splitting"] and c["absorption_solved"], c
+assert [x["states"] for x in c["closed"]] == [[1], [3]], c
+assert abs(c["closed"][0]["start_probability"] - 1.75 / 3) < 1e-12, c
+PYEOF
+"$MSFAM" orbits --map "$T/small.h5" --classes always --json 2>/dev/null | grep -q '"closed"' \
+  || fail "--classes always"
+
+# Thread count does not change anything.
+a="$("$MSFAM" orbits --map "$T/random.h5" --json --threads 1 2>/dev/null)"
+b="$("$MSFAM" orbits --map "$T/random.h5" --json --threads 2 2>/dev/null)"
+[ "$a" = "$b" ] || fail "--threads changed the result"
+
+# Plots.
+"$MSFAM" orbits --map "$T/random.h5" -o "$T/random-report.h5" >/dev/null 2>&1
+$PY "$PLOT" "$T/random-report.h5" -o "$T/plots" >/dev/null
+[ -s "$T/plots/random-report_tree.png" ] || fail "no tree plot"
+[ -s "$T/plots/random-report_contraction.png" ] || fail "no contraction plot"
+set +e
+$PY "$PLOT" "$T/small.h5" -o "$T/plots" 2>"$T/err"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "plot of a non-report must fail, got $rc"
+echo "orbits CLI: all checks passed"
