@@ -76,22 +76,22 @@ def plot_tree(r, out_png, max_states):
     seen = reached_from_starts(dest, d, det)
     tree = np.flatnonzero(seen & (d > 0))
     if len(tree) > max_states:
-        print(f"plot_orbits: {len(tree)} tree states, drawing the first {max_states} "
-              "(--max-states)", file=sys.stderr)
-        tree = tree[:max_states]
+        # Keep the states closest to lock-in (smallest transient): the part of the tree
+        # next to the orbits, which is what the diagram is read for.
+        print(f"plot_orbits: {len(tree)} tree states, drawing the {max_states} with the "
+              "smallest transient (--max-states)", file=sys.stderr)
+        tree = tree[np.argsort(d[tree], kind="stable")[:max_states]]
     x = p - d  # shifted strain of every state (valid where orbit >= 0)
     colors = plt.get_cmap("tab10")
     fig, ax = plt.subplots(figsize=(10, 6), dpi=120)
     n_orbits = len(r["period"])
     tmax = int(max(r["period"].max() if n_orbits else 1, 2))
-    # Tree edges u -> dest[u]: from γ' to γ' + 1.
-    segs, cols = [], []
-    for u in tree:
-        v = int(dest[u])
-        # the successor's shifted strain is x[u] + 1 in the tree; on the orbit (d[v] = 0)
-        # it is p[v] = x[u] + 1 as well, by construction.
-        segs.append([(x[u], phi[u]), (x[u] + 1, phi[v])])
-        cols.append(colors(int(orbit[u]) % 10))
+    # Tree edges u -> dest[u], from γ' to γ' + 1 (on the orbit, d = 0, the successor sits
+    # at p = γ' + 1 as well, by construction).
+    cmap_idx = orbit[tree] % 10
+    cols = colors(cmap_idx)
+    segs = np.stack([np.column_stack([x[tree], phi[tree]]),
+                     np.column_stack([x[tree] + 1, phi[dest[tree]]])], axis=1)
     ax.add_collection(LineCollection(segs, colors=cols, linewidths=0.6, alpha=0.6))
     # Orbits: shown for two full periods (at least 2 strain units) from γ' = 0.
     for o in range(n_orbits):
@@ -104,10 +104,10 @@ def plot_tree(r, out_png, max_states):
         ax.plot(g, ys, "-o", color=colors(o % 10), lw=1.8, ms=3,
                 label=f"orbit {o}: T={T}, ⟨φ_J⟩={phi[states].mean():.4f}, "
                       f"starts={int(np.sum(orbit[det] == o))}")
-    if len(tree):
-        ax.scatter(x[tree], phi[tree], s=4, c=[colors(int(orbit[u]) % 10) for u in tree], zorder=3)
+    if 0 < len(tree) <= 5000:  # dots only while they stay readable
+        ax.scatter(x[tree], phi[tree], s=4, c=cols, zorder=3)
     starts_tree = det[d[det] > 0]
-    if len(starts_tree):
+    if 0 < len(starts_tree) <= 5000:
         ax.scatter(x[starts_tree], phi[starts_tree], s=14, facecolors="none",
                    edgecolors="k", lw=0.5, zorder=4, label="start states")
     lo = min(x[tree].min() if len(tree) else 0, 0) - 0.5
@@ -145,8 +145,8 @@ def main(argv=None):
     ap.add_argument("report", help="REPORT.h5 written by `msfam orbits -o`")
     ap.add_argument("-o", "--outdir", help="output directory (default: beside the report)")
     ap.add_argument("--prefix", help="file name prefix (default: the report's name)")
-    ap.add_argument("--max-states", type=int, default=200000,
-                    help="draw at most this many tree states (default 200000)")
+    ap.add_argument("--max-states", type=int, default=20000,
+                    help="draw at most this many tree states (default 20000)")
     a = ap.parse_args(argv)
     try:
         r = read_report(a.report)
