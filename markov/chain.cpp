@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <Eigen/UmfPackSupport>
+#include <umfpack.h>
 #include <fmt/core.h>
 
 #include "markov/rng.hpp"
@@ -97,8 +98,29 @@ Chain chain_from_counts(std::int64_t states, const std::vector<std::int64_t>& fr
   return c;
 }
 
+void chain_step(const Chain& c, const Eigen::VectorXd& p, Eigen::VectorXd& q, int threads) {
+  // q_i = Σ_j Pᵀ_ij p_j, one row per i: written out rather than Eigen's product so that the
+  // thread count is explicit (Eigen's internal OpenMP product spins badly when the cores
+  // are shared) and small chains stay serial (a fork/join costs more than 10^5 products).
+  const int K = static_cast<int>(c.states);
+  q.resize(K);
+  const auto* outer = c.Pt.outerIndexPtr();
+  const auto* inner = c.Pt.innerIndexPtr();
+  const auto* val = c.Pt.valuePtr();
+  const double* pp = p.data();
+  double* qq = q.data();
+  const bool parallel = threads > 1 && c.Pt.nonZeros() >= 200000;
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
+  for (int i = 0; i < K; ++i) {
+    double s = 0;
+    for (int e = outer[i]; e < outer[i + 1]; ++e) s += val[e] * pp[inner[e]];
+    qq[i] = s;
+  }
+}
+
 Eigen::VectorXd chain_step(const Chain& c, const Eigen::VectorXd& p) {
-  Eigen::VectorXd q = c.Pt * p;
+  Eigen::VectorXd q;
+  chain_step(c, p, q, 1);
   return q;
 }
 
@@ -170,7 +192,37 @@ ChainClasses chain_classes(const Chain& c) {
   return cl;
 }
 
-StationaryResult stationary_direct(const Chain& c, const Eigen::VectorXd& p0_in) {
+namespace {
+// UMFPACK's own estimate of the numeric factorisation size (bytes) after its symbolic
+// analysis (column ordering by COLAMD/AMD), called directly because Eigen's wrapper keeps
+// the Info array private.
+double lu_bytes_estimate(const SparseCM& A) {
+  void* symbolic = nullptr;
+  double info[UMFPACK_INFO];
+  const int status = umfpack_di_symbolic(static_cast<int>(A.rows()), static_cast<int>(A.cols()),
+                                         A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(),
+                                         &symbolic, nullptr, info);
+  if (symbolic) umfpack_di_free_symbolic(&symbolic);
+  if (status != UMFPACK_OK) return 0;  // let the real factorisation report the problem
+  return info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+}
+
+Eigen::VectorXd umfpack_solve(const SparseCM& A, const Eigen::VectorXd& rhs, double max_lu_bytes,
+                              const std::string& what) {
+  const double est = lu_bytes_estimate(A);
+  if (est > max_lu_bytes)
+    throw DirectSolveTooLarge(fmt::format("direct solve of {} ({} states) skipped: UMFPACK estimates "
+                                          "{:.3g} GB of LU factors (limit {:.3g} GB)",
+                                          what, A.rows(), est / 1e9, max_lu_bytes / 1e9));
+  Eigen::UmfPackLU<SparseCM> lu;
+  lu.compute(A);
+  if (lu.info() != Eigen::Success) throw std::runtime_error("UMFPACK failed to factorise " + what);
+  Eigen::VectorXd x = lu.solve(rhs);
+  return x;
+}
+}  // namespace
+
+StationaryResult stationary_direct(const Chain& c, const Eigen::VectorXd& p0_in, double max_lu_bytes) {
   const auto t0 = std::chrono::steady_clock::now();
   const int K = static_cast<int>(c.states);
   const Eigen::VectorXd p0 = start_distribution(c, p0_in);
@@ -210,12 +262,9 @@ StationaryResult stationary_direct(const Chain& c, const Eigen::VectorXd& p0_in)
     SparseCM A(nT, nT);
     A.setFromTriplets(trip.begin(), trip.end());
     A.makeCompressed();
-    Eigen::UmfPackLU<SparseCM> lu;
-    lu.compute(A);
-    if (lu.info() != Eigen::Success) throw std::runtime_error("UMFPACK failed to factorise I - Q");
     Eigen::VectorXd rhs(nT);
     for (int t = 0; t < nT; ++t) rhs[t] = p0[transient_list[t]];
-    const Eigen::VectorXd z = lu.solve(rhs);
+    const Eigen::VectorXd z = umfpack_solve(A, rhs, max_lu_bytes, "the transient block I - Q");
     for (int t = 0; t < nT; ++t) {
       const int i = transient_list[t];
       for (int e = outer[i]; e < outer[i + 1]; ++e)
@@ -236,27 +285,37 @@ StationaryResult stationary_direct(const Chain& c, const Eigen::VectorXd& p0_in)
       r.pi[mem[0]] = a[cc];
       continue;
     }
-    // (P_c^T − I) x = 0 with row 0 replaced by Σ x = 1. Entry (row j, col i) = P_ij − δ_ij.
+    // (P_c^T − I) x = 0 with the equation of one state r replaced by the normalisation
+    // x_r = 1; x is rescaled to Σ x = 1 afterwards. (Replacing it by Σ x = 1 instead puts a
+    // dense row of ones into the matrix, which UMFPACK's orderings cannot keep sparse: 25×
+    // slower at 4000 states of a banded chain.) r is the state with the largest inflow
+    // Σ_i P_ir, a cheap guess at a state with a large stationary weight, so that the pinned
+    // value is far from underflow. Entry (row j, col i) = P_ij − δ_ij.
+    int rloc = 0;
+    {
+      std::vector<double> inflow(n, 0.0);
+      for (int li = 0; li < n; ++li)
+        for (int e = outer[mem[li]]; e < outer[mem[li] + 1]; ++e) inflow[local[inner[e]]] += val[e];
+      rloc = static_cast<int>(std::max_element(inflow.begin(), inflow.end()) - inflow.begin());
+    }
     std::vector<Triplet> trip;
+    trip.emplace_back(rloc, rloc, 1.0);
     for (int li = 0; li < n; ++li) {
       const int i = mem[li];
-      trip.emplace_back(0, li, 1.0);
-      if (li != 0) trip.emplace_back(li, li, -1.0);
+      if (li != rloc) trip.emplace_back(li, li, -1.0);
       for (int e = outer[i]; e < outer[i + 1]; ++e) {
         const int lj = local[inner[e]];  // same class: closed
-        if (lj != 0) trip.emplace_back(lj, li, val[e]);
+        if (lj != rloc) trip.emplace_back(lj, li, val[e]);
       }
     }
     SparseCM A(n, n);
     A.setFromTriplets(trip.begin(), trip.end());
     A.makeCompressed();
-    Eigen::UmfPackLU<SparseCM> lu;
-    lu.compute(A);
-    if (lu.info() != Eigen::Success)
-      throw std::runtime_error(fmt::format("UMFPACK failed on closed class {} ({} states)", cc, n));
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-    rhs[0] = 1;
-    const Eigen::VectorXd x = lu.solve(rhs);
+    rhs[rloc] = 1;
+    Eigen::VectorXd x = umfpack_solve(A, rhs, max_lu_bytes, fmt::format("closed class {}", cc));
+    x = x.cwiseMax(0.0);  // rounding can leave −1e-17 on tiny weights
+    x /= x.sum();
     for (int li = 0; li < n; ++li) r.pi[mem[li]] = a[cc] * std::max(0.0, x[li]);
   }
   // Clamping of ~1e-17 negatives and rounding: renormalise.
@@ -267,15 +326,26 @@ StationaryResult stationary_direct(const Chain& c, const Eigen::VectorXd& p0_in)
 }
 
 StationaryResult stationary_power(const Chain& c, double tol, std::int64_t max_iter,
-                                  const Eigen::VectorXd& p0) {
+                                  const Eigen::VectorXd& p0, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   StationaryResult r;
   r.method = "power";
+  const auto cl = chain_classes(c);
+  r.closed_classes = cl.closed_classes;
+  r.transient = cl.transient;
+  // A closed class with a self-loop is aperiodic (gcd of cycle lengths includes 1). Only if
+  // some closed class has none (e.g. a deterministic orbit) iterate the lazy chain
+  // ½(I + P), whose stationary distributions are the same and which is aperiodic; the lazy
+  // chain mixes about half as fast, so it is not used when it is not needed.
+  std::vector<char> has_loop(cl.closed_classes, 0);
+  for (int i = 0; i < c.P.outerSize(); ++i)
+    if (cl.closed_id[i] >= 0 && c.P.coeff(i, i) > 0) has_loop[cl.closed_id[i]] = 1;
+  r.lazy = std::find(has_loop.begin(), has_loop.end(), 0) != has_loop.end();
   Eigen::VectorXd p = start_distribution(c, p0), q(p.size());
   r.converged = false;
   for (r.iterations = 0; r.iterations < max_iter;) {
-    q.noalias() = c.Pt * p;
-    q = 0.5 * (q + p);
+    chain_step(c, p, q, threads);
+    if (r.lazy) q = 0.5 * (q + p);
     ++r.iterations;
     const double d = (q - p).lpNorm<1>();
     p.swap(q);
@@ -286,9 +356,6 @@ StationaryResult stationary_power(const Chain& c, double tol, std::int64_t max_i
   }
   r.pi = p / p.sum();
   r.residual = residual_l1(c, r.pi);
-  const auto cl = chain_classes(c);
-  r.closed_classes = cl.closed_classes;
-  r.transient = cl.transient;
   r.seconds = seconds_since(t0);
   return r;
 }
@@ -297,7 +364,7 @@ std::int64_t significant_states(const Eigen::VectorXd& pi, double threshold) {
   return (pi.array() > threshold).count();
 }
 
-Chain random_chain(std::int64_t states, int extra, std::uint64_t seed) {
+Chain random_chain(std::int64_t states, int extra, std::uint64_t seed, std::int64_t window) {
   if (states < 2 || extra < 0) throw std::invalid_argument("random_chain: need states >= 2, extra >= 0");
   std::vector<Triplet> trip;
   trip.reserve(static_cast<std::size_t>(states) * (extra + 2));
@@ -309,8 +376,16 @@ Chain random_chain(std::int64_t states, int extra, std::uint64_t seed) {
     const int ii = static_cast<int>(i);
     trip.emplace_back(ii, static_cast<int>((i + 1) % states), w[0] / s);
     trip.emplace_back(ii, ii, w[1] / s);
-    for (int e = 0; e < extra; ++e)
-      trip.emplace_back(ii, static_cast<int>(g() % static_cast<std::uint64_t>(states)), w[e + 2] / s);
+    for (int e = 0; e < extra; ++e) {
+      std::int64_t j;
+      if (window <= 0 || 2 * window + 1 >= states) {
+        j = static_cast<std::int64_t>(g() % static_cast<std::uint64_t>(states));
+      } else {
+        const auto off = static_cast<std::int64_t>(g() % static_cast<std::uint64_t>(2 * window + 1)) - window;
+        j = ((i + off) % states + states) % states;
+      }
+      trip.emplace_back(ii, static_cast<int>(j), w[e + 2] / s);
+    }
   }
   SparseRM P(states, states);
   P.setFromTriplets(trip.begin(), trip.end());

@@ -4,6 +4,7 @@
 // File schemas: data/schema/tapping.md. Parameters, defaults and their reasons:
 // markov/tapping.hpp and markov/README.md.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -280,6 +281,7 @@ struct ChainOptions {
   double threshold = 1e-6;
   double tol = 1e-14;
   std::int64_t max_iter = 1000000;
+  double max_lu_gb = 2.0;
   bool json = false;
   int threads = 0;
 };
@@ -288,8 +290,8 @@ void run_chain(const ChainOptions& o) {
   if (!(o.threshold >= 0)) throw UsageError(fmt::format("--threshold must be >= 0, got {}", o.threshold));
   if (!(o.tol > 0)) throw UsageError(fmt::format("--tol must be > 0, got {}", o.tol));
   if (o.max_iter < 1) throw UsageError(fmt::format("--max-iter must be >= 1, got {}", o.max_iter));
+  if (!(o.max_lu_gb > 0)) throw UsageError(fmt::format("--max-lu-gb must be > 0, got {}", o.max_lu_gb));
   const int threads = msfam::cli::resolve_threads(o.threads);
-  Eigen::setNbThreads(threads);
   std::unique_ptr<msfam::io::H5Reader> in;
   try {
     in = std::make_unique<msfam::io::H5Reader>(o.input);
@@ -309,16 +311,34 @@ void run_chain(const ChainOptions& o) {
     throw UsageError(fmt::format("{}: {}", o.input, e.what()));
   }
   K = c.states;
-  const auto direct = mk::stationary_direct(c);
-  const auto power = mk::stationary_power(c, o.tol, o.max_iter);
-  const double diff = (direct.pi - power.pi).lpNorm<1>();
+  msfam::cli::Progress bar("master chain", 2);
+  std::string direct_skipped;
+  mk::StationaryResult direct;
+  try {
+    direct = mk::stationary_direct(c, {}, o.max_lu_gb * 1e9);
+  } catch (const mk::DirectSolveTooLarge& e) {
+    direct_skipped = e.what();  // π then comes from power iteration alone
+  }
+  bar.tick();
+  const auto power = mk::stationary_power(c, o.tol, o.max_iter, {}, threads);
+  bar.tick();
+  bar.finish();
+  if (!direct_skipped.empty()) {
+    std::fprintf(stderr, "msfam: warning: %s; using power iteration\n", direct_skipped.c_str());
+    direct.pi = power.pi;
+    direct.residual = power.residual;
+    direct.method = "power";
+  }
+  const double diff = direct_skipped.empty() ? (direct.pi - power.pi).lpNorm<1>()
+                                             : std::numeric_limits<double>::quiet_NaN();
   const auto cl = mk::chain_classes(c);
   const std::int64_t significant = mk::significant_states(direct.pi, o.threshold);
   std::int64_t unobserved = 0;
   for (auto b : c.observed) unobserved += b == 0;
 
   msfam::io::H5Writer out(o.output);
-  out.write("/chain/pi_direct", to_vec(direct.pi));
+  out.write("/chain/pi", to_vec(direct.pi));
+  if (direct_skipped.empty()) out.write("/chain/pi_direct", to_vec(direct.pi));
   out.write("/chain/pi_power", to_vec(power.pi));
   out.write("/chain/observed", c.observed);
   std::vector<std::int64_t> closed(cl.closed_id.begin(), cl.closed_id.end());
@@ -357,6 +377,8 @@ void run_chain(const ChainOptions& o) {
   out.attr("/chain", "power_iterations", power.iterations);
   out.attr("/chain", "power_converged", static_cast<std::int64_t>(power.converged));
   out.attr("/chain", "l1_direct_vs_power", diff);
+  out.attr("/chain", "method", direct.method);
+  out.attr("/chain", "power_lazy", static_cast<std::int64_t>(power.lazy));
   out.attr("/chain", "mean_phi_j", mean_phi);
   out.attr("/chain", "seconds_direct", direct.seconds);
   out.attr("/chain", "seconds_power", power.seconds);
@@ -379,7 +401,9 @@ void run_chain(const ChainOptions& o) {
                             {"residual_power", power.residual},
                             {"power_iterations", power.iterations},
                             {"power_converged", power.converged},
-                            {"l1_direct_vs_power", diff},
+                            {"l1_direct_vs_power", std::isnan(diff) ? nlohmann::json(nullptr) : nlohmann::json(diff)},
+                            {"method", direct.method},
+                            {"power_lazy", power.lazy},
                             {"mean_phi_j", std::isnan(mean_phi) ? nlohmann::json(nullptr) : nlohmann::json(mean_phi)},
                             {"seconds_direct", direct.seconds},
                             {"seconds_power", power.seconds}});
@@ -417,6 +441,8 @@ void setup(CLI::App& app) {
   ch->add_option("--threshold", ch_o->threshold, "stationary weight counted as non-negligible [1e-6]");
   ch->add_option("--tol", ch_o->tol, "power iteration: stop when ||p_{n+1} - p_n||_1 < tol [1e-14]");
   ch->add_option("--max-iter", ch_o->max_iter, "power iteration: maximum iterations [1e6]");
+  ch->add_option("--max-lu-gb", ch_o->max_lu_gb,
+                 "skip the direct solve if UMFPACK estimates larger LU factors (GB) [2]");
   ch->add_flag("--json", ch_o->json, "print a JSON summary on stdout");
   msfam::cli::add_threads_option(*ch, ch_o->threads);
   ch->callback([ch_o] { run_chain(*ch_o); });
