@@ -4,10 +4,18 @@
 add_executable(graph_tests
   test_functional_graph.cpp
   test_stochastic_map.cpp
+  test_stochastic_brute.cpp
   test_family_graph.cpp
   test_orbit_report.cpp)
-target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io GTest::gtest_main msfam::warnings)
+target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io Eigen3::Eigen GTest::gtest_main
+                      msfam::warnings)
 gtest_discover_tests(graph_tests PROPERTIES LABELS graph)
+
+# Long validation: many more seeds of the same brute-force comparisons (`ctest -L long`).
+add_executable(graph_tests_long test_long.cpp)
+target_link_libraries(graph_tests_long PRIVATE msfam::graph Eigen3::Eigen GTest::gtest_main
+                      msfam::warnings)
+gtest_discover_tests(graph_tests_long PROPERTIES LABELS "long;graph")
 
 # End to end through the msfam binary; map files come from make_test_map (H5Writer).
 add_executable(make_test_map make_test_map.cpp)
