@@ -9,6 +9,8 @@
 // --threads is accepted for uniformity with the other stages.
 #include <iostream>
 
+#include <unistd.h>
+
 #include "graph/orbit_report.hpp"
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
@@ -24,6 +26,13 @@ struct Options {
   std::int64_t contraction_strain = -1;
   int threads = 0;
 };
+
+// Progress notes go to stderr, and only when it is a terminal (like cli::Progress), so a
+// failing run prints exactly its one-line error.
+void note(const std::string& what) {
+  static const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (tty) std::cerr << "orbits: " << what << "\n";
+}
 
 void run(const Options& opt) {
   namespace g = msfam::graph;
@@ -42,9 +51,9 @@ void run(const Options& opt) {
   ro.contraction_max_strain = opt.contraction_strain;
 
   const double t0 = msfam::cli::now_seconds();
-  std::cerr << "orbits: reading " << opt.map << "\n";
+  note("reading " + opt.map);
   const g::TransitionMap map = g::read_transition_map(opt.map);
-  std::cerr << "orbits: analysing " << map.states() << " states\n";
+  note("analysing " + std::to_string(map.states()) + " states");
   const g::OrbitReport report = g::make_orbit_report(map, ro);
 
   if (!opt.output.empty()) {
@@ -55,13 +64,13 @@ void run(const Options& opt) {
                                   {"contraction_strain", opt.contraction_strain}});
     g::write_report(out, report);
     out.commit();
-    std::cerr << "orbits: wrote " << opt.output << "\n";
+    note("wrote " + opt.output);
   }
   if (opt.json)
     msfam::cli::print_json(g::report_json(report));
   else
     std::cout << g::report_table(report);
-  std::cerr << "orbits: done in " << msfam::cli::now_seconds() - t0 << " s\n";
+  note("done in " + std::to_string(msfam::cli::now_seconds() - t0) + " s");
 }
 
 void setup(CLI::App& sub) {

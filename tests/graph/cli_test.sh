@@ -19,7 +19,8 @@ expect_error() {  # rc args...: must exit rc with exactly one line on stderr, em
   local rc=$?
   set -e
   [ "$rc" -eq "$want" ] || fail "expected exit $want, got $rc: $*"
-  [ "$(grep -c 'error' "$T/err")" -eq 1 ] || fail "expected one error line for: $* -- got: $(cat "$T/err")"
+  [ "$(wc -l <"$T/err")" -eq 1 ] || fail "expected one stderr line for: $* -- got: $(cat "$T/err")"
+  grep -q '^msfam: error: ' "$T/err" || fail "not an error line: $(cat "$T/err")"
   [ ! -s "$T/out" ] || fail "stdout not empty for: $*"
 }
 
