@@ -467,62 +467,80 @@ TapResult TapModel::run(int threads, const std::function<void(std::int64_t)>& on
   res.volume.reserve(T);
   res.phi.reserve(T);
   res.entropy.reserve(T);
-  std::vector<double> partial(static_cast<std::size_t>(blocks_) * S * 2);
+  std::vector<double> partial;
   std::vector<BlockStats> stats(blocks_);
   const double phi_num = p_.v_solid * p_.subdomains;
   std::int64_t done = 0;
 
-  for (int pl = 0; pl < plateaus; ++pl) {
+  // Plateaus are processed in chunks of up to 2^16 steps: inside a chunk every block runs
+  // all its plateaus without synchronisation (one fork/join per chunk rather than per
+  // plateau, which matters when the cores are shared and a barrier can cost a time slice);
+  // blocks are handed out dynamically, which changes only who computes a block, not what.
+  auto plateau_lambda = [&](int pl) {
     const int ramp = pl / n, i = pl % n;
-    const int gi = ramp % 2 == 0 ? i : n - 1 - i;
-    const double lambda = p_.lambda_at(gi);
-    const auto K = kernel(p_, C_, lambda);
+    return p_.lambda_at(ramp % 2 == 0 ? i : n - 1 - i);
+  };
+  const int chunk = std::max(1, 65536 / S);
+  partial.assign(static_cast<std::size_t>(blocks_) * chunk * S * 2, 0.0);
+  for (int pl0 = 0; pl0 < plateaus; pl0 += chunk) {
+    const int pl1 = std::min(plateaus, pl0 + chunk);
+    const std::size_t chunk_steps = static_cast<std::size_t>(pl1 - pl0) * S;
+    std::vector<std::vector<double>> K(pl1 - pl0);
+    for (int pl = pl0; pl < pl1; ++pl) K[pl - pl0] = kernel(p_, C_, plateau_lambda(pl));
 #pragma omp parallel num_threads(threads)
     {
       std::vector<double> M(blk_mm), Pn(blk_m);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 1)
       for (int blk = 0; blk < blocks_; ++blk) {
-        // M = I + W − diag(column sums); padding lanes have r_w = 0, so M = I there.
         const double* rwb = rw_.data() + blk * blk_mm;
-        for (int k = 0; k < m; ++k)
-          for (int kp = 0; kp < m; ++kp) {
-            const double kv = K[static_cast<std::size_t>(k) * m + kp];
-            for (int b = 0; b < kLanes; ++b) {
-              const std::size_t idx = (static_cast<std::size_t>(k) * m + kp) * kLanes + b;
-              M[idx] = kv * rwb[idx];
+        for (int pl = pl0; pl < pl1; ++pl) {
+          // M = I + W − diag(column sums); padding lanes have r_w = 0, so M = I there.
+          const auto& Kp = K[pl - pl0];
+          for (int k = 0; k < m; ++k)
+            for (int kp = 0; kp < m; ++kp) {
+              const double kv = Kp[static_cast<std::size_t>(k) * m + kp];
+              for (int b = 0; b < kLanes; ++b) {
+                const std::size_t idx = (static_cast<std::size_t>(k) * m + kp) * kLanes + b;
+                M[idx] = kv * rwb[idx];
+              }
             }
-          }
-        for (int kp = 0; kp < m; ++kp)
-          for (int b = 0; b < kLanes; ++b) {
-            double s = 0;
-            for (int k = 0; k < m; ++k) s += M[(static_cast<std::size_t>(k) * m + kp) * kLanes + b];
-            M[(static_cast<std::size_t>(kp) * m + kp) * kLanes + b] = 1 - s;
-          }
-        run_block(m, S, M.data(), vol_.data() + blk * blk_m, valid.data() + blk * kLanes,
-                  P.data() + blk * blk_m, Pn.data(), partial.data() + static_cast<std::size_t>(blk) * S * 2,
-                  stats[blk]);
+          for (int kp = 0; kp < m; ++kp)
+            for (int b = 0; b < kLanes; ++b) {
+              double s = 0;
+              for (int k = 0; k < m; ++k) s += M[(static_cast<std::size_t>(k) * m + kp) * kLanes + b];
+              M[(static_cast<std::size_t>(kp) * m + kp) * kLanes + b] = 1 - s;
+            }
+          run_block(m, S, M.data(), vol_.data() + blk * blk_m, valid.data() + blk * kLanes,
+                    P.data() + blk * blk_m, Pn.data(),
+                    partial.data() + (blk * chunk_steps + static_cast<std::size_t>(pl - pl0) * S) * 2,
+                    stats[blk]);
+        }
       }
     }
     // Fixed-order reduction over blocks: independent of the thread count.
-    for (int s = 0; s < S; ++s) {
-      double V = 0, H = 0;
-      for (int blk = 0; blk < blocks_; ++blk) {
-        V += partial[(static_cast<std::size_t>(blk) * S + s) * 2];
-        H += partial[(static_cast<std::size_t>(blk) * S + s) * 2 + 1];
+    for (int pl = pl0; pl < pl1; ++pl) {
+      const double lambda = plateau_lambda(pl);
+      for (int s = 0; s < S; ++s) {
+        const std::size_t t = static_cast<std::size_t>(pl - pl0) * S + s;
+        double V = 0, H = 0;
+        for (int blk = 0; blk < blocks_; ++blk) {
+          V += partial[(blk * chunk_steps + t) * 2];
+          H += partial[(blk * chunk_steps + t) * 2 + 1];
+        }
+        res.lambda.push_back(lambda);
+        res.volume.push_back(V);
+        res.phi.push_back(phi_num / V);
+        res.entropy.push_back(H);
       }
-      res.lambda.push_back(lambda);
-      res.volume.push_back(V);
-      res.phi.push_back(phi_num / V);
-      res.entropy.push_back(H);
+      done += S;
+      res.plateau_lambda.push_back(lambda);
+      res.plateau_phi.push_back(res.phi.back());
+      res.plateau_volume.push_back(res.volume.back());
+      res.plateau_entropy.push_back(res.entropy.back());
+      res.plateau_ramp.push_back(pl / n);
+      res.plateau_end_step.push_back(done);
+      if (on_plateau) on_plateau(done);
     }
-    done += S;
-    res.plateau_lambda.push_back(lambda);
-    res.plateau_phi.push_back(res.phi.back());
-    res.plateau_volume.push_back(res.volume.back());
-    res.plateau_entropy.push_back(res.entropy.back());
-    res.plateau_ramp.push_back(ramp);
-    res.plateau_end_step.push_back(done);
-    if (on_plateau) on_plateau(done);
   }
 
   res.min_probability = std::numeric_limits<double>::infinity();
