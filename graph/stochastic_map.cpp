@@ -8,8 +8,8 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/UmfPackSupport>
-#include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
+#include <boost/range/iterator_range.hpp>
 
 #ifdef BOOST_RECURSIVE_DFS
 #error "graph/: strong_components must run on Boost's iterative DFS (10^6-state maps)"
@@ -56,15 +56,10 @@ void validate(const TransitionCounts& c) {
 
 }  // namespace
 
-StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
-                                      const StochasticOptions& options) {
+TransitionGraph make_transition_graph(const TransitionCounts& counts) {
   validate(counts);
   const auto k = static_cast<std::size_t>(counts.states);
-  StochasticAnalysis a;
-  a.states = counts.states;
-
-  // Aggregate into sorted unique edges with summed counts: the CSR form used below and by
-  // Boost's compressed_sparse_row_graph.
+  // Sorted unique edges with summed counts (zero counts dropped), then probabilities.
   std::vector<std::size_t> order;
   order.reserve(counts.from.size());
   for (std::size_t e = 0; e < counts.from.size(); ++e)
@@ -73,33 +68,36 @@ StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
     return std::pair(counts.from[x], counts.to[x]) < std::pair(counts.from[y], counts.to[y]);
   });
   std::vector<std::pair<std::size_t, std::size_t>> edges;
-  std::vector<double> weight;  // summed counts, then probabilities
+  std::vector<TransitionEdge> props;
+  std::vector<std::int64_t> out_total(k, 0);
   for (const std::size_t e : order) {
     const auto u = static_cast<std::size_t>(counts.from[e]);
     const auto v = static_cast<std::size_t>(counts.to[e]);
-    if (!edges.empty() && edges.back() == std::pair(u, v))
-      weight.back() += static_cast<double>(counts.count[e]);
-    else {
+    out_total[u] += counts.count[e];
+    if (!edges.empty() && edges.back() == std::pair(u, v)) {
+      props.back().count += counts.count[e];
+    } else {
       edges.emplace_back(u, v);
-      weight.push_back(static_cast<double>(counts.count[e]));
+      props.push_back({counts.count[e], 0.0});
     }
   }
-  a.edges = static_cast<std::int64_t>(edges.size());
-  std::vector<std::size_t> row(k + 1, 0);
-  for (const auto& [u, v] : edges) ++row[u + 1];
-  for (std::size_t i = 0; i < k; ++i) {
-    if (row[i + 1] > 1) a.splitting = true;
-    row[i + 1] += row[i];
-  }
-  for (std::size_t i = 0; i < k; ++i) {
-    double total = 0.0;
-    for (std::size_t e = row[i]; e < row[i + 1]; ++e) total += weight[e];
-    for (std::size_t e = row[i]; e < row[i + 1]; ++e) weight[e] /= total;
-  }
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    props[e].probability = static_cast<double>(props[e].count) /
+                           static_cast<double>(out_total[edges[e].first]);
+  return TransitionGraph(boost::edges_are_sorted, edges.begin(), edges.end(), props.begin(), k);
+}
+
+StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
+                                      const StochasticOptions& options) {
+  const TransitionGraph g = make_transition_graph(counts);
+  const auto k = static_cast<std::size_t>(counts.states);
+  StochasticAnalysis a;
+  a.states = counts.states;
+  a.edges = static_cast<std::int64_t>(boost::num_edges(g));
+  for (std::size_t i = 0; i < k; ++i)
+    if (boost::out_degree(i, g) > 1) a.splitting = true;
 
   // SCCs (Boost.Graph, Tarjan on an iterative DFS).
-  using Csr = boost::compressed_sparse_row_graph<boost::directedS>;
-  const Csr g(boost::edges_are_sorted, edges.begin(), edges.end(), k);
   std::vector<std::size_t> comp(k, 0);
   a.components = static_cast<std::int64_t>(boost::strong_components(
       g, boost::make_iterator_property_map(comp.begin(), boost::get(boost::vertex_index, g))));
@@ -107,8 +105,10 @@ StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
 
   // Closed classes: SCCs with no edge leaving them.
   std::vector<std::uint8_t> leaves(static_cast<std::size_t>(a.components), 0);
-  for (const auto& [u, v] : edges)
+  for (const auto e : boost::make_iterator_range(boost::edges(g))) {
+    const std::size_t u = boost::source(e, g), v = boost::target(e, g);
     if (comp[u] != comp[v]) leaves[comp[u]] = 1;
+  }
   std::vector<std::int64_t> class_of_comp(static_cast<std::size_t>(a.components), -1);
   a.class_of.assign(k, -1);
   for (std::size_t i = 0; i < k; ++i) {
@@ -128,7 +128,7 @@ StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
   std::vector<std::size_t> queue;
   for (auto& cls : a.classes) {
     const auto root = static_cast<std::size_t>(cls.states.front());
-    if (row[root] == row[root + 1]) {  // no observed outgoing transition
+    if (boost::out_degree(root, g) == 0) {  // no observed outgoing transition
       cls.observed = false;
       cls.period = 0;
       continue;
@@ -138,8 +138,8 @@ StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
     std::int64_t p = 0;
     for (std::size_t q = 0; q < queue.size(); ++q) {
       const std::size_t u = queue[q];
-      for (std::size_t e = row[u]; e < row[u + 1]; ++e) {
-        const std::size_t v = edges[e].second;
+      for (const auto e : boost::make_iterator_range(boost::out_edges(u, g))) {
+        const std::size_t v = boost::target(e, g);
         if (level[v] < 0) {
           level[v] = level[u] + 1;
           queue.push_back(v);
@@ -175,19 +175,20 @@ StochasticAnalysis analyze_stochastic(const TransitionCounts& counts,
   if (nt > 0) {
     using SpMat = Eigen::SparseMatrix<double>;
     std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(nt + edges.size());
+    trip.reserve(nt + boost::num_edges(g));
     Eigen::MatrixXd r = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nt),
                                               static_cast<Eigen::Index>(nc));
     for (std::size_t i = 0; i < k; ++i) {
       if (tidx[i] < 0) continue;
       const auto ti = static_cast<int>(tidx[i]);
       trip.emplace_back(ti, ti, 1.0);
-      for (std::size_t e = row[i]; e < row[i + 1]; ++e) {
-        const std::size_t j = edges[e].second;
+      for (const auto e : boost::make_iterator_range(boost::out_edges(i, g))) {
+        const std::size_t j = boost::target(e, g);
+        const double pij = g[e].probability;
         if (tidx[j] >= 0)
-          trip.emplace_back(ti, static_cast<int>(tidx[j]), -weight[e]);
+          trip.emplace_back(ti, static_cast<int>(tidx[j]), -pij);
         else
-          r(ti, static_cast<Eigen::Index>(a.class_of[j])) += weight[e];
+          r(ti, static_cast<Eigen::Index>(a.class_of[j])) += pij;
       }
     }
     SpMat m(static_cast<Eigen::Index>(nt), static_cast<Eigen::Index>(nt));

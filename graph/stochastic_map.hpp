@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include <boost/graph/compressed_sparse_row_graph.hpp>
+
 #include "graph/functional_graph.hpp"
 
 namespace msfam::graph {
@@ -39,6 +41,23 @@ struct TransitionCounts {
   std::vector<StateId> to;
   std::vector<std::int64_t> count;
 };
+
+/// Edge payload of the transition graph.
+struct TransitionEdge {
+  std::int64_t count = 0;    ///< times from -> to was observed (summed over entries)
+  double probability = 0.0;  ///< count / (all observed transitions out of `from`)
+};
+
+/// The transition graph (SPEC §7): the K states as vertices, one edge per distinct
+/// observed (from, to) pair. A compressed-sparse-row Boost graph: built once from sorted
+/// edges, half the memory of an adjacency_list at 10^6 states, and what strong_components
+/// needs (vertex list + incidence). A deterministic map is the special case of one edge
+/// per known state (counts_from_functional).
+using TransitionGraph =
+    boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, TransitionEdge>;
+
+/// Builds the graph; validates like analyze_stochastic.
+[[nodiscard]] TransitionGraph make_transition_graph(const TransitionCounts& counts);
 
 /// Count 1 for every known i -> dest[i] (how a deterministic run writes its transitions).
 [[nodiscard]] TransitionCounts counts_from_functional(std::span<const StateId> dest);

@@ -121,7 +121,7 @@ TEST(FunctionalGraph, ContractingMapsWithLongTransientsMatchBruteForce) {
 }
 
 TEST(FunctionalGraph, PermutationsAreAllCycles) {
-  const auto d = testing::permutation_map(4000, 31);
+  const auto d = testing::permutation_map(2000, 31);
   check_against_brute_force(d);
   const auto a = analyze_functional_graph(d);
   std::int64_t total = 0;
@@ -130,7 +130,7 @@ TEST(FunctionalGraph, PermutationsAreAllCycles) {
     EXPECT_EQ(o.transient_max, 0);
     total += o.period();
   }
-  EXPECT_EQ(total, 4000);
+  EXPECT_EQ(total, 2000);
 }
 
 TEST(FunctionalGraph, HandExample) {

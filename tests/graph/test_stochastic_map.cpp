@@ -158,10 +158,10 @@ TEST(StochasticMap, MemoryGuardSkipsTheSolve) {
 }
 
 // Boost's strong_components at 10^6 states along one path (DFS depth 10^6): must not
-// overflow the stack. The chain 0 -> 1 -> ... -> K-1 -> K-1 has K SCCs, one closed
-// class, expected steps K-1-i (UMFPACK at 10^6); closing the chain gives one SCC.
-TEST(StochasticMap, MillionStateChainIsSafe) {
-  const std::int64_t k = 1'000'000;
+// overflow the stack. The chain 0 -> 1 -> ... -> K-1 -> K-1 has K SCCs and one closed
+// class; closing the chain gives one SCC of period K. The absorbing-chain solve is
+// checked on a 10^5 chain (expected steps K-1-i); at 10^6 it is in bench/graph.
+TransitionCounts chain(std::int64_t k) {
   TransitionCounts c;
   c.states = k;
   for (std::int64_t i = 0; i < k; ++i) {
@@ -169,18 +169,30 @@ TEST(StochasticMap, MillionStateChainIsSafe) {
     c.to.push_back(std::min(i + 1, k - 1));
     c.count.push_back(1);
   }
-  auto a = analyze_stochastic(c);
+  return c;
+}
+
+TEST(StochasticMap, MillionStateChainIsSafe) {
+  const std::int64_t k = 1'000'000;
+  auto c = chain(k);
+  auto a = analyze_stochastic(c, {.absorption = false});
   EXPECT_EQ(a.components, k);
   ASSERT_EQ(a.classes.size(), 1u);
   EXPECT_EQ(a.classes[0].states, (std::vector<std::int64_t>{k - 1}));
-  ASSERT_TRUE(a.absorption_solved) << a.message;
-  EXPECT_NEAR(a.expected_steps[0], static_cast<double>(k - 1), 1e-6);
-  EXPECT_NEAR(a.absorption_at(0, 0), 1.0, 1e-12);
   c.to.back() = 0;
   a = analyze_stochastic(c, {.absorption = false});
   EXPECT_EQ(a.components, 1);
   ASSERT_EQ(a.classes.size(), 1u);
   EXPECT_EQ(a.classes[0].period, k);
+}
+
+TEST(StochasticMap, LongChainAbsorption) {
+  const std::int64_t k = 100'000;
+  const auto a = analyze_stochastic(chain(k));
+  ASSERT_TRUE(a.absorption_solved) << a.message;
+  for (std::int64_t i : {std::int64_t{0}, std::int64_t{1}, k / 2, k - 2})
+    EXPECT_NEAR(a.expected_steps[static_cast<std::size_t>(i)], static_cast<double>(k - 1 - i), 1e-6);
+  EXPECT_NEAR(a.absorption_at(0, 0), 1.0, 1e-12);
 }
 
 }  // namespace
