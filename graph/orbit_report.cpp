@@ -167,6 +167,9 @@ std::string report_table(const OrbitReport& r) {
     o << fmt::format("\nstochastic map: {} observed transitions, {} SCCs, {} closed classes, {} transient states{}\n",
                      s.edges, s.components, s.classes.size(), s.transient_states(),
                      s.splitting ? " (splitting)" : "");
+    if (s.splitting || r.repeats > 1)
+      o << "  (the orbit table above follows /map/dest only; with splitting the attractors are\n"
+           "   the closed classes of the observed transitions below)\n";
     o << fmt::format("{:>5} {:>6} {:>6} {:>10} {:>12}  {}\n", "class", "size", "period", "<φ_J>",
                      "P(start→)", "states");
     for (std::size_t c = 0; c < s.classes.size(); ++c) {
