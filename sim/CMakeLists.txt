@@ -11,6 +11,8 @@ add_library(msfam_sim
   symmetry.cpp
   catalog.cpp
   enumerate.cpp
+  shear.cpp
+  transitions.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})

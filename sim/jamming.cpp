@@ -1,6 +1,7 @@
 #include "sim/jamming.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "sim/jamming_point.hpp"
@@ -94,9 +95,9 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   const Disks& disks = pot.disks();
   const int n = pot.n();
   PackingObjective f(pot, cell);
-  auto relax = [&](Vec& pos, const Cell& c) {
+  auto relax = [&](Vec& pos, const Cell& c, const MinimizeOptions& mo) {
     f.set_cell(c);
-    const MinimizeSummary s = minimize(opt.minimizer, f, pos, opt.minimize);
+    const MinimizeSummary s = minimize(opt.minimizer, f, pos, mo);
     tally.add(s);
     return s;
   };
@@ -105,7 +106,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   double phi_lo = disks.phi(cell.L), dphi = opt.fast_dphi_initial;
   {
     Vec x0 = x;
-    if (relax(x, cell).jammed()) {
+    if (relax(x, cell, opt.minimize).jammed()) {
       const double phi_jammed = phi_lo;
       double down = opt.fast_dphi_initial;
       bool found = false;
@@ -113,7 +114,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
         Vec xt = x0;
         Cell ct = cell;
         rescale(disks, ct, xt, phi_jammed - down);
-        if (!relax(xt, ct).jammed()) {
+        if (!relax(xt, ct, opt.minimize).jammed()) {
           x = std::move(xt);
           cell = ct;
           phi_lo = phi_jammed - down;
@@ -135,40 +136,58 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   //    positive forces: then refine the bracket further and try again.
   Vec x_lo = x;
   JammingPoint jp;
-  while (r.minimizations < opt.max_minimizations && dphi > 1e-9) {
-    const double phi_try = phi_lo + dphi;
+  double phi_hi = std::numeric_limits<double>::infinity(), energy_hi = 0;
+  // While stepping up to the first jam, "unjammed" only needs V/N < coarse_zero_energy:
+  // a jammed state at φ_J + δφ has V/N ≈ 0.3 δφ² (N = 6), so this can mistake only
+  // states within δφ ≲ 2·sqrt(coarse_zero_energy) above φ_J, which the Newton check
+  // below tolerates; it saves the last LM iterations of every coarse step.
+  MinimizeOptions coarse = opt.minimize;
+  coarse.zero_energy_per_particle = std::max(opt.minimize.zero_energy_per_particle, opt.fast_coarse_zero_energy);
+  const double lo_margin = 2.0 * std::sqrt(coarse.zero_energy_per_particle);
+  while (r.minimizations < opt.max_minimizations) {
+    // Step up by dphi until the first jam, then bisect [φ_lo, φ_hi].
+    const double phi_try = std::isinf(phi_hi) ? phi_lo + dphi : 0.5 * (phi_lo + phi_hi);
     Vec xt = x_lo;
     Cell ct = cell;
     rescale(disks, ct, xt, phi_try);
-    const MinimizeSummary s = relax(xt, ct);
+    const MinimizeSummary s = relax(xt, ct, std::isinf(phi_hi) ? coarse : opt.minimize);
     if (!s.jammed()) {
       x_lo = std::move(xt);
       cell = ct;
       phi_lo = phi_try;
+      // Jamming is path dependent: the state that jammed at φ_hi came from an older
+      // x_lo. If the current one stays unjammed right up to φ_hi, forget that bound and
+      // step on from here.
+      if (phi_hi - phi_lo < 1e-10) {
+        phi_hi = std::numeric_limits<double>::infinity();
+        dphi = 0.5 * opt.fast_bracket;
+      }
       continue;
     }
-    if (s.reason == StopReason::ForceConverged && dphi <= opt.fast_bracket) {
+    phi_hi = phi_try;
+    if (s.reason == StopReason::ForceConverged && phi_hi - phi_lo <= opt.fast_bracket) {
       const Backbone b = find_backbone(pot.contacts(ct, xt), n);
       jp = solve_jamming_point(disks, ct, xt, b);
-      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo && jp.phi_j < phi_try) break;
+      energy_hi = s.energy;
+      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo - lo_margin && jp.phi_j < phi_hi) break;
       jp.converged = false;
     }
-    dphi *= 0.5;
   }
   if (!jp.converged) {
     r.failure = "fast protocol found no jamming point";
     return r;
   }
-  // 4. Compress the exact jamming point into the target window. For V2 ∝ δ^α and a
-  //    uniform compression φ = φ_J(1+κ), overlaps grow as δ ≈ κ/2 so V/N ∝ κ^α: take the
-  //    geometric middle of the window, measure, and correct κ once or twice.
+  // 4. Compress the exact jamming point into the target window. Near the onset V/N
+  //    grows as (φ − φ_J)^α, so scale from the jammed state at φ_hi to the geometric
+  //    middle of the window; measure, and correct κ = φ/φ_J − 1 once or twice.
   const double target = std::sqrt(opt.window_lo * opt.window_hi);
-  double kappa = 2.0 * std::pow(target * pot.law().alpha, 1.0 / pot.law().alpha);
+  const double alpha = pot.law().alpha;
+  double kappa = (phi_hi - jp.phi_j) / jp.phi_j * std::pow(target * n / energy_hi, 1.0 / alpha);
   for (int attempt = 0; attempt < 6; ++attempt) {
     Vec xw = jp.x;
     Cell cw = jp.cell;
     rescale(disks, cw, xw, jp.phi_j * (1.0 + kappa));
-    const MinimizeSummary s = relax(xw, cw);
+    const MinimizeSummary s = relax(xw, cw, opt.minimize);
     const double e = s.energy / n;
     if (e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged) {
       r.success = true;
@@ -182,7 +201,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
       kappa *= 2.0;
       continue;
     }
-    kappa *= std::pow(target / e, 1.0 / pot.law().alpha);
+    kappa *= std::pow(target / e, 1.0 / alpha);
   }
   r.failure = "could not place the packing in the target window";
   return r;

@@ -30,6 +30,7 @@ struct ProtocolOptions {
   // fast protocol
   double fast_dphi_initial = 2e-2;     ///< first compression step
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
+  double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
   MinimizeOptions minimize;            ///< per-minimization options
   int max_minimizations = 200000;
 

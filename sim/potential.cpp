@@ -14,6 +14,7 @@ double Potential::energy(const Cell& cell, const Vec& x) const {
 
 double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const {
   g.setZero(2 * n());
+  double* gd = g.data();
   double e = 0;
   for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
     const double r = std::sqrt(r2);
@@ -21,38 +22,45 @@ double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const 
     e += law_.energy(delta);
     const double t_over_r = law_.dvdr(delta, s) / r;  // ∂V/∂v = t v/r
     const double fx = t_over_r * vx, fy = t_over_r * vy;
-    g[2 * j] += fx;
-    g[2 * j + 1] += fy;
-    g[2 * i] -= fx;
-    g[2 * i + 1] -= fy;
+    gd[2 * j] += fx;
+    gd[2 * j + 1] += fy;
+    gd[2 * i] -= fx;
+    gd[2 * i + 1] -= fy;
   });
   return e;
 }
 
 namespace {
-inline void add_block(Mat& H, int i, int j, double kxx, double kxy, double kyy) {
-  H(2 * i, 2 * i) += kxx;
-  H(2 * i, 2 * i + 1) += kxy;
-  H(2 * i + 1, 2 * i) += kxy;
-  H(2 * i + 1, 2 * i + 1) += kyy;
-  H(2 * j, 2 * j) += kxx;
-  H(2 * j, 2 * j + 1) += kxy;
-  H(2 * j + 1, 2 * j) += kxy;
-  H(2 * j + 1, 2 * j + 1) += kyy;
-  H(2 * i, 2 * j) -= kxx;
-  H(2 * i, 2 * j + 1) -= kxy;
-  H(2 * i + 1, 2 * j) -= kxy;
-  H(2 * i + 1, 2 * j + 1) -= kyy;
-  H(2 * j, 2 * i) -= kxx;
-  H(2 * j, 2 * i + 1) -= kxy;
-  H(2 * j + 1, 2 * i) -= kxy;
-  H(2 * j + 1, 2 * i + 1) -= kyy;
+/// Add the 2×2 block K = [[kxx, kxy], [kxy, kyy]] of one contact to H (column-major,
+/// leading dimension ld): +K on the (i,i) and (j,j) blocks, −K on (i,j) and (j,i).
+inline void add_block(double* h, Eigen::Index ld, int i, int j, double kxx, double kxy, double kyy) {
+  const Eigen::Index ii = 2 * i, jj = 2 * j;
+  auto at = [&](Eigen::Index r, Eigen::Index c) -> double& { return h[r + c * ld]; };
+  at(ii, ii) += kxx;
+  at(ii + 1, ii) += kxy;
+  at(ii, ii + 1) += kxy;
+  at(ii + 1, ii + 1) += kyy;
+  at(jj, jj) += kxx;
+  at(jj + 1, jj) += kxy;
+  at(jj, jj + 1) += kxy;
+  at(jj + 1, jj + 1) += kyy;
+  at(ii, jj) -= kxx;
+  at(ii + 1, jj) -= kxy;
+  at(ii, jj + 1) -= kxy;
+  at(ii + 1, jj + 1) -= kyy;
+  at(jj, ii) -= kxx;
+  at(jj + 1, ii) -= kxy;
+  at(jj, ii + 1) -= kxy;
+  at(jj + 1, ii + 1) -= kyy;
 }
 }  // namespace
 
 double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const {
   g.setZero(2 * n());
   H.setZero(2 * n(), 2 * n());
+  double* h = H.data();
+  double* gd = g.data();
+  const Eigen::Index ld = H.rows();
   double e = 0;
   for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
     const double r = std::sqrt(r2);
@@ -61,16 +69,16 @@ double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const 
     const double t_over_r = law_.dvdr(delta, s) / r;
     const double c = law_.d2vdr2(delta, s);
     const double fx = t_over_r * vx, fy = t_over_r * vy;
-    g[2 * j] += fx;
-    g[2 * j + 1] += fy;
-    g[2 * i] -= fx;
-    g[2 * i + 1] -= fy;
+    gd[2 * j] += fx;
+    gd[2 * j + 1] += fy;
+    gd[2 * i] -= fx;
+    gd[2 * i + 1] -= fy;
     const double nx = vx / r, ny = vy / r;
     // K = c n nᵀ + (t/r)(I − n nᵀ)
     const double kxx = c * nx * nx + t_over_r * (1.0 - nx * nx);
     const double kxy = (c - t_over_r) * nx * ny;
     const double kyy = c * ny * ny + t_over_r * (1.0 - ny * ny);
-    add_block(H, i, j, kxx, kxy, kyy);
+    add_block(h, ld, i, j, kxx, kxy, kyy);
   });
   return e;
 }

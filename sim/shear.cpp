@@ -1,0 +1,402 @@
+#include "sim/shear.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+namespace msfam::sim {
+
+const char* to_string(EventType t) {
+  switch (t) {
+    case EventType::Jump: return "jump";
+    case EventType::Kink: return "kink";
+    case EventType::Continuous: return "continuous";
+  }
+  return "?";
+}
+
+ShearOptions ShearOptions::for_protocol(const std::string& name) {
+  ShearOptions o;
+  o.protocol = ProtocolOptions::named(name);
+  // The start of a re-jam is within ~δγ of jamming: the fast protocol's first
+  // decompression/compression step must be small, or it leaves the packing's basin.
+  o.protocol.fast_dphi_initial = 1e-5;
+  o.protocol.fast_bracket = 1e-5;
+  // The reference protocol's first Δφ (1e-4) is already small.
+  return o;
+}
+
+std::string ShearOptions::validate() const {
+  if (!(dgamma > 0 && dgamma <= 0.1)) return "dgamma must be in (0, 0.1]";
+  if (!(event_resolution > 0)) return "event resolution must be > 0";
+  if (!(jump_displacement > 0)) return "jump displacement threshold must be > 0";
+  if (max_recoveries < 0) return "max_recoveries must be >= 0";
+  if (!(nudge > 0)) return "nudge must be > 0";
+  if (!(noise >= 0) || !std::isfinite(noise)) return "noise must be >= 0";
+  return protocol.validate();
+}
+
+double ShearState::phi() const {
+  if (packing.mechanically_stable) return packing.phi_j;
+  if (packing.phi_protocol > 0) return packing.phi_protocol;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+/// Wrap positions into the cell (fractional coordinates in [0, 1)), adding the lattice
+/// vectors removed to the counters: X = x + w_m a1 + w_n a2 stays the same.
+void wrap_tracked(const Cell& cell, Vec& x, std::vector<std::int64_t>& wrap) {
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
+    const double v = x[i + 1] / cell.L;
+    const double fv = std::floor(v);
+    const double u = x[i] / cell.L - cell.gamma * v;
+    const double fu = std::floor(u);
+    if (fu == 0 && fv == 0) continue;
+    x[i] -= (fu + fv * cell.gamma) * cell.L;
+    x[i + 1] -= fv * cell.L;
+    wrap[static_cast<std::size_t>(i)] += static_cast<std::int64_t>(fu);
+    wrap[static_cast<std::size_t>(i + 1)] += static_cast<std::int64_t>(fv);
+  }
+}
+
+Network labeled_network(const Backbone& b, const std::vector<std::int64_t>& wrap) {
+  Network net;
+  net.reserve(b.contacts.size());
+  for (const Contact& c : b.contacts) {
+    const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
+    net.push_back({c.i, c.j, static_cast<int>(c.m + wrap[2 * i] - wrap[2 * j]),
+                   static_cast<int>(c.n + wrap[2 * i + 1] - wrap[2 * j + 1])});
+  }
+  std::sort(net.begin(), net.end());
+  return net;
+}
+
+std::uint64_t mix(std::uint64_t h, std::uint64_t v) { return splitmix64(h ^ splitmix64(v)); }
+
+/// Jam and analyze from (cell, x); returns false if the protocol failed.
+bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOptions& opt,
+           ShearState& out) {
+  JamResult jr = jam_from(pot, cell, x, opt.protocol);
+  if (!jr.success) {
+    out.cell = cell;
+    out.x = x;
+    out.packing = Packing{};
+    out.packing.failure = jr.failure;
+    return false;
+  }
+  out.cell = jr.cell;
+  out.x = std::move(jr.x);
+  return true;
+}
+
+/// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
+/// as a 2N displacement with largest particle displacement 1 (empty if none).
+Vec softest_mode(const Potential& pot, const ShearState& s) {
+  const Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
+  if (b.size < 2) return {};
+  const Mat M = dynamical_matrix(pot, b);
+  Eigen::SelfAdjointEigenSolver<Mat> es(M);
+  const auto idx = b.index();
+  const int nb = b.size;
+  for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) {
+    Vec v = es.eigenvectors().col(k);
+    double mx = 0, my = 0;
+    for (int p = 0; p < nb; ++p) {
+      mx += v[2 * p];
+      my += v[2 * p + 1];
+    }
+    mx /= nb;
+    my /= nb;
+    for (int p = 0; p < nb; ++p) {
+      v[2 * p] -= mx;
+      v[2 * p + 1] -= my;
+    }
+    if (v.norm() < 0.5) continue;  // (mostly) a translation
+    Vec full = Vec::Zero(2 * pot.n());
+    double largest = 0;
+    for (int i = 0; i < pot.n(); ++i) {
+      const int p = idx[static_cast<std::size_t>(i)];
+      if (p < 0) continue;
+      full[2 * i] = v[2 * p];
+      full[2 * i + 1] = v[2 * p + 1];
+      largest = std::max(largest, std::hypot(v[2 * p], v[2 * p + 1]));
+    }
+    if (largest > 0) return full / largest;
+  }
+  return {};
+}
+
+}  // namespace
+
+std::uint64_t network_key(const Network& net, const std::vector<double>& diameter,
+                          const std::vector<std::uint8_t>& rattler) {
+  const std::size_t n = diameter.size();
+  std::vector<std::uint64_t> colour(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t d;
+    const double di = diameter[i];
+    static_assert(sizeof(d) == sizeof(di));
+    std::memcpy(&d, &di, sizeof d);
+    colour[i] = mix(mix(0x5eed, d), rattler.empty() ? 0 : rattler[i]);
+  }
+  std::vector<std::vector<std::size_t>> adj(n);
+  for (const auto& c : net) {
+    adj[static_cast<std::size_t>(c.i)].push_back(static_cast<std::size_t>(c.j));
+    adj[static_cast<std::size_t>(c.j)].push_back(static_cast<std::size_t>(c.i));
+  }
+  // Colour refinement: as many rounds as particles is always enough to stabilise.
+  std::vector<std::uint64_t> next(n), nb;
+  for (std::size_t round = 0; round < std::min<std::size_t>(n, 8); ++round) {
+    for (std::size_t i = 0; i < n; ++i) {
+      nb.clear();
+      for (std::size_t j : adj[i]) nb.push_back(colour[j]);
+      std::sort(nb.begin(), nb.end());
+      std::uint64_t h = mix(colour[i], nb.size());
+      for (auto c : nb) h = mix(h, c);
+      next[i] = h;
+    }
+    colour.swap(next);
+  }
+  std::sort(colour.begin(), colour.end());
+  std::uint64_t h = mix(0xc0ffee, net.size());
+  for (auto c : colour) h = mix(h, c);
+  return h;
+}
+
+void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt) {
+  wrap_tracked(s.cell, s.x, s.wrap);
+  JamResult jr;
+  jr.success = true;
+  jr.cell = s.cell;
+  jr.x = s.x;
+  jr.phi = pot.disks().phi(s.cell.L);
+  jr.energy_per_particle = pot.energy(s.cell, s.x) / pot.n();
+  s.packing = analyze(pot, jr, opt.analysis);
+  if (s.packing.rattler.empty()) {  // analysis failed before the backbone
+    s.network.clear();
+    return;
+  }
+  s.packing.phi_protocol = jr.phi;
+  // Contacts in the wrapped frame of s.x (analyze wraps its own copy identically up to
+  // rounding; recompute here so the offsets refer to s.x and its counters).
+  const Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
+  s.network = labeled_network(b, s.wrap);
+}
+
+ShearState initial_state(const Potential& pot, const Cell& cell, const Vec& x,
+                         const ShearOptions& opt) {
+  ShearState s;
+  s.cell = cell;
+  s.x = x;
+  s.wrap.assign(static_cast<std::size_t>(2 * pot.n()), 0);
+  evaluate(pot, s, opt);
+  return s;
+}
+
+ShearState strain_step(const Potential& pot, const ShearState& from, double h,
+                       const ShearOptions& opt) {
+  ShearState s;
+  s.step = from.step + 1;
+  s.wrap = from.wrap;
+  Cell cell = from.cell;
+  cell.gamma += h;
+  Vec x = from.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
+  if (!rejam(pot, cell, x, opt, s)) {
+    s.wrap = from.wrap;
+    return s;
+  }
+  evaluate(pot, s, opt);
+  if (s.ms()) return s;
+  // SPEC §10.9: nudge along the softest mode and re-jam; ±nudge, ±2 nudge, ±4 nudge …
+  const ShearState unstable = s;
+  const Vec mode = softest_mode(pot, unstable);
+  if (mode.size() == 0) return s;
+  for (int attempt = 0; attempt < opt.max_recoveries; ++attempt) {
+    const double amp = opt.nudge * std::ldexp(1.0, attempt / 2) * (attempt % 2 == 0 ? 1.0 : -1.0);
+    ShearState t;
+    t.step = s.step;
+    t.wrap = unstable.wrap;
+    if (!rejam(pot, unstable.cell, unstable.x + amp * mode, opt, t)) continue;
+    evaluate(pot, t, opt);
+    t.recoveries = attempt + 1;
+    if (t.ms()) return t;
+  }
+  s.recoveries = opt.max_recoveries;
+  return s;  // a real non-MS state (e.g. a chain): kept, the next step starts from it
+}
+
+double nonaffine_displacement(const ShearState& a, const ShearState& b) {
+  const std::size_t n = a.wrap.size() / 2;
+  if (a.packing.rattler.size() != n || b.packing.rattler.size() != n) return 0;
+  // Fractional coordinates of the unwrapped positions: s = A⁻¹ X, A = [a1 a2].
+  auto frac = [](const ShearState& s, std::size_t i, double& u, double& v) {
+    const double X = s.x[static_cast<Eigen::Index>(2 * i)], Y = s.x[static_cast<Eigen::Index>(2 * i + 1)];
+    v = Y / s.cell.L + static_cast<double>(s.wrap[2 * i + 1]);
+    u = X / s.cell.L - s.cell.gamma * (Y / s.cell.L) + static_cast<double>(s.wrap[2 * i]);
+  };
+  std::vector<std::size_t> use;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!a.packing.rattler[i] && !b.packing.rattler[i]) use.push_back(i);
+  if (use.empty()) return 0;
+  std::vector<double> du(use.size()), dv(use.size());
+  double mu = 0, mv = 0;
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    double ua, va, ub, vb;
+    frac(a, use[k], ua, va);
+    frac(b, use[k], ub, vb);
+    du[k] = ub - ua;
+    dv[k] = vb - va;
+    mu += du[k];
+    mv += dv[k];
+  }
+  mu /= static_cast<double>(use.size());
+  mv /= static_cast<double>(use.size());
+  double largest = 0;
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    const double fu = du[k] - mu, fv = dv[k] - mv;
+    const double dx = a.cell.L * (fu + a.cell.gamma * fv), dy = a.cell.L * fv;
+    largest = std::max(largest, std::hypot(dx, dy));
+  }
+  return largest;
+}
+
+ShearRecord make_record(const ShearState& s) {
+  ShearRecord r;
+  r.step = s.step;
+  r.gamma = s.cell.gamma;
+  r.phi_j = s.phi();
+  r.phi_protocol = s.packing.phi_protocol;
+  r.ms = s.ms();
+  r.recoveries = s.recoveries;
+  r.backbone_size = s.packing.backbone_size;
+  r.n_contacts = static_cast<int>(s.network.size());
+  r.network_key = network_key(s.network, s.packing.diameter, s.packing.rattler);
+  return r;
+}
+
+double ShearPath::gamma_at(std::int64_t k, double dgamma) const {
+  if (k >= total_steps) return gamma_end;
+  return gamma0 + static_cast<double>(k) * dgamma;
+}
+
+ShearPath start_path(ShearState s0, double gamma_max, int frame_stride, const ShearOptions& opt) {
+  ShearPath p;
+  p.gamma0 = s0.cell.gamma;
+  p.gamma_end = gamma_max;
+  const double span = gamma_max - p.gamma0;
+  p.total_steps = span > 0 ? static_cast<std::int64_t>(std::ceil(span / opt.dgamma - 1e-9)) : 0;
+  p.frame_stride = frame_stride;
+  s0.step = 0;
+  p.records.push_back(make_record(s0));
+  if (frame_stride > 0) p.frames.push_back({0, s0.cell, s0.x});
+  p.current = std::move(s0);
+  return p;
+}
+
+namespace {
+
+/// Gaussian displacements of width sigma for every disk: 2N uniforms per call
+/// (Box–Muller, one pair per disk), so a resumed stream skips 2N·steps draws.
+void add_noise(Vec& x, double sigma, Stream& rng) {
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
+    const double u1 = 1.0 - rng.uniform();  // (0, 1]
+    const double u2 = rng.uniform();
+    const double r = sigma * std::sqrt(-2.0 * std::log(u1));
+    x[i] += r * std::cos(2.0 * M_PI * u2);
+    x[i + 1] += r * std::sin(2.0 * M_PI * u2);
+  }
+}
+
+/// Find the events inside one step: `start` is the (noisy) state the step began from,
+/// `ref` its network, `end` the step's result at strain offset h_end.
+void find_events(const Potential& pot, const ShearState& start, const ShearState& before,
+                 const ShearState& end, double h_end, const ShearOptions& opt,
+                 std::vector<ShearEvent>& events) {
+  ShearState lo_state = before;
+  double lo = 0;
+  for (int e = 0; e < opt.max_events_per_step && lo_state.network != end.network; ++e) {
+    ShearEvent ev;
+    ev.step = end.step;
+    double hi = h_end;
+    ShearState hi_state = end;
+    if (opt.refine_events) {
+      while (hi - lo > opt.event_resolution) {
+        const double mid = 0.5 * (lo + hi);
+        ShearState probe = strain_step(pot, start, mid, opt);
+        probe.step = end.step;
+        ++ev.probes;
+        if (probe.network == lo_state.network) {
+          lo = mid;
+          lo_state = std::move(probe);
+        } else {
+          hi = mid;
+          hi_state = std::move(probe);
+        }
+      }
+    }
+    ev.gamma_lo = start.cell.gamma + lo;
+    ev.gamma_hi = start.cell.gamma + hi;
+    ev.phi_before = lo_state.phi();
+    ev.phi_after = hi_state.phi();
+    ev.ms_before = lo_state.ms();
+    ev.ms_after = hi_state.ms();
+    ev.displacement = nonaffine_displacement(lo_state, hi_state);
+    std::set_difference(lo_state.network.begin(), lo_state.network.end(), hi_state.network.begin(),
+                        hi_state.network.end(), std::back_inserter(ev.lost));
+    std::set_difference(hi_state.network.begin(), hi_state.network.end(), lo_state.network.begin(),
+                        lo_state.network.end(), std::back_inserter(ev.gained));
+    if (ev.displacement > opt.jump_displacement)
+      ev.type = EventType::Jump;
+    else if (ev.lost.size() == 1 && ev.gained.size() == 1)
+      ev.type = EventType::Kink;
+    else
+      ev.type = EventType::Continuous;
+    ev.phi_violation = ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
+                       ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+    events.push_back(std::move(ev));
+    if (!opt.refine_events || hi >= h_end) break;
+    lo = hi;
+    lo_state = std::move(hi_state);
+  }
+}
+
+}  // namespace
+
+void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
+                  const ShearOptions& opt) {
+  Stream rng(opt.seed, opt.stream);
+  const bool noisy = opt.noise > 0;
+  if (noisy)  // re-position the stream: 2N uniforms per step already taken
+    for (std::int64_t k = 0; k < 2 * pot.n() * path.current.step; ++k) (void)rng.next();
+  std::int64_t taken = 0;
+  while (!path.done() && (max_steps < 0 || taken < max_steps)) {
+    const std::int64_t k = path.current.step;
+    const double h = path.gamma_at(k + 1, opt.dgamma) - path.current.cell.gamma;
+    ShearState start = path.current;
+    if (noisy) {
+      add_noise(start.x, opt.noise, rng);
+      wrap_tracked(start.cell, start.x, start.wrap);
+    }
+    ShearState next = strain_step(pot, start, h, opt);
+    next.cell.gamma = path.gamma_at(k + 1, opt.dgamma);  // exact strain, no accumulation
+    if (next.network != path.current.network)
+      find_events(pot, start, path.current, next, h, opt, path.events);
+    ShearRecord rec = make_record(next);
+    rec.max_nonaffine = nonaffine_displacement(path.current, next);
+    path.records.push_back(rec);
+    if (path.frame_stride > 0 && (next.step % path.frame_stride == 0 || next.step == path.total_steps))
+      path.frames.push_back({next.step, next.cell, next.x});
+    path.current = std::move(next);
+    ++taken;
+  }
+}
+
+}  // namespace msfam::sim

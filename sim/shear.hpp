@@ -1,0 +1,177 @@
+#pragma once
+// Quasistatic shear at zero pressure (SPEC §5): strain steps, MS recovery, contact
+// networks and family-switch events (jumps and kinks).
+//
+// One strain step of size h from a state (cell {L, γ}, positions x):
+//   1. affine shift x_i → x_i + h·y_i with γ → γ + h (positions and lattice move together,
+//      so a contact's image offsets (m, n) are unchanged by the step);
+//   2. re-jam with the chosen protocol from that state (jam_from, zero pressure: the
+//      protocol stops in the window 1e-16 < V/N < 2e-16), then analyze (MS test, exact φ_J);
+//   3. if the result is not MS (SPEC §10.9), nudge along the softest non-translation mode
+//      of the backbone's dynamical matrix (±nudge, then ±2·nudge, …) and re-jam. A state
+//      that stays non-MS (e.g. the straight chain of large disks) is kept and marked: it is
+//      real and passes with further strain, so the next step simply starts from it.
+//
+// Contact networks. Along one trajectory particles keep their labels, so a network is the
+// sorted list of backbone contacts (i, j, m, n) with offsets in the *unwrapped* gauge:
+// positions are stored wrapped into the cell together with integer lattice counters w_i
+// (unwrapped X_i = x_i + w_i,m a1 + w_i,n a2), and a contact seen at image offset (m, n)
+// of the wrapped positions has unwrapped offset (m + w_i,m − w_j,m, n + w_i,n − w_j,n).
+// That list changes exactly when a contact is made or broken, never by wrapping. For
+// comparisons *across* trajectories (families) each record also carries a label-invariant
+// key: a Weisfeiler–Lehman hash of the backbone multigraph coloured by disk size. It is
+// invariant under relabeling but, like any WL hash, not a complete invariant (it ignores
+// image offsets, and WL-equivalent networks collide); event detection never uses it.
+//
+// Events. When the network of step k+1 differs from step k, the first strain in
+// (γ_k, γ_k + h] at which it differs is found by bisection on single steps from state k
+// (each probe is one affine step of size h' from state k, re-jammed): to ≤ event_resolution.
+// Several changes inside one step are found one after another. Classification over the
+// refined bracket [γ_lo, γ_hi] (SPEC §10.10):
+//   * jump: the largest non-affine displacement of particles that are in the backbone on
+//     both sides (rattlers excluded; affine part and dilation removed by comparing
+//     fractional coordinates, mean translation removed) exceeds jump_displacement. A
+//     smooth change moves ~(γ_hi − γ_lo) ≲ 1e-6; jumps move 0.02 … 1 σ_s.
+//   * kink: no finite displacement, exactly one contact lost and one gained.
+//   * continuous: no finite displacement but another change (a contact only lost or only
+//     gained, e.g. a hyperstatic junction at γ = 0 losing its extra contact, or a rattler
+//     joining the backbone).
+// A jump must raise φ_J (SPEC §5). It is checked, and a jump that lowers φ_J is flagged
+// (`phi_violation`), never altered.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sim/packing.hpp"
+#include "sim/rng.hpp"
+
+namespace msfam::sim {
+
+struct ShearOptions {
+  double dgamma = 1e-3;            ///< strain step δγ
+  ProtocolOptions protocol;        ///< re-jam protocol (default: "fast", first step 1e-5)
+  AnalysisOptions analysis;        ///< MS threshold
+  double event_resolution = 1e-6;  ///< bisection stops at γ_hi − γ_lo ≤ this
+  bool refine_events = true;       ///< bisection on; off: events bracketed by the step only
+  int max_events_per_step = 16;
+  double jump_displacement = 1e-3; ///< σ_s; non-affine backbone displacement of a jump
+  double phi_jump_tolerance = 1e-12; ///< a jump with φ_after < φ_before − this is a violation
+  int max_recoveries = 6;          ///< nudge + re-jam attempts when a re-jam is not MS
+  double nudge = 1e-4;             ///< σ_s, largest particle displacement of a nudge
+  double noise = 0;                ///< σ_s, Gaussian displacement after each step (0 = none)
+  std::uint64_t seed = 1;          ///< noise stream (seed, stream), sim/rng.hpp
+  std::uint64_t stream = 0;
+
+  /// Defaults for a protocol by name ("reference" or "fast"); throws std::invalid_argument.
+  static ShearOptions for_protocol(const std::string& name);
+  [[nodiscard]] std::string validate() const;
+};
+
+/// A backbone contact with image offsets in the unwrapped gauge of a trajectory.
+struct LabeledContact {
+  int i = 0, j = 0, m = 0, n = 0;
+  friend bool operator==(const LabeledContact&, const LabeledContact&) = default;
+  friend auto operator<=>(const LabeledContact&, const LabeledContact&) = default;
+};
+using Network = std::vector<LabeledContact>;  ///< sorted
+
+/// One configuration on a shear path.
+struct ShearState {
+  std::int64_t step = 0;
+  Cell cell;                     ///< cell.gamma is the strain of this state
+  Vec x;                         ///< protocol's final positions, wrapped into the cell
+  std::vector<std::int64_t> wrap;  ///< 2N lattice counters (w_m, w_n) per particle
+  // derived (recomputed from cell, x, wrap by evaluate())
+  Packing packing;               ///< analysis (MS flag, φ_J, rattlers)
+  Network network;               ///< backbone contacts, unwrapped gauge
+  int recoveries = 0;            ///< nudges needed to reach MS (or tried, if not MS)
+  [[nodiscard]] bool ms() const { return packing.mechanically_stable; }
+  /// φ_J when MS, else the protocol's φ (NaN if the re-jam failed).
+  [[nodiscard]] double phi() const;
+};
+
+/// Per-step record of a trajectory.
+struct ShearRecord {
+  std::int64_t step = 0;
+  double gamma = 0;
+  double phi_j = 0;            ///< ShearState::phi()
+  double phi_protocol = 0;
+  bool ms = false;
+  int recoveries = 0;
+  int backbone_size = 0;
+  int n_contacts = 0;
+  std::uint64_t network_key = 0; ///< label-invariant WL hash
+  double max_nonaffine = 0;    ///< largest non-affine backbone displacement in this step (σ_s)
+};
+
+enum class EventType { Jump = 0, Kink = 1, Continuous = 2 };
+const char* to_string(EventType t);
+
+struct ShearEvent {
+  std::int64_t step = 0;       ///< the step (k → k+1 has step k+1) inside which it happened
+  double gamma_lo = 0, gamma_hi = 0;  ///< refined bracket: old network at lo, new at hi
+  [[nodiscard]] double gamma() const { return 0.5 * (gamma_lo + gamma_hi); }
+  EventType type = EventType::Kink;
+  double phi_before = 0, phi_after = 0;
+  double displacement = 0;     ///< largest non-affine backbone displacement across the bracket
+  Network lost, gained;
+  bool phi_violation = false;  ///< a jump that lowered φ_J (SPEC §5 says it cannot)
+  bool ms_before = true, ms_after = true;
+  int probes = 0;              ///< re-jams spent on the bisection
+};
+
+/// Label-invariant Weisfeiler–Lehman key of a backbone network (see the header comment).
+std::uint64_t network_key(const Network& net, const std::vector<double>& diameter,
+                          const std::vector<std::uint8_t>& rattler);
+
+/// Build a state from a packing (e.g. a catalog entry's protocol state): wrap counters 0.
+ShearState initial_state(const Potential& pot, const Cell& cell, const Vec& x,
+                         const ShearOptions& opt);
+
+/// Recompute the derived fields (analysis, network) of a state from cell, x and wrap.
+void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt);
+
+/// One strain step of size h from `from`: affine shift, re-jam, MS check and recovery.
+/// The result's step is from.step + 1 unless told otherwise.
+ShearState strain_step(const Potential& pot, const ShearState& from, double h,
+                       const ShearOptions& opt);
+
+/// Largest non-affine displacement of particles in the backbone of both states (σ_s),
+/// mean translation removed.
+double nonaffine_displacement(const ShearState& a, const ShearState& b);
+
+/// Record of a state (max_nonaffine filled by the caller).
+ShearRecord make_record(const ShearState& s);
+
+/// A whole shear path: its records, events, stored frames and its current state. Its
+/// evolution depends only on `current` and the step count, so a path restored from a
+/// file continues exactly as the uninterrupted run would (the noise stream is
+/// re-positioned by skipping the draws of the steps already taken: 2N per step).
+struct ShearPath {
+  double gamma0 = 0;               ///< strain of step 0
+  std::int64_t total_steps = 0;    ///< steps to take in all
+  double gamma_end = 0;            ///< strain of the last step (exactly)
+  int frame_stride = 0;            ///< store positions every this many steps (0 = never)
+  ShearState current;
+  std::vector<ShearRecord> records;
+  std::vector<ShearEvent> events;
+  struct Frame {
+    std::int64_t step;
+    Cell cell;
+    Vec x;  ///< wrapped
+  };
+  std::vector<Frame> frames;
+  [[nodiscard]] bool done() const { return current.step >= total_steps; }
+  /// Strain of step k: γ0 + k·δγ, and exactly gamma_end at the last step.
+  [[nodiscard]] double gamma_at(std::int64_t k, double dgamma) const;
+};
+
+/// Start a path from a state: records step 0 (and frame 0 if frame_stride > 0).
+ShearPath start_path(ShearState s0, double gamma_max, int frame_stride, const ShearOptions& opt);
+
+/// Advance the path by up to max_steps steps (all remaining if max_steps < 0).
+void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
+                  const ShearOptions& opt);
+
+}  // namespace msfam::sim

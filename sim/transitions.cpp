@@ -1,0 +1,129 @@
+#include "sim/transitions.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include <omp.h>
+
+namespace msfam::sim {
+
+Packing at_zero_strain(const Potential& pot, const ShearState& s, const AnalysisOptions& opt) {
+  const double g = std::nearbyint(s.cell.gamma);
+  JamResult jr;
+  jr.success = true;
+  jr.cell = {s.cell.L, s.cell.gamma - g};
+  jr.x = s.x;
+  for (Eigen::Index i = 0; i + 1 < jr.x.size(); i += 2) jr.x[i] -= g * jr.x[i + 1];
+  jr.phi = pot.disks().phi(s.cell.L);
+  jr.energy_per_particle = pot.energy(jr.cell, jr.x) / pot.n();
+  return analyze(pot, jr, opt);
+}
+
+PathOutcome shear_to_one(const Potential& pot, const Packing& start, const ShearOptions& opt,
+                         ShearState* final_state) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PathOutcome out;
+  ShearState s0 = initial_state(pot, start.cell, start.x, opt);
+  ShearPath path = start_path(std::move(s0), start.cell.gamma + 1.0, 0, opt);
+  advance_path(pot, path, -1, opt);
+  out.phi_start = path.records.front().phi_j;
+  out.phi_end = path.current.phi();
+  out.ms_end = path.current.ms();
+  out.steps = path.current.step;
+  for (std::size_t k = 1; k < path.records.size(); ++k) {
+    if (!path.records[k].ms) ++out.not_ms_steps;
+    if (path.records[k].recoveries > 0) ++out.recoveries;
+  }
+  out.events = std::move(path.events);
+  if (final_state) *final_state = std::move(path.current);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+namespace {
+
+struct Task {
+  int state;
+  int repeat;
+};
+
+/// Index of the state in `states` that p is, or −1.
+int identify(const std::vector<MapState>& states, const Packing& p, const StateGeometry& g,
+             const TransitionOptions& opt) {
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const Packing& q = states[k].packing;
+    if (std::abs(q.phi_j - p.phi_j) > opt.phi_tolerance) continue;
+    if (q.backbone_size != p.backbone_size) continue;
+    if (same_state(states[k].geometry, g, opt.position_tolerance)) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+}  // namespace
+
+TransitionResult transition_map(const Potential& pot, const Catalog& catalog,
+                                const TransitionOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TransitionResult res;
+  res.catalog_states = catalog.distinct_polarized();
+  for (const CatalogState& cs : catalog.states()) res.states.push_back({cs.packing, cs.geometry, -1});
+  const int repeats = std::max(1, opt.repeats);
+  const bool noisy = opt.shear.noise > 0;
+  std::map<std::pair<int, int>, std::int64_t> counts;
+  int round_begin = 0;
+  while (round_begin < static_cast<int>(res.states.size())) {
+    const int round_end = static_cast<int>(res.states.size());
+    std::vector<Task> tasks;
+    for (int s = round_begin; s < round_end; ++s)
+      for (int r = 0; r < repeats; ++r) tasks.push_back({s, r});
+    std::vector<PathOutcome> outcomes(tasks.size());
+    std::vector<Packing> reached(tasks.size());
+    const auto ntasks = static_cast<std::int64_t>(tasks.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
+    for (std::int64_t t = 0; t < ntasks; ++t) {
+      const Task task = tasks[static_cast<std::size_t>(t)];
+      ShearOptions so = opt.shear;
+      so.stream = (static_cast<std::uint64_t>(task.state) << 32) | static_cast<std::uint64_t>(task.repeat);
+      ShearState fin;
+      PathOutcome o = shear_to_one(pot, res.states[static_cast<std::size_t>(task.state)].packing, so, &fin);
+      o.start = task.state;
+      o.repeat = task.repeat;
+      if (o.ms_end) reached[static_cast<std::size_t>(t)] = at_zero_strain(pot, fin, so.analysis);
+      outcomes[static_cast<std::size_t>(t)] = std::move(o);
+      if (opt.progress) opt.progress(1);
+    }
+    // Sequential assembly in task order: identification and new states are independent
+    // of scheduling.
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      PathOutcome& o = outcomes[t];
+      const Packing& p = reached[t];
+      if (o.ms_end && p.mechanically_stable) {
+        const StateGeometry g = state_geometry(p);
+        int d = identify(res.states, p, g, opt);
+        if (d < 0 && res.new_states() < opt.max_new) {
+          d = static_cast<int>(res.states.size());
+          res.states.push_back({p, g, o.start});
+        }
+        o.dest = d;
+      }
+      if (o.dest >= 0) ++counts[{o.start, o.dest}];
+      res.paths.push_back(std::move(o));
+    }
+    round_begin = round_end;
+    if (!opt.follow_new) break;
+  }
+  res.dest.assign(res.states.size(), -1);
+  if (!noisy)
+    for (const auto& o : res.paths) res.dest[static_cast<std::size_t>(o.start)] = o.dest;
+  for (const auto& [key, c] : counts) res.transitions.push_back({key.first, key.second, c});
+  std::sort(res.paths.begin(), res.paths.end(), [](const PathOutcome& a, const PathOutcome& b) {
+    return a.start != b.start ? a.start < b.start : a.repeat < b.repeat;
+  });
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace msfam::sim
