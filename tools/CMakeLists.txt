@@ -15,9 +15,11 @@ target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam
 
 # One source file per subcommand; each registers itself with msfam::cli.
 set(MSFAM_COMMAND_SOURCES
+  cmd_bench.cpp
   cmd_enumerate.cpp
   cmd_master.cpp
   cmd_orbits.cpp
+  cmd_transitions.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})

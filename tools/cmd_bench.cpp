@@ -1,0 +1,117 @@
+// msfam bench protocols — speed of the jamming protocols on one core: trials and MS
+// packings per second, energy/gradient and Hessian evaluations per MS packing, MS yield.
+// (Figures go into bench/RESULTS.md; speed is never asserted in tests.)
+#include <iostream>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "io/cli.hpp"
+#include "sim/packing.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct BenchArgs {
+  std::string sizes = "6,10,16,32";
+  std::string protocols = "fast,reference";
+  std::int64_t max_trials = 2000;
+  double seconds = 5.0;
+  std::uint64_t seed = 1;
+  double gamma = 0;
+  bool json = false;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void run_bench(const BenchArgs& a) {
+  if (a.max_trials < 1) throw UsageError("--trials must be >= 1");
+  if (!(a.seconds > 0)) throw UsageError("--seconds must be > 0");
+  std::vector<int> sizes;
+  for (const auto& s : split(a.sizes)) {
+    int n = 0;
+    try {
+      n = std::stoi(s);
+    } catch (const std::exception&) {
+      throw UsageError("--n takes a comma-separated list of even sizes, got '" + a.sizes + "'");
+    }
+    if (n < 2 || n % 2) throw UsageError("--n: sizes must be even and >= 2, got " + s);
+    sizes.push_back(n);
+  }
+  std::vector<sim::ProtocolOptions> protocols;
+  for (const auto& p : split(a.protocols)) {
+    try {
+      protocols.push_back(sim::ProtocolOptions::named(p));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  if (!a.json)
+    std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12}\n", "N",
+                             "protocol", "trials", "MS yield", "trials/s", "MS/s", "evals/MS",
+                             "hessians/MS");
+  for (int n : sizes) {
+    const sim::Potential pot(sim::Disks::bidisperse(n));
+    for (const auto& proto : protocols) {
+      std::int64_t trials = 0, ms = 0, evals = 0, hess = 0;
+      const double t0 = cli::now_seconds();
+      double elapsed = 0;
+      while (trials < a.max_trials && elapsed < a.seconds) {
+        const sim::Packing p = sim::run_trial(pot, a.gamma, proto, a.seed, trials);
+        ++trials;
+        ms += p.mechanically_stable ? 1 : 0;
+        evals += p.evaluations;
+        hess += p.hessian_evaluations;
+        elapsed = cli::now_seconds() - t0;
+      }
+      const double per_ms = ms ? 1.0 / static_cast<double>(ms) : 0.0;
+      nlohmann::json row = {{"n", n},
+                            {"protocol", proto.name},
+                            {"trials", trials},
+                            {"ms_packings", ms},
+                            {"ms_yield", static_cast<double>(ms) / static_cast<double>(trials)},
+                            {"seconds", elapsed},
+                            {"trials_per_second", static_cast<double>(trials) / elapsed},
+                            {"ms_per_second", static_cast<double>(ms) / elapsed},
+                            {"evaluations_per_ms", static_cast<double>(evals) * per_ms},
+                            {"hessians_per_ms", static_cast<double>(hess) * per_ms}};
+      rows.push_back(row);
+      if (!a.json)
+        std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f}\n",
+                                 n, proto.name, trials, row["ms_yield"].get<double>(),
+                                 row["trials_per_second"].get<double>(),
+                                 row["ms_per_second"].get<double>(),
+                                 row["evaluations_per_ms"].get<double>(),
+                                 row["hessians_per_ms"].get<double>());
+    }
+  }
+  if (a.json) cli::print_json({{"benchmark", "protocols"}, {"threads", 1}, {"gamma", a.gamma}, {"rows", rows}});
+}
+
+void setup_bench(CLI::App& app) {
+  app.require_subcommand(1);
+  CLI::App* p = app.add_subcommand("protocols", "jamming-protocol speed on one core");
+  auto a = std::make_shared<BenchArgs>();
+  p->add_option("--n", a->sizes, "comma-separated system sizes")->default_val("6,10,16,32");
+  p->add_option("--protocols", a->protocols, "comma-separated protocols")->default_val("fast,reference");
+  p->add_option("--trials", a->max_trials, "at most this many trials per row")->default_val(2000);
+  p->add_option("--seconds", a->seconds, "at most this long per row")->default_val(5.0);
+  p->add_option("--seed", a->seed, "random seed")->default_val(1);
+  p->add_option("--gamma", a->gamma, "strain")->default_val(0.0);
+  p->add_flag("--json", a->json, "print JSON on stdout");
+  p->callback([a] { run_bench(*a); });
+}
+
+const bool registered = cli::register_command({"bench", "benchmarks (protocols)", setup_bench});
+
+}  // namespace
+}  // namespace msfam
