@@ -192,10 +192,12 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
       throw UsageError(e.what());
     }
   }
-  // Slices of one run: equal parameters except the trial range, disjoint ranges.
+  // Slices of one run: equal parameters except the trial range (and the planned total,
+  // so a run can be extended by later slices), with disjoint ranges.
   auto strip = [](nlohmann::json p) {
     p.erase("trial_begin");
     p.erase("trial_end");
+    p.erase("trials");
     return p;
   };
   const nlohmann::json base = strip(runs.front().parameters);
@@ -214,6 +216,9 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
   out.result = sim::merge(std::move(slices), out.result.catalog.options());
   out.parameters["trial_begin"] = ranges.front().first;
   out.parameters["trial_end"] = ranges.back().second;
+  std::int64_t total = 0;
+  for (const auto& r : ranges) total += r.second - r.first;
+  out.parameters["trials"] = total;
   io::write_catalog(output, "merge", out);
   if (json)
     cli::print_json(summary(out, out.result.seconds));
