@@ -83,7 +83,20 @@ std::uint64_t mix(std::uint64_t h, std::uint64_t v) { return splitmix64(h ^ spli
 /// Jam and analyze from (cell, x); returns false if the protocol failed.
 bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOptions& opt,
            ShearState& out) {
-  JamResult jr = jam_from(pot, cell, x, opt.protocol);
+  // The fast protocol's small first step suits smooth evolution; at an instability it
+  // can creep (compressing by ever smaller steps when the contact network it finds has
+  // no positive-force jamming point). Cap its minimizations and retry with a 10× and a
+  // 100× larger first step before giving up.
+  JamResult jr;
+  ProtocolOptions po = opt.protocol;
+  const int attempts = po.name == "fast" ? 3 : 1;
+  if (po.name == "fast") po.max_minimizations = std::min(po.max_minimizations, opt.rejam_budget);
+  for (int a = 0; a < attempts; ++a) {
+    jr = jam_from(pot, cell, x, po);
+    if (jr.success) break;
+    po.fast_dphi_initial *= 10.0;
+    po.fast_bracket = std::max(po.fast_bracket, po.fast_dphi_initial);
+  }
   if (!jr.success) {
     out.cell = cell;
     out.x = x;

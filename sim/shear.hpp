@@ -57,6 +57,7 @@ struct ShearOptions {
   int max_events_per_step = 16;
   double jump_displacement = 1e-3; ///< σ_s; non-affine backbone displacement of a jump
   double phi_jump_tolerance = 1e-12; ///< a jump with φ_after < φ_before − this is a violation
+  int rejam_budget = 3000;         ///< fast protocol: minimizations per re-jam attempt
   int max_recoveries = 6;          ///< nudge + re-jam attempts when a re-jam is not MS
   double nudge = 1e-4;             ///< σ_s, largest particle displacement of a nudge
   double noise = 0;                ///< σ_s, Gaussian displacement after each step (0 = none)

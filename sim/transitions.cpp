@@ -15,8 +15,13 @@ Packing at_zero_strain(const Potential& pot, const ShearState& s, const Analysis
   JamResult jr;
   jr.success = true;
   jr.cell = {s.cell.L, s.cell.gamma - g};
+  // The lattice at γ = g (integer) is the γ = 0 lattice itself (a2 = (gL, L) = g·a1 +
+  // (0, L)), so the periodic configuration is unchanged: keep the positions and only
+  // re-wrap them into the γ = 0 cell. (In fractional coordinates u = x/L − γ y/L this is
+  // u → u + g·v, the "x → x − y" of the sheared frame; applying x → x − y to Cartesian
+  // positions would shear the packing back and destroy its contacts.)
   jr.x = s.x;
-  for (Eigen::Index i = 0; i + 1 < jr.x.size(); i += 2) jr.x[i] -= g * jr.x[i + 1];
+  wrap_positions(jr.cell, jr.x);
   jr.phi = pot.disks().phi(s.cell.L);
   jr.energy_per_particle = pot.energy(jr.cell, jr.x) / pot.n();
   return analyze(pot, jr, opt);

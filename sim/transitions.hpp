@@ -3,8 +3,9 @@
 // sheared quasistatically to γ = 1 and the packing reached is identified in the catalog.
 //
 // Identification (SPEC §10.11). The γ = 1 lattice equals the γ = 0 one (a2 = (L, L) =
-// a1 + (0, L)), so the packing reached is mapped back by x → x − y (the shear by −1,
-// which maps lattice onto lattice), wrapped into the γ = 0 cell, and compared by
+// a1 + (0, L)), so the packing reached is the same periodic configuration in the γ = 0
+// cell: its positions are re-wrapped there (fractional u → u + v, i.e. "x → x − y" in the
+// sheared frame; Cartesian positions are unchanged) and compared by
 // same_state (translations, same-size relabeling and rotation by π only — not the 90°
 // rotations or mirrors that tell polarizations apart). A cheap first key: |Δφ_J| below
 // phi_tolerance. Packings reached that are not in the catalog are appended as new states
@@ -69,7 +70,7 @@ struct TransitionResult {
   double seconds = 0;
 };
 
-/// Map a state reached at integer strain γ back to the γ = 0 cell (x → x − γ·y, wrap) and
+/// Map a state reached at integer strain γ back to the γ = 0 cell (same lattice, re-wrap) and
 /// analyze it there (MS test, jamming point, fingerprint at γ = 0).
 Packing at_zero_strain(const Potential& pot, const ShearState& s, const AnalysisOptions& opt = {});
 

@@ -19,6 +19,7 @@ set(MSFAM_COMMAND_SOURCES
   cmd_enumerate.cpp
   cmd_master.cpp
   cmd_orbits.cpp
+  cmd_transitions.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})

@@ -1,0 +1,285 @@
+// msfam transitions — the integer-strain transition map of a γ = 0 catalog (SPEC §5):
+// every state sheared quasistatically to γ = 1 and identified in the catalog. Output:
+// data/schema/map.md (read by `msfam orbits` and `msfam master chain`).
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include "io/catalog_file.hpp"
+#include "io/cli.hpp"
+#include "io/h5.hpp"
+#include "sim/transitions.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct TransitionsArgs {
+  std::string catalog;
+  std::string output;
+  double dgamma = 1e-3;
+  std::string protocol = "fast";
+  std::string minimizer;
+  double noise = 0;
+  int repeats = 1;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  bool follow_new = true;
+  int max_new = 1000;
+  double event_resolution = 1e-6;
+  bool no_refine = false;
+  bool json = false;
+};
+
+void check_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw UsageError("output directory " + dir.string() + " is not writable");
+  if (fs::is_directory(path)) throw UsageError("output " + path + " is a directory");
+}
+
+void run_transitions(const TransitionsArgs& a) {
+  if (a.catalog.empty()) throw UsageError("--catalog FILE.h5 is required");
+  if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
+  if (!(a.dgamma > 0 && a.dgamma <= 0.1)) throw UsageError("--dgamma must be in (0, 0.1]");
+  if (!(a.noise >= 0) || !std::isfinite(a.noise)) throw UsageError("--noise must be >= 0");
+  if (a.repeats < 1) throw UsageError("--repeats must be >= 1");
+  if (a.repeats > 1 && a.noise == 0) throw UsageError("--repeats > 1 needs --noise > 0 (the map is deterministic)");
+  if (a.max_new < 0) throw UsageError("--max-new must be >= 0");
+  if (!(a.event_resolution > 0)) throw UsageError("--event-resolution must be > 0");
+  sim::TransitionOptions opt;
+  try {
+    opt.shear = sim::ShearOptions::for_protocol(a.protocol);
+    if (!a.minimizer.empty()) opt.shear.protocol.minimizer = sim::minimizer_from_string(a.minimizer);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  opt.shear.dgamma = a.dgamma;
+  opt.shear.noise = a.noise;
+  opt.shear.seed = a.seed;
+  opt.shear.event_resolution = a.event_resolution;
+  opt.shear.refine_events = !a.no_refine;
+  if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
+  check_writable(a.output);
+  io::CatalogRun cat;
+  try {
+    cat = io::read_catalog(a.catalog);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("cannot read catalog: ") + e.what());
+  }
+  if (std::abs(cat.gamma - std::nearbyint(cat.gamma)) > 1e-12)
+    throw UsageError(fmt::format("catalog is at gamma = {}, the map needs an integer-strain catalog", cat.gamma));
+  if (cat.result.catalog.distinct_polarized() == 0) throw UsageError("catalog has no states");
+  opt.repeats = a.repeats;
+  opt.threads = cli::resolve_threads(a.threads);
+  opt.follow_new = a.follow_new;
+  opt.max_new = a.max_new;
+  const sim::Potential pot(sim::Disks{cat.result.catalog.states().front().packing.diameter},
+                           sim::PairLaw{cat.alpha});
+  cli::Progress progress("transitions", static_cast<std::int64_t>(cat.result.catalog.distinct_polarized()) * a.repeats);
+  opt.progress = [&](std::int64_t k) { progress.tick(k); };
+  const sim::TransitionResult res = sim::transition_map(pot, cat.result.catalog, opt);
+  progress.finish();
+
+  const nlohmann::json params = {{"catalog", a.catalog},
+                                 {"n", cat.n},
+                                 {"alpha", cat.alpha},
+                                 {"catalog_protocol", cat.protocol},
+                                 {"dgamma", a.dgamma},
+                                 {"protocol", a.protocol},
+                                 {"minimizer", sim::to_string(opt.shear.protocol.minimizer)},
+                                 {"fast_dphi_initial", opt.shear.protocol.fast_dphi_initial},
+                                 {"fast_bracket", opt.shear.protocol.fast_bracket},
+                                 {"dphi_initial", opt.shear.protocol.dphi_initial},
+                                 {"window_lo", opt.shear.protocol.window_lo},
+                                 {"window_hi", opt.shear.protocol.window_hi},
+                                 {"force_tolerance", opt.shear.protocol.minimize.force_tolerance},
+                                 {"ms_threshold", opt.shear.analysis.ms_threshold},
+                                 {"event_resolution", opt.shear.event_resolution},
+                                 {"refine_events", opt.shear.refine_events},
+                                 {"jump_displacement", opt.shear.jump_displacement},
+                                 {"max_recoveries", opt.shear.max_recoveries},
+                                 {"nudge", opt.shear.nudge},
+                                 {"noise", a.noise},
+                                 {"repeats", a.repeats},
+                                 {"seed", a.seed},
+                                 {"follow_new", a.follow_new},
+                                 {"max_new", a.max_new},
+                                 {"phi_tolerance", opt.phi_tolerance},
+                                 {"position_tolerance", opt.position_tolerance}};
+  const int K = static_cast<int>(res.states.size());
+  const int n = cat.n;
+  io::H5Writer out(a.output);
+  cli::write_provenance(out, "transitions", params);
+  std::vector<std::int64_t> dest(res.dest.begin(), res.dest.end());
+  std::vector<double> phi;
+  for (const auto& s : res.states) phi.push_back(s.packing.phi_j);
+  out.write("/map/dest", dest);
+  out.write("/map/phi_j", phi);
+  std::vector<std::int64_t> tf, tt, tc;
+  for (const auto& c : res.transitions) {
+    tf.push_back(c.from);
+    tt.push_back(c.to);
+    tc.push_back(c.count);
+  }
+  out.write("/map/transitions/from", tf);
+  out.write("/map/transitions/to", tt);
+  out.write("/map/transitions/count", tc);
+  out.attr("/", "n", static_cast<std::int64_t>(n));
+  out.attr("/", "states", static_cast<std::int64_t>(K));
+  out.attr("/", "catalog_states", static_cast<std::int64_t>(res.catalog_states));
+  out.attr("/", "repeats", static_cast<std::int64_t>(a.repeats));
+  out.attr("/", "new_states", static_cast<std::int64_t>(res.new_states()));
+  out.attr("/", "dgamma", a.dgamma);
+  out.attr("/", "noise", a.noise);
+  out.attr("/", "protocol", a.protocol);
+  out.attr("/", "seconds", res.seconds);
+  // new states: positions at γ = 0 (mapped back from γ = 1)
+  {
+    std::vector<double> pos, posj, box, boxj;
+    std::vector<std::int64_t> from, bb;
+    std::vector<std::uint8_t> ratt;
+    for (int k = res.catalog_states; k < K; ++k) {
+      const auto& p = res.states[static_cast<std::size_t>(k)].packing;
+      for (int i = 0; i < 2 * n; ++i) pos.push_back(p.x[i]);
+      for (int i = 0; i < 2 * n; ++i) posj.push_back(p.x_jam[i]);
+      box.push_back(p.cell.L);
+      boxj.push_back(p.jam_cell.L);
+      from.push_back(res.states[static_cast<std::size_t>(k)].found_from);
+      bb.push_back(p.backbone_size);
+      ratt.insert(ratt.end(), p.rattler.begin(), p.rattler.end());
+    }
+    const auto nn = static_cast<hsize_t>(K - res.catalog_states);
+    out.write("/new_states/positions", pos, {nn, static_cast<hsize_t>(n), 2});
+    out.write("/new_states/positions_jamming", posj, {nn, static_cast<hsize_t>(n), 2});
+    out.write("/new_states/box_length", box);
+    out.write("/new_states/box_length_jamming", boxj);
+    out.write("/new_states/found_from", from);
+    out.write("/new_states/backbone_size", bb);
+    out.write("/new_states/rattler", ratt, {nn, static_cast<hsize_t>(n)});
+  }
+  // one row per (start, repeat) path, and the events along them
+  std::vector<std::int64_t> p_start, p_rep, p_dest, p_ms, p_steps, p_notms, p_rec, p_nev;
+  std::vector<double> p_phi0, p_phi1, p_sec;
+  std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol;
+  std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_disp;
+  std::int64_t jumps = 0, kinks = 0, continuous = 0, violations = 0, not_ms_end = 0, unidentified = 0;
+  for (std::size_t k = 0; k < res.paths.size(); ++k) {
+    const auto& o = res.paths[k];
+    p_start.push_back(o.start);
+    p_rep.push_back(o.repeat);
+    p_dest.push_back(o.dest);
+    p_ms.push_back(o.ms_end);
+    p_steps.push_back(o.steps);
+    p_notms.push_back(o.not_ms_steps);
+    p_rec.push_back(o.recoveries);
+    p_nev.push_back(static_cast<std::int64_t>(o.events.size()));
+    p_phi0.push_back(o.phi_start);
+    p_phi1.push_back(o.phi_end);
+    p_sec.push_back(o.seconds);
+    if (!o.ms_end) ++not_ms_end;
+    else if (o.dest < 0) ++unidentified;
+    for (const auto& e : o.events) {
+      e_path.push_back(static_cast<std::int64_t>(k));
+      e_type.push_back(static_cast<std::int64_t>(e.type));
+      e_gamma.push_back(e.gamma());
+      e_lo.push_back(e.gamma_lo);
+      e_hi.push_back(e.gamma_hi);
+      e_pb.push_back(e.phi_before);
+      e_pa.push_back(e.phi_after);
+      e_disp.push_back(e.displacement);
+      e_lost.push_back(static_cast<std::int64_t>(e.lost.size()));
+      e_gained.push_back(static_cast<std::int64_t>(e.gained.size()));
+      e_viol.push_back(e.phi_violation);
+      jumps += e.type == sim::EventType::Jump;
+      kinks += e.type == sim::EventType::Kink;
+      continuous += e.type == sim::EventType::Continuous;
+      violations += e.phi_violation;
+    }
+  }
+  out.write("/paths/start", p_start);
+  out.write("/paths/repeat", p_rep);
+  out.write("/paths/dest", p_dest);
+  out.write("/paths/ms_end", p_ms);
+  out.write("/paths/steps", p_steps);
+  out.write("/paths/not_ms_steps", p_notms);
+  out.write("/paths/recoveries", p_rec);
+  out.write("/paths/events", p_nev);
+  out.write("/paths/phi_start", p_phi0);
+  out.write("/paths/phi_end", p_phi1);
+  out.write("/paths/seconds", p_sec);
+  out.write("/events/path", e_path);
+  out.write("/events/type", e_type);
+  out.write("/events/gamma", e_gamma);
+  out.write("/events/gamma_lo", e_lo);
+  out.write("/events/gamma_hi", e_hi);
+  out.write("/events/phi_before", e_pb);
+  out.write("/events/phi_after", e_pa);
+  out.write("/events/displacement", e_disp);
+  out.write("/events/lost", e_lost);
+  out.write("/events/gained", e_gained);
+  out.write("/events/phi_violation", e_viol);
+  out.commit();
+
+  const double paths = static_cast<double>(res.paths.size());
+  if (a.json) {
+    cli::print_json({{"n", n},
+                     {"states", res.catalog_states},
+                     {"total_states", K},
+                     {"new_states", res.new_states()},
+                     {"seconds", res.seconds},
+                     {"map", res.dest},
+                     {"repeats", a.repeats},
+                     {"transitions", tc.size()},
+                     {"jumps", jumps},
+                     {"kinks", kinks},
+                     {"continuous", continuous},
+                     {"jump_phi_violations", violations},
+                     {"not_ms_at_end", not_ms_end},
+                     {"unidentified", unidentified},
+                     {"protocol", a.protocol},
+                     {"dgamma", a.dgamma},
+                     {"noise", a.noise},
+                     {"seed", a.seed}});
+  } else {
+    std::cout << fmt::format(
+        "N = {}  catalog states {}  new states {}  dgamma {}  protocol {}  {:.2f} s\n"
+        "per path: {:.2f} jumps, {:.2f} kinks, {:.2f} other continuous changes; "
+        "{} jumps lowered phi_J; {} paths not MS at gamma=1\n",
+        n, res.catalog_states, res.new_states(), a.dgamma, a.protocol, res.seconds, jumps / paths,
+        kinks / paths, continuous / paths, violations, not_ms_end);
+    for (int s = 0; s < K; ++s)
+      std::cout << fmt::format("{:>4} -> {:>4}   phi_J {:.12f}\n", s, res.dest[static_cast<std::size_t>(s)],
+                               phi[static_cast<std::size_t>(s)]);
+  }
+}
+
+void setup_transitions(CLI::App& app) {
+  auto a = std::make_shared<TransitionsArgs>();
+  app.add_option("--catalog", a->catalog, "catalog of MS packings at gamma = 0 (enumerate)")->required();
+  app.add_option("-o,--output", a->output, "output map (HDF5, data/schema/map.md)")->required();
+  app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
+  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("fast");
+  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
+  app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
+  app.add_option("--repeats", a->repeats, "noisy runs per start")->default_val(1);
+  app.add_option("--seed", a->seed, "noise seed")->default_val(1);
+  cli::add_threads_option(app, a->threads);
+  app.add_option("--max-new", a->max_new, "largest number of new states to append")->default_val(1000);
+  app.add_flag("!--no-follow-new", a->follow_new, "do not shear the new states found");
+  app.add_option("--event-resolution", a->event_resolution, "bisection resolution of event strains")->default_val(1e-6);
+  app.add_flag("--no-refine", a->no_refine, "do not bisect events (bracket = one strain step)");
+  app.add_flag("--json", a->json, "print a JSON summary on stdout");
+  app.callback([a] { run_transitions(*a); });
+}
+
+const bool registered = cli::register_command(
+    {"transitions", "integer-strain transition map of a gamma = 0 catalog", setup_transitions});
+
+}  // namespace
+}  // namespace msfam
