@@ -280,7 +280,7 @@ struct ChainOptions {
   std::string input, output;
   double threshold = 1e-6;
   double tol = 1e-14;
-  std::int64_t max_iter = 1000000;
+  std::int64_t max_iter = 0;  // 0 = auto: a budget of ~5·10^8 multiply-adds
   double max_lu_gb = 2.0;
   bool json = false;
   int threads = 0;
@@ -289,7 +289,7 @@ struct ChainOptions {
 void run_chain(const ChainOptions& o) {
   if (!(o.threshold >= 0)) throw UsageError(fmt::format("--threshold must be >= 0, got {}", o.threshold));
   if (!(o.tol > 0)) throw UsageError(fmt::format("--tol must be > 0, got {}", o.tol));
-  if (o.max_iter < 1) throw UsageError(fmt::format("--max-iter must be >= 1, got {}", o.max_iter));
+  if (o.max_iter < 0) throw UsageError(fmt::format("--max-iter must be >= 0, got {}", o.max_iter));
   if (!(o.max_lu_gb > 0)) throw UsageError(fmt::format("--max-lu-gb must be > 0, got {}", o.max_lu_gb));
   const int threads = msfam::cli::resolve_threads(o.threads);
   std::unique_ptr<msfam::io::H5Reader> in;
@@ -320,11 +320,20 @@ void run_chain(const ChainOptions& o) {
     direct_skipped = e.what();  // π then comes from power iteration alone
   }
   bar.tick();
-  const auto power = mk::stationary_power(c, o.tol, o.max_iter, {}, threads);
+  // Power iteration is the check, and it can be slow (a deterministic map with a
+  // transient of 5·10^5 steps needs more than 5·10^5 iterations): by default it gets a
+  // budget of about 5·10^8 multiply-adds (seconds; random access makes one iteration on a
+  // 10^6-state random map cost ~10 ms); power_converged reports whether
+  // it finished within it.
+  const std::int64_t max_iter =
+      o.max_iter > 0 ? o.max_iter
+                     : std::max<std::int64_t>(1000, static_cast<std::int64_t>(5e8 / static_cast<double>(c.P.nonZeros())));
+  const auto power = mk::stationary_power(c, o.tol, max_iter, {}, threads);
   bar.tick();
   bar.finish();
   if (!direct_skipped.empty()) {
-    std::fprintf(stderr, "msfam: warning: %s; using power iteration\n", direct_skipped.c_str());
+    std::fprintf(stderr, "msfam: warning: %s; using power iteration%s\n", direct_skipped.c_str(),
+                 power.converged ? "" : " (not converged: raise --max-iter)");
     direct.pi = power.pi;
     direct.residual = power.residual;
     direct.method = "power";
@@ -382,7 +391,8 @@ void run_chain(const ChainOptions& o) {
   out.attr("/chain", "mean_phi_j", mean_phi);
   out.attr("/chain", "seconds_direct", direct.seconds);
   out.attr("/chain", "seconds_power", power.seconds);
-  nlohmann::json params = {{"input", o.input}, {"threshold", o.threshold}, {"tol", o.tol}, {"max_iter", o.max_iter}};
+  nlohmann::json params = {{"input", o.input},       {"threshold", o.threshold}, {"tol", o.tol},
+                           {"max_iter", max_iter},     {"max_lu_gb", o.max_lu_gb}};
   if (in->has_attr("/", "parameters")) params["input_parameters"] = in->attr_string("/", "parameters");
   msfam::cli::write_provenance(out, "master chain", params);
   out.commit();
@@ -440,7 +450,8 @@ void setup(CLI::App& app) {
   ch->add_option("-o,--output", ch_o->output, "output HDF5 file")->required();
   ch->add_option("--threshold", ch_o->threshold, "stationary weight counted as non-negligible [1e-6]");
   ch->add_option("--tol", ch_o->tol, "power iteration: stop when ||p_{n+1} - p_n||_1 < tol [1e-14]");
-  ch->add_option("--max-iter", ch_o->max_iter, "power iteration: maximum iterations [1e6]");
+  ch->add_option("--max-iter", ch_o->max_iter,
+                 "power iteration: maximum iterations [0 = auto, about 5e8 / non-zeros]");
   ch->add_option("--max-lu-gb", ch_o->max_lu_gb,
                  "skip the direct solve if UMFPACK estimates larger LU factors (GB) [2]");
   ch->add_flag("--json", ch_o->json, "print a JSON summary on stdout");

@@ -73,6 +73,19 @@ assert list(a["/sweep/grid_shape"][()]) == [3, 2]
 assert a["/sweep/gap"].shape == (6,)
 PYEOF
 
+# A list sweep: one run per JSON object.
+echo '[{"sigma0": 0.2, "b0": 0.3}, {"sigma0": 0.4, "b0": 0.6}]' >"$T/list.json"
+"$MSFAM" master sweep "${SMALL[@]}" --list "$T/list.json" -o "$T/swl.h5" --json >"$T/swl.json"
+$PY - "$T/swl.json" "$T/swl.h5" "$T/sw1.h5" <<'PYEOF'
+import json, sys, h5py, numpy as np
+j = json.load(open(sys.argv[1]))
+assert j["runs"] == 2 and j["keys"] == ["b0", "sigma0"], j["keys"]
+with h5py.File(sys.argv[2], "r") as f, h5py.File(sys.argv[3], "r") as g:
+    assert f["/sweep/grid_shape"].shape == (0,)
+    # run 1 of the list (sigma0 0.4, b0 0.6) = grid run (sigma0 index 2, b0 index 1) of sw1
+    assert f["/sweep/gap"][1] == g["/sweep/gap"][2 * 2 + 1]
+PYEOF
+
 # master chain on a map with a 2-cycle {1,2}, a transient state 0 and an absorbing state 3.
 $PY - "$T/map.h5" <<'PYEOF'
 import sys, h5py, numpy as np
