@@ -5,7 +5,8 @@ add_executable(sim_tests
   test_symmetry.cpp
   test_enumeration.cpp
 )
-target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main msfam::warnings)
+target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main nlohmann_json::nlohmann_json msfam::warnings)
+target_compile_definitions(sim_tests PRIVATE MSFAM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
 # Command-line behaviour: exit codes, one-line errors, no half-written files.

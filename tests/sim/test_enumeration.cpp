@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "sim/enumerate.hpp"
 #include "sim/jamming_point.hpp"
@@ -24,11 +27,29 @@ EnumerationOptions options(int n, double gamma, std::int64_t trials, std::uint64
   return o;
 }
 
+// Golden data: data/reference/ms_packings_gamma0.json (provenance inside; regenerate
+// with tools/make_reference_data.py). Every class: φ_J to 1e-12, N', contacts, states.
+void expect_matches_reference(const EnumerationResult& r, int n) {
+  std::ifstream in(std::string(MSFAM_DATA_DIR) + "/reference/ms_packings_gamma0.json");
+  ASSERT_TRUE(in.good()) << "missing golden data";
+  const auto ref = nlohmann::json::parse(in).at("N" + std::to_string(n)).at("classes");
+  ASSERT_EQ(r.catalog.distinct(), static_cast<int>(ref.size()));
+  for (std::size_t c = 0; c < ref.size(); ++c) {
+    const auto& cls = r.catalog.classes()[c];
+    const Packing& p = r.catalog.states()[static_cast<std::size_t>(cls.states.front())].packing;
+    EXPECT_NEAR(p.phi_j, ref[c].at("phi_j").get<double>(), 1e-12) << "class " << c;
+    EXPECT_EQ(p.backbone_size, ref[c].at("backbone_size").get<int>()) << "class " << c;
+    EXPECT_EQ(static_cast<int>(p.contacts.size()), ref[c].at("contacts").get<int>()) << "class " << c;
+    EXPECT_EQ(static_cast<int>(cls.states.size()), ref[c].at("states").get<int>()) << "class " << c;
+  }
+}
+
 TEST(Enumeration, FourDisksGiveThreeClassesAndSixStates) {
   const auto r = enumerate(options(4, 0.0, 1500, 1));
   EXPECT_EQ(r.catalog.distinct(), 3);
   EXPECT_EQ(r.catalog.distinct_polarized(), 6);
   EXPECT_EQ(r.catalog.predicted_polarized(), 6);
+  expect_matches_reference(r, 4);
 }
 
 TEST(Enumeration, ReferenceProtocolFindsTheSameFourDiskCatalog) {
@@ -49,6 +70,7 @@ TEST(Enumeration, SixDisksGiveTwentyClassesAndSixtyEightStates) {
   EXPECT_EQ(r.catalog.distinct(), 20);
   EXPECT_EQ(r.catalog.distinct_polarized(), 68);
   EXPECT_EQ(r.catalog.predicted_polarized(), 68);
+  expect_matches_reference(r, 6);
 }
 
 TEST(Enumeration, IdenticalForOneAndTwoThreads) {
