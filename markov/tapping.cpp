@@ -386,6 +386,22 @@ static_assert(kL == 8);
   return e * 0.6931471805599453094 + 2.0 * s * p;
 }
 
+// Rows k0 … k0+T−1 of Pn = M P for the kL lanes.
+template <int T>
+[[gnu::always_inline]] inline void mat_tile(int m, int k0, const double* __restrict M,
+                                            const double* __restrict P, double* __restrict Pn) {
+  v8d a[T];
+#pragma GCC unroll 8
+  for (int t = 0; t < T; ++t) a[t] = v8d{};
+  for (int kp = 0; kp < m; ++kp) {
+    const v8d p = load(P + kp * kL);
+#pragma GCC unroll 8
+    for (int t = 0; t < T; ++t) a[t] += load(M + (static_cast<std::size_t>(k0 + t) * m + kp) * kL) * p;
+  }
+#pragma GCC unroll 8
+  for (int t = 0; t < T; ++t) store(Pn + (k0 + t) * kL, a[t]);
+}
+
 MSFAM_MARKOV_CLONES
 void run_block(int m, int steps, const double* __restrict M, const double* __restrict vol,
                const double* __restrict valid, double* __restrict P, double* __restrict Pn,
@@ -395,19 +411,26 @@ void run_block(int m, int steps, const double* __restrict M, const double* __res
   for (int k = 0; k < m; ++k) mass_old += load(P + k * kL);
   const v8d tiny = zero + 1e-300;
   for (int s = 0; s < steps; ++s) {
-    // Pn = M P, one lane per subdomain; then the per-lane observables.
+    // Pn = M P, one lane per subdomain, in tiles of up to 8 rows k whose accumulators stay
+    // in registers while k' runs: each P(k') vector is loaded once per tile instead of once
+    // per row, which halves the loads (the limiting resource: 2 × 512-bit loads per cycle
+    // against 2 FMAs).
+    int k0 = 0;
+    for (; k0 + 8 <= m; k0 += 8) mat_tile<8>(m, k0, M, P, Pn);
+    switch (m - k0) {
+      case 7: mat_tile<7>(m, k0, M, P, Pn); break;
+      case 6: mat_tile<6>(m, k0, M, P, Pn); break;
+      case 5: mat_tile<5>(m, k0, M, P, Pn); break;
+      case 4: mat_tile<4>(m, k0, M, P, Pn); break;
+      case 3: mat_tile<3>(m, k0, M, P, Pn); break;
+      case 2: mat_tile<2>(m, k0, M, P, Pn); break;
+      case 1: mat_tile<1>(m, k0, M, P, Pn); break;
+      default: break;
+    }
+    // The per-lane observables of the new state.
     v8d v = zero, e = zero, mass = zero, pmin = zero + 1.0;
     for (int k = 0; k < m; ++k) {
-      const double* row = M + static_cast<std::size_t>(k) * m * kL;
-      v8d acc0 = zero, acc1 = zero;  // two chains hide the FMA latency
-      int kp = 0;
-      for (; kp + 1 < m; kp += 2) {
-        acc0 += load(row + kp * kL) * load(P + kp * kL);
-        acc1 += load(row + (kp + 1) * kL) * load(P + (kp + 1) * kL);
-      }
-      if (kp < m) acc0 += load(row + kp * kL) * load(P + kp * kL);
-      const v8d q = acc0 + acc1;
-      store(Pn + k * kL, q);
+      const v8d q = load(Pn + k * kL);
       v += load(vol + k * kL) * q;
       e -= q * fast_log8(q > tiny ? q : tiny);
       mass += q;

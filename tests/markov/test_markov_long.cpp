@@ -11,15 +11,16 @@
 
 namespace mk = msfam::markov;
 
-// Golden values: `msfam master tap` with the defaults, seed 1, msfam 0.1.0, g++ 12.2 -O3,
+// Golden values: `msfam master tap` with the defaults, seed 1, msfam 0.1.0, g++ 12.2 -O3
+// (tiled kernel of commit "markov: tiled matrix-vector kernel"),
 // AVX-512 clone, 2026-12-13 (bench/RESULTS.md "## markov"). The tolerance (1e-9 relative)
 // allows for a different vector clone (FMA contraction) on another CPU; anything larger is
 // a change of the model or of the kernel.
 TEST(MarkovLong, DefaultRunReproducesRecordedMetrics) {
   const auto r = mk::TapModel(mk::TapParams{}).run(2);
-  EXPECT_NEAR(r.metrics.gap, 0.015420154293478263, 1e-9 * 0.0154);
-  EXPECT_NEAR(r.metrics.hysteresis_area, 0.0008761385117263472, 1e-9 * 8.8e-4);
-  EXPECT_NEAR(r.metrics.reversible_slope, -0.0667714489770963, 1e-9 * 0.067);
+  EXPECT_NEAR(r.metrics.gap, 0.015420154293529373, 1e-9 * 0.0154);
+  EXPECT_NEAR(r.metrics.hysteresis_area, 0.000876138511721307, 1e-9 * 8.8e-4);
+  EXPECT_NEAR(r.metrics.reversible_slope, -0.0667714489771033, 1e-9 * 0.067);
   EXPECT_EQ(r.metrics.steps_to_reversible, 6000);
   EXPECT_EQ(r.metrics.steps, 100000);
   EXPECT_LT(r.max_step_mass_change, 1e-14);
