@@ -11,6 +11,10 @@
 //      halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact network
 //      for the exact φ_J and place the packing in the target window by one small
 //      compression from the exact jamming point. Levenberg–Marquardt minimizations.
+//      Step size and coverage (SPEC §10.14): at N = 6, γ = 0.23 steps of Δφ = 2e-2 from
+//      φ0 = 0.5 never reach 5 of the 26 classes in 3e4 trials (the reference protocol
+//      finds them in 2e3); 5e-3 finds all 26 in 1e4 trials at 1.7x the cost (369 vs
+//      223 evaluations per trial), and 1e-3 finds no more at 3x that. bench/RESULTS.md.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,7 +32,7 @@ struct ProtocolOptions {
   double window_lo = 1e-16;            ///< target V/N window (SPEC §2)
   double window_hi = 2e-16;
   // fast protocol
-  double fast_dphi_initial = 2e-2;     ///< first compression step
+  double fast_dphi_initial = 5e-3;     ///< compression step until the first jam (see below)
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
   double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
   MinimizeOptions minimize;            ///< per-minimization options
