@@ -1,5 +1,8 @@
 #include "sim/shear.hpp"
 
+#include "sim/jamming_point.hpp"
+#include "sim/packing_objective.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -83,19 +86,39 @@ std::uint64_t mix(std::uint64_t h, std::uint64_t v) { return splitmix64(h ^ spli
 /// Jam and analyze from (cell, x); returns false if the protocol failed.
 bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOptions& opt,
            ShearState& out) {
-  // The fast protocol's small first step suits smooth evolution; at an instability it
-  // can creep (compressing by ever smaller steps when the contact network it finds has
-  // no positive-force jamming point). Cap its minimizations and retry with a 10× and a
-  // 100× larger first step before giving up.
+  // The fast protocol's small first step suits smooth evolution; at an instability or a
+  // marginal network (a force just reaching zero) it can creep (compressing by ever
+  // smaller steps when the network it finds has no positive-force jamming point). Cap
+  // its minimizations (rejam_budget).
+  // Last resort: the reference protocol's bisection in φ (with LM minimizations), which
+  // needs no Newton solve and so does not stall on marginal networks.
   JamResult jr;
+  out.rejam = Rejam::Protocol;
   ProtocolOptions po = opt.protocol;
-  const int attempts = po.name == "fast" ? 3 : 1;
+  // Attempt 1: the small first step (smooth evolution, a kink). Attempt 2: a first step
+  // of 1e-3 (after a jump φ_J can be 0.05 higher: the fast protocol compresses by its
+  // first step until it jams, so 1e-5 would take thousands of minimizations).
+  const int attempts = po.name == "fast" ? 2 : 1;
   if (po.name == "fast") po.max_minimizations = std::min(po.max_minimizations, opt.rejam_budget);
+  // LM converges in tens of iterations or stalls on a marginal network; don't let a
+  // stall run to the generic 20000-iteration cap.
+  if (po.minimizer == MinimizerKind::LM)
+    po.minimize.max_iterations = std::min(po.minimize.max_iterations, opt.lm_max_iterations);
   for (int a = 0; a < attempts; ++a) {
     jr = jam_from(pot, cell, x, po);
     if (jr.success) break;
-    po.fast_dphi_initial *= 10.0;
+    po.fast_dphi_initial = std::max(po.fast_dphi_initial, 1e-3);
     po.fast_bracket = std::max(po.fast_bracket, po.fast_dphi_initial);
+    po.max_minimizations = 4 * opt.rejam_budget;
+  }
+  if (!jr.success && opt.protocol.name == "fast") {
+    ProtocolOptions ref = ProtocolOptions::named("reference");
+    ref.minimizer = MinimizerKind::LM;
+    ref.minimize = po.minimize;
+    ref.minimize.max_iterations = std::min(ref.minimize.max_iterations, opt.lm_max_iterations);
+    ref.max_minimizations = 50 * opt.rejam_budget;
+    jr = jam_from(pot, cell, x, ref);
+    out.rejam = Rejam::Fallback;
   }
   if (!jr.success) {
     out.cell = cell;
@@ -107,6 +130,48 @@ bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOpti
   out.cell = jr.cell;
   out.x = std::move(jr.x);
   return true;
+}
+
+/// Continuation of the contact network of `from` to the strained cell: Newton-solve the
+/// network's jamming point at the new strain (jamming_point.hpp) and compress it into the
+/// target window (as the fast protocol's last stage does). Succeeds only if the solve
+/// converges with all forces positive and the relaxed state in the window has the same
+/// backbone network: then it is the packing any protocol reaches (same network, same
+/// φ_J), found with one Newton solve instead of a bracket search. Otherwise the caller
+/// falls back to the full protocol (an event happened in this step).
+bool continue_network(const Potential& pot, const ShearState& from, const Cell& cell,
+                      const Vec& x, const ShearOptions& opt, ShearState& out) {
+  const Backbone b = find_backbone(pot.contacts(from.cell, from.x), pot.n());
+  if (b.size < 2) return false;
+  const JammingPoint jp = solve_jamming_point(pot.disks(), cell, x, b);
+  if (!jp.converged || !jp.forces_positive) return false;
+  const int n = pot.n();
+  PackingObjective f(pot, jp.cell);
+  const double target = std::sqrt(opt.protocol.window_lo * opt.protocol.window_hi);
+  const double alpha = pot.law().alpha;
+  double kappa = 2.0 * std::pow(target * alpha, 1.0 / alpha);
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    Vec xw = jp.x;
+    Cell cw = jp.cell;
+    rescale(pot.disks(), cw, xw, jp.phi_j * (1.0 + kappa));
+    f.set_cell(cw);
+    MinimizeOptions mo = opt.protocol.minimize;
+    mo.max_iterations = std::min(mo.max_iterations, 50);  // from the exact jamming point: a few
+    const MinimizeSummary sm = minimize_lm(f, xw, mo);
+    const double e = sm.energy / n;
+    if (e > opt.protocol.window_lo && e < opt.protocol.window_hi &&
+        sm.reason == StopReason::ForceConverged) {
+      out.cell = cw;
+      out.x = std::move(xw);
+      return true;
+    }
+    if (!(e > 0)) {
+      kappa *= 2.0;
+      continue;
+    }
+    kappa *= std::pow(target / e, 1.0 / alpha);
+  }
+  return false;
 }
 
 /// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
@@ -222,6 +287,13 @@ ShearState strain_step(const Potential& pot, const ShearState& from, double h,
   cell.gamma += h;
   Vec x = from.x;
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
+  if (opt.continuation && from.ms() && continue_network(pot, from, cell, x, opt, s)) {
+    evaluate(pot, s, opt);
+    if (s.ms() && s.network == from.network) return s;
+    s = ShearState{};  // the network changed after all: re-jam with the protocol
+    s.step = from.step + 1;
+    s.wrap = from.wrap;
+  }
   if (!rejam(pot, cell, x, opt, s)) {
     s.wrap = from.wrap;
     return s;
@@ -289,6 +361,7 @@ ShearRecord make_record(const ShearState& s) {
   r.phi_protocol = s.packing.phi_protocol;
   r.ms = s.ms();
   r.recoveries = s.recoveries;
+  r.rejam = s.rejam;
   r.backbone_size = s.packing.backbone_size;
   r.n_contacts = static_cast<int>(s.network.size());
   r.network_key = network_key(s.network, s.packing.diameter, s.packing.rattler);
@@ -328,57 +401,108 @@ void add_noise(Vec& x, double sigma, Stream& rng) {
   }
 }
 
-/// Find the events inside one step: `start` is the (noisy) state the step began from,
-/// `ref` its network, `end` the step's result at strain offset h_end.
-void find_events(const Potential& pot, const ShearState& start, const ShearState& before,
-                 const ShearState& end, double h_end, const ShearOptions& opt,
-                 std::vector<ShearEvent>& events) {
-  ShearState lo_state = before;
-  double lo = 0;
-  for (int e = 0; e < opt.max_events_per_step && lo_state.network != end.network; ++e) {
-    ShearEvent ev;
-    ev.step = end.step;
-    double hi = h_end;
-    ShearState hi_state = end;
-    if (opt.refine_events) {
-      while (hi - lo > opt.event_resolution) {
-        const double mid = 0.5 * (lo + hi);
-        ShearState probe = strain_step(pot, start, mid, opt);
-        probe.step = end.step;
-        ++ev.probes;
-        if (probe.network == lo_state.network) {
-          lo = mid;
-          lo_state = std::move(probe);
-        } else {
-          hi = mid;
-          hi_state = std::move(probe);
-        }
+/// Try to carry `from`'s network to strain offset dh: returns true with `out` set iff the
+/// continuation succeeds with the same network and an MS packing.
+bool carry(const Potential& pot, const ShearState& from, double dh, const ShearOptions& opt,
+           ShearState& out) {
+  if (!from.ms()) return false;
+  Cell cell = from.cell;
+  cell.gamma += dh;
+  Vec x = from.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += dh * x[i + 1];
+  out = ShearState{};
+  out.step = from.step;
+  out.wrap = from.wrap;
+  if (!continue_network(pot, from, cell, x, opt, out)) return false;
+  out.rejam = Rejam::Continuation;
+  evaluate(pot, out, opt);
+  return out.ms() && out.network == from.network;
+}
+
+/// Classify and record the change from lo_state (old network) to hi_state.
+ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, std::int64_t step,
+                      const ShearOptions& opt) {
+  ShearEvent ev;
+  ev.step = step;
+  ev.gamma_lo = lo_state.cell.gamma;
+  ev.gamma_hi = hi_state.cell.gamma;
+  ev.phi_before = lo_state.phi();
+  ev.phi_after = hi_state.phi();
+  ev.ms_before = lo_state.ms();
+  ev.ms_after = hi_state.ms();
+  ev.displacement = nonaffine_displacement(lo_state, hi_state);
+  std::set_difference(lo_state.network.begin(), lo_state.network.end(), hi_state.network.begin(),
+                      hi_state.network.end(), std::back_inserter(ev.lost));
+  std::set_difference(hi_state.network.begin(), hi_state.network.end(), lo_state.network.begin(),
+                      lo_state.network.end(), std::back_inserter(ev.gained));
+  if (ev.displacement > opt.jump_displacement)
+    ev.type = EventType::Jump;
+  else if (ev.lost.size() == 1 && ev.gained.size() == 1)
+    ev.type = EventType::Kink;
+  else
+    ev.type = EventType::Continuous;
+  ev.phi_violation = ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
+                     ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+  return ev;
+}
+
+/// One strain step of size h_end from `start` with its events refined: the current
+/// network is carried by continuation as far as it goes; where it ends, the end strain is
+/// bisected (predicate: the continuation to that strain succeeds) down to
+/// event_resolution, the protocol re-jams from the last state on the old network across
+/// the bracket, and the new network is carried on from there. The bisection therefore
+/// costs Newton solves only, and one protocol re-jam per event.
+ShearState step_with_events(const Potential& pot, const ShearState& start, double h_end,
+                            const ShearOptions& opt, std::vector<ShearEvent>& events) {
+  const std::int64_t step = start.step + 1;
+  ShearState cur = start;
+  double done = 0;  // strain offset of cur from start
+  for (int e = 0; e <= opt.max_events_per_step; ++e) {
+    ShearState probe;
+    if (carry(pot, cur, h_end - done, opt, probe)) {
+      probe.step = step;
+      return probe;
+    }
+    if (!cur.ms() || e == opt.max_events_per_step) {  // nothing to continue: plain step
+      ShearState next = strain_step(pot, cur, h_end - done, opt);
+      next.step = step;
+      if (next.network != cur.network) events.push_back(make_event(cur, next, step, opt));
+      return next;
+    }
+    // The network ends in (done, h_end]: bisect.
+    double lo = done, hi = h_end;
+    ShearState lo_state = cur;
+    int probes = 1;
+    while (hi - lo > opt.event_resolution) {
+      const double mid = 0.5 * (lo + hi);
+      ++probes;
+      if (carry(pot, lo_state, mid - lo, opt, probe)) {
+        lo = mid;
+        lo_state = std::move(probe);
+      } else {
+        hi = mid;
       }
     }
-    ev.gamma_lo = start.cell.gamma + lo;
-    ev.gamma_hi = start.cell.gamma + hi;
-    ev.phi_before = lo_state.phi();
-    ev.phi_after = hi_state.phi();
-    ev.ms_before = lo_state.ms();
-    ev.ms_after = hi_state.ms();
-    ev.displacement = nonaffine_displacement(lo_state, hi_state);
-    std::set_difference(lo_state.network.begin(), lo_state.network.end(), hi_state.network.begin(),
-                        hi_state.network.end(), std::back_inserter(ev.lost));
-    std::set_difference(hi_state.network.begin(), hi_state.network.end(), lo_state.network.begin(),
-                        lo_state.network.end(), std::back_inserter(ev.gained));
-    if (ev.displacement > opt.jump_displacement)
-      ev.type = EventType::Jump;
-    else if (ev.lost.size() == 1 && ev.gained.size() == 1)
-      ev.type = EventType::Kink;
-    else
-      ev.type = EventType::Continuous;
-    ev.phi_violation = ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
-                       ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+    ShearState hi_state = strain_step(pot, lo_state, hi - lo, opt);
+    hi_state.step = step;
+    lo_state.step = step;
+    ShearEvent ev = make_event(lo_state, hi_state, step, opt);
+    ev.probes = probes;
+    if (hi_state.network == lo_state.network) {
+      // The protocol found the old network again (the continuation failed for a
+      // numerical reason): finish the step with the protocol, events unrefined.
+      if (hi >= h_end) return hi_state;
+      ShearState next = strain_step(pot, hi_state, h_end - hi, opt);
+      next.step = step;
+      if (next.network != hi_state.network) events.push_back(make_event(hi_state, next, step, opt));
+      return next;
+    }
     events.push_back(std::move(ev));
-    if (!opt.refine_events || hi >= h_end) break;
-    lo = hi;
-    lo_state = std::move(hi_state);
+    cur = std::move(hi_state);
+    done = hi;
+    if (done >= h_end) return cur;
   }
+  return cur;
 }
 
 }  // namespace
@@ -398,10 +522,25 @@ void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
       add_noise(start.x, opt.noise, rng);
       wrap_tracked(start.cell, start.x, start.wrap);
     }
-    ShearState next = strain_step(pot, start, h, opt);
+    ShearState next;
+    if (noisy) {
+      // A noisy start is re-jammed by the protocol (a continuation would solve the old
+      // network's constraints and ignore the perturbation); a network change is then
+      // an event bracketed by the whole step (noise has no event strain to refine).
+      ShearOptions po = opt;
+      po.continuation = false;
+      next = strain_step(pot, start, h, po);
+      if (next.network != path.current.network)
+        path.events.push_back(make_event(path.current, next, k + 1, opt));
+    } else if (opt.refine_events) {
+      next = step_with_events(pot, start, h, opt, path.events);
+    } else {
+      next = strain_step(pot, start, h, opt);
+      if (next.network != path.current.network)
+        path.events.push_back(make_event(path.current, next, k + 1, opt));
+    }
+    next.step = k + 1;
     next.cell.gamma = path.gamma_at(k + 1, opt.dgamma);  // exact strain, no accumulation
-    if (next.network != path.current.network)
-      find_events(pot, start, path.current, next, h, opt, path.events);
     ShearRecord rec = make_record(next);
     rec.max_nonaffine = nonaffine_displacement(path.current, next);
     path.records.push_back(rec);

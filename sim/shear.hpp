@@ -5,8 +5,14 @@
 // One strain step of size h from a state (cell {L, γ}, positions x):
 //   1. affine shift x_i → x_i + h·y_i with γ → γ + h (positions and lattice move together,
 //      so a contact's image offsets (m, n) are unchanged by the step);
-//   2. re-jam with the chosen protocol from that state (jam_from, zero pressure: the
-//      protocol stops in the window 1e-16 < V/N < 2e-16), then analyze (MS test, exact φ_J);
+//   2. re-jam from that state to zero pressure (the window 1e-16 < V/N < 2e-16), then
+//      analyze (MS test, exact φ_J). While the contact network survives the step, the
+//      re-jam is a continuation: Newton solve of the network's jamming point at the new
+//      strain, then compression into the window (the packing every protocol reaches, to
+//      ~1e-15 in φ_J, at a fraction of the cost). When it does not survive (forces turn
+//      negative, a gap closes, the result is not MS or has another network) the chosen
+//      protocol re-jams from the affinely shifted state (jam_from); that is where the
+//      protocol can matter (SPEC §2). continuation = false re-jams with the protocol always;
 //   3. if the result is not MS (SPEC §10.9), nudge along the softest non-translation mode
 //      of the backbone's dynamical matrix (±nudge, then ±2·nudge, …) and re-jam. A state
 //      that stays non-MS (e.g. the straight chain of large disks) is kept and marked: it is
@@ -57,7 +63,12 @@ struct ShearOptions {
   int max_events_per_step = 16;
   double jump_displacement = 1e-3; ///< σ_s; non-affine backbone displacement of a jump
   double phi_jump_tolerance = 1e-12; ///< a jump with φ_after < φ_before − this is a violation
-  int rejam_budget = 3000;         ///< fast protocol: minimizations per re-jam attempt
+  /// Try network continuation first (Newton solve of the current contact network at the
+  /// new strain, then the protocol's window placement); the protocol re-jams only when
+  /// the network does not survive the step. Off: the protocol re-jams every step.
+  bool continuation = true;
+  int rejam_budget = 60;  
+  int lm_max_iterations = 300;     ///< per LM minimization in a re-jam (stalls, not slow convergence, exceed it)         ///< fast protocol: minimizations per re-jam attempt
   int max_recoveries = 6;          ///< nudge + re-jam attempts when a re-jam is not MS
   double nudge = 1e-4;             ///< σ_s, largest particle displacement of a nudge
   double noise = 0;                ///< σ_s, Gaussian displacement after each step (0 = none)
@@ -77,6 +88,10 @@ struct LabeledContact {
 };
 using Network = std::vector<LabeledContact>;  ///< sorted
 
+/// How a state was re-jammed: network continuation, the chosen protocol, or (when the
+/// fast protocol ran out of its budget) the reference protocol's φ bisection with LM.
+enum class Rejam : std::int8_t { None = 0, Continuation = 1, Protocol = 2, Fallback = 3 };
+
 /// One configuration on a shear path.
 struct ShearState {
   std::int64_t step = 0;
@@ -87,6 +102,7 @@ struct ShearState {
   Packing packing;               ///< analysis (MS flag, φ_J, rattlers)
   Network network;               ///< backbone contacts, unwrapped gauge
   int recoveries = 0;            ///< nudges needed to reach MS (or tried, if not MS)
+  Rejam rejam = Rejam::None;
   [[nodiscard]] bool ms() const { return packing.mechanically_stable; }
   /// φ_J when MS, else the protocol's φ (NaN if the re-jam failed).
   [[nodiscard]] double phi() const;
@@ -100,6 +116,7 @@ struct ShearRecord {
   double phi_protocol = 0;
   bool ms = false;
   int recoveries = 0;
+  Rejam rejam = Rejam::None;
   int backbone_size = 0;
   int n_contacts = 0;
   std::uint64_t network_key = 0; ///< label-invariant WL hash
