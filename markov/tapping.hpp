@@ -59,10 +59,14 @@
 // Defaults and why: see markov/README.md (they reproduce the two branches with m = 20,
 // N̄ = 300 and a few hundred steps per λ value, as SPEC §8 reports for a prototype).
 //
-// Performance: subdomains are processed in blocks of 8 in structure-of-arrays layout
-// (entry [k][k'][lane]), so the m×m matrix-vector product of every step is vectorised across
-// the 8 subdomains of a block with no horizontal sums; a block's M (m²·8 doubles, 25 KiB at
-// m = 20) stays in L1 for all steps of a plateau. Blocks are independent; OpenMP runs
+// Performance: W is dense (the Gaussian has full support; at λ_max = 0.65 even a jump
+// across all 20 states has weight e^−26), so each subdomain's step is a small dense m×m
+// matrix-vector product, not an Eigen sparse one (sparse matrices and UMFPACK are used for
+// the chains of chain.hpp, which are genuinely sparse). Subdomains are processed in blocks
+// of 8 in structure-of-arrays layout (entry [k][k'][lane]), so the product is vectorised
+// across the 8 subdomains of a block with no horizontal sums, 8 rows at a time with the
+// accumulators in registers; a block's M (m²·8 doubles, 25 KiB at m = 20) stays in L1 for
+// all steps of a plateau. Blocks are independent; OpenMP runs
 // them in parallel and per-step sums are reduced over blocks in block order, so the
 // output does not depend on the thread count.
 #include <cstdint>
