@@ -1,6 +1,7 @@
 // msfam bench protocols — speed of the jamming protocols on one core: trials and MS
 // packings per second, energy/gradient and Hessian evaluations per MS packing, MS yield.
 // (Figures go into bench/RESULTS.md; speed is never asserted in tests.)
+#include <ctime>
 #include <iostream>
 #include <sstream>
 
@@ -13,6 +14,14 @@ namespace msfam {
 namespace {
 
 using cli::UsageError;
+
+/// CPU seconds of the calling thread: rates per core that other processes on the
+/// machine do not inflate (wall time is reported beside it).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 struct BenchArgs {
   std::string sizes = "6,10,16,32";
@@ -57,13 +66,13 @@ void run_bench(const BenchArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
     std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12}\n", "N",
-                             "protocol", "trials", "MS yield", "trials/s", "MS/s", "evals/MS",
+                             "protocol", "trials", "MS yield", "trials/cpu-s", "MS/cpu-s", "evals/MS",
                              "hessians/MS");
   for (int n : sizes) {
     const sim::Potential pot(sim::Disks::bidisperse(n));
     for (const auto& proto : protocols) {
       std::int64_t trials = 0, ms = 0, evals = 0, hess = 0;
-      const double t0 = cli::now_seconds();
+      const double t0 = cli::now_seconds(), c0 = thread_cpu_seconds();
       double elapsed = 0;
       while (trials < a.max_trials && elapsed < a.seconds) {
         const sim::Packing p = sim::run_trial(pot, a.gamma, proto, a.seed, trials);
@@ -73,23 +82,25 @@ void run_bench(const BenchArgs& a) {
         hess += p.hessian_evaluations;
         elapsed = cli::now_seconds() - t0;
       }
+      const double cpu = thread_cpu_seconds() - c0;
       const double per_ms = ms ? 1.0 / static_cast<double>(ms) : 0.0;
       nlohmann::json row = {{"n", n},
                             {"protocol", proto.name},
                             {"trials", trials},
                             {"ms_packings", ms},
                             {"ms_yield", static_cast<double>(ms) / static_cast<double>(trials)},
-                            {"seconds", elapsed},
-                            {"trials_per_second", static_cast<double>(trials) / elapsed},
-                            {"ms_per_second", static_cast<double>(ms) / elapsed},
+                            {"wall_seconds", elapsed},
+                            {"cpu_seconds", cpu},
+                            {"trials_per_cpu_second", static_cast<double>(trials) / cpu},
+                            {"ms_per_cpu_second", static_cast<double>(ms) / cpu},
                             {"evaluations_per_ms", static_cast<double>(evals) * per_ms},
                             {"hessians_per_ms", static_cast<double>(hess) * per_ms}};
       rows.push_back(row);
       if (!a.json)
         std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f}\n",
                                  n, proto.name, trials, row["ms_yield"].get<double>(),
-                                 row["trials_per_second"].get<double>(),
-                                 row["ms_per_second"].get<double>(),
+                                 row["trials_per_cpu_second"].get<double>(),
+                                 row["ms_per_cpu_second"].get<double>(),
                                  row["evaluations_per_ms"].get<double>(),
                                  row["hessians_per_ms"].get<double>());
     }
@@ -104,7 +115,7 @@ void setup_bench(CLI::App& app) {
   p->add_option("--n", a->sizes, "comma-separated system sizes")->default_val("6,10,16,32");
   p->add_option("--protocols", a->protocols, "comma-separated protocols")->default_val("fast,reference");
   p->add_option("--trials", a->max_trials, "at most this many trials per row")->default_val(2000);
-  p->add_option("--seconds", a->seconds, "at most this long per row")->default_val(5.0);
+  p->add_option("--seconds", a->seconds, "at most this long (wall) per row")->default_val(5.0);
   p->add_option("--seed", a->seed, "random seed")->default_val(1);
   p->add_option("--gamma", a->gamma, "strain")->default_val(0.0);
   p->add_flag("--json", a->json, "print JSON on stdout");
