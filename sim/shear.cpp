@@ -441,7 +441,9 @@ ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, st
     ev.type = EventType::Kink;
   else
     ev.type = EventType::Continuous;
-  ev.phi_violation = ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
+  // Only a strain-driven jump must raise φ_J: with noise the bracket is a whole step and
+  // the perturbation itself can lower φ_J, so no check there.
+  ev.phi_violation = opt.noise == 0 && ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
                      ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
   return ev;
 }

@@ -20,6 +20,7 @@ set(MSFAM_COMMAND_SOURCES
   cmd_master.cpp
   cmd_orbits.cpp
   cmd_transitions.cpp
+  cmd_shear.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})
