@@ -85,8 +85,9 @@ bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev
     s.relative_force = s.max_force / std::max(f.force_scale(x), 1e-300);
     return true;
   }
-  // Cheap pre-test before computing the contact-force scale: for α = 2 the typical
-  // force is ≥ ~sqrt(2V/n_c) ≥ sqrt(2V/(3N))/σ_l... use a generous bound.
+  // Cheap pre-test before the extra pass that computes the contact-force scale: for
+  // α = 2 a typical contact force is ~sqrt(2V/n_c) with n_c ≲ 3N contacts; the factor 10
+  // below keeps the pre-test far on the safe side of that estimate.
   const double estimate = std::sqrt(2.0 * e / (6.0 * n));
   if (s.max_force < 10.0 * opt.force_tolerance * estimate + opt.force_floor) {
     const double scale = f.force_scale(x);

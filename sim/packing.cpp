@@ -56,7 +56,7 @@ Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions
   p.jam_residual = jp.max_residual;
   Backbone at_jamming = b;
   at_jamming.contacts = jp.contacts;
-  Eigen::SelfAdjointEigenSolver<Mat> es(stiffness_matrix(at_jamming, pot.n()),
+  Eigen::SelfAdjointEigenSolver<Mat> es(stiffness_matrix(at_jamming),
                                         Eigen::EigenvaluesOnly);
   p.fingerprint = es.eigenvalues();
   p.mechanically_stable = true;

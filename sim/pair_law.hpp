@@ -5,8 +5,6 @@
 // With δ = 1 − r/σ (the relative overlap):
 //   t(r) = dV2/dr   = −δ^(α−1)/σ           (negative: repulsive)
 //   c(r) = d²V2/dr² = (α−1) δ^(α−2)/σ²
-// Least-squares form used by Gauss–Newton minimizers: V2 = ½ ρ² with
-//   ρ = sqrt(2/α) δ^(α/2),  dρ/dr = −sqrt(α/2) δ^(α/2−1)/σ.
 #include <cmath>
 
 namespace msfam::sim {
@@ -27,15 +25,6 @@ struct PairLaw {
   [[nodiscard]] double d2vdr2(double delta, double sigma) const {
     return is_harmonic() ? 1.0 / (sigma * sigma)
                          : (alpha - 1.0) * std::pow(delta, alpha - 2.0) / (sigma * sigma);
-  }
-  /// Residual ρ with V2 = ½ρ².
-  [[nodiscard]] double residual(double delta) const {
-    return is_harmonic() ? delta : std::sqrt(2.0 / alpha) * std::pow(delta, 0.5 * alpha);
-  }
-  /// dρ/dr.
-  [[nodiscard]] double dresidual_dr(double delta, double sigma) const {
-    return is_harmonic() ? -1.0 / sigma
-                         : -std::sqrt(0.5 * alpha) * std::pow(delta, 0.5 * alpha - 1.0) / sigma;
   }
 };
 

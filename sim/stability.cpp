@@ -70,7 +70,7 @@ Mat dynamical_matrix(const Potential& pot, const Backbone& b) {
   return M;
 }
 
-Mat stiffness_matrix(const Backbone& b, int /*n_particles*/) {
+Mat stiffness_matrix(const Backbone& b) {
   const auto idx = b.index();
   Mat M = Mat::Zero(2 * b.size, 2 * b.size);
   for (const auto& c : b.contacts) {

@@ -28,7 +28,7 @@ Mat dynamical_matrix(const Potential& pot, const Backbone& b);
 /// The stiffness part alone, Σ_c n̂n̂ᵀ/σ_c² (i.e. α = 2 at δ → 0): the dynamical matrix
 /// at the jamming onset itself, independent of the final overlap and of α. Used for the
 /// fingerprint, so that two trials reaching one packing give eigenvalues equal to ~1e-13.
-Mat stiffness_matrix(const Backbone& b, int n_particles);
+Mat stiffness_matrix(const Backbone& b);
 
 struct StabilityReport {
   bool mechanically_stable = false;

@@ -158,7 +158,6 @@ TEST(PairLaw, HertzDerivatives) {
   auto V = [&](double rr) { return law.energy(1 - rr / s); };
   EXPECT_NEAR(law.dvdr(1 - r / s, s), (V(r + h) - V(r - h)) / (2 * h), 1e-8);
   EXPECT_NEAR(law.d2vdr2(1 - r / s, s), (law.dvdr(1 - (r + h) / s, s) - law.dvdr(1 - (r - h) / s, s)) / (2 * h), 1e-6);
-  EXPECT_NEAR(0.5 * std::pow(law.residual(1 - r / s), 2), V(r), 1e-15);
 }
 
 }  // namespace
