@@ -490,6 +490,7 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
     lo_state.step = step;
     ShearEvent ev = make_event(lo_state, hi_state, step, opt);
     ev.probes = probes;
+    ev.refined = true;
     if (hi_state.network == lo_state.network) {
       // The protocol found the old network again (the continuation failed for a
       // numerical reason): finish the step with the protocol, events unrefined.

@@ -136,7 +136,8 @@ struct ShearEvent {
   Network lost, gained;
   bool phi_violation = false;  ///< a jump that lowered φ_J (SPEC §5 says it cannot)
   bool ms_before = true, ms_after = true;
-  int probes = 0;              ///< re-jams spent on the bisection
+  int probes = 0;              ///< continuations spent on the bisection
+  bool refined = false;        ///< bracket from the bisection (else: a protocol sub-step)
 };
 
 /// Label-invariant Weisfeiler–Lehman key of a backbone network (see the header comment).

@@ -117,7 +117,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
   out.write("/steps/network_key", s_key);
   out.write("/steps/max_nonaffine", s_na);
   // events
-  std::vector<std::int64_t> e_t, e_step, e_type, e_nl, e_ng, e_viol, e_probes, e_msb, e_msa;
+  std::vector<std::int64_t> e_t, e_step, e_type, e_nl, e_ng, e_viol, e_probes, e_msb, e_msa, e_ref;
   std::vector<double> e_g, e_lo, e_hi, e_pb, e_pa, e_d;
   std::vector<std::int64_t> c_e, c_ch, c_i, c_j, c_m, c_n;
   for (std::size_t t = 0; t < paths.size(); ++t)
@@ -136,6 +136,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
       e_ng.push_back(static_cast<std::int64_t>(e.gained.size()));
       e_viol.push_back(e.phi_violation);
       e_probes.push_back(e.probes);
+      e_ref.push_back(e.refined);
       e_msb.push_back(e.ms_before);
       e_msa.push_back(e.ms_after);
       for (int sign : {-1, 1})
@@ -161,6 +162,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
   out.write("/events/n_gained", e_ng);
   out.write("/events/phi_violation", e_viol);
   out.write("/events/probes", e_probes);
+  out.write("/events/refined", e_ref);
   out.write("/events/ms_before", e_msb);
   out.write("/events/ms_after", e_msa);
   out.write("/events/contacts/event", c_e);
@@ -246,7 +248,7 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
   {
     const auto tr = in.read_int("/events/trajectory"), st = in.read_int("/events/step"),
                ty = in.read_int("/events/type"), viol = in.read_int("/events/phi_violation"),
-               pr = in.read_int("/events/probes"), msb = in.read_int("/events/ms_before"),
+               pr = in.read_int("/events/probes"), rf = in.read_int("/events/refined"), msb = in.read_int("/events/ms_before"),
                msa = in.read_int("/events/ms_after");
     const auto lo = in.read_double("/events/gamma_lo"), hi = in.read_double("/events/gamma_hi"),
                pb = in.read_double("/events/phi_before"), pa = in.read_double("/events/phi_after"),
@@ -266,6 +268,7 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
       e.displacement = d.data[k];
       e.phi_violation = viol.data[k] != 0;
       e.probes = static_cast<int>(pr.data[k]);
+      e.refined = rf.data[k] != 0;
       e.ms_before = msb.data[k] != 0;
       e.ms_after = msa.data[k] != 0;
     }

@@ -4,6 +4,8 @@ add_executable(sim_tests
   test_jamming.cpp
   test_symmetry.cpp
   test_enumeration.cpp
+  test_shear.cpp
+  test_transitions.cpp
 )
 target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main nlohmann_json::nlohmann_json msfam::warnings)
 target_compile_definitions(sim_tests PRIVATE MSFAM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
