@@ -10,7 +10,7 @@
 
 namespace msfam::sim {
 
-std::vector<std::string> protocol_names() { return {"reference", "fast"}; }
+std::vector<std::string> protocol_names() { return {"reference", "fast", "fast-coarse"}; }
 
 ProtocolOptions ProtocolOptions::named(const std::string& name) {
   ProtocolOptions o;
@@ -19,14 +19,18 @@ ProtocolOptions ProtocolOptions::named(const std::string& name) {
     o.minimizer = MinimizerKind::CG;
   } else if (name == "fast") {
     o.minimizer = MinimizerKind::LM;
+  } else if (name == "fast-coarse") {
+    o.minimizer = MinimizerKind::LM;
+    o.fast_dphi_initial = 5e-3;
   } else {
-    throw std::invalid_argument("unknown protocol '" + name + "' (reference, fast)");
+    throw std::invalid_argument("unknown protocol '" + name + "' (reference, fast, fast-coarse)");
   }
   return o;
 }
 
 std::string ProtocolOptions::validate() const {
-  if (name != "reference" && name != "fast") return "unknown protocol '" + name + "'";
+  if (name != "reference" && name != "fast" && name != "fast-coarse")
+    return "unknown protocol '" + name + "'";
   if (!(phi_start > 0 && phi_start < 0.9)) return "phi_start must be in (0, 0.9)";
   if (!(dphi_initial > 0)) return "dphi_initial must be > 0";
   if (!(window_lo > 0 && window_hi > window_lo)) return "need 0 < window_lo < window_hi";
@@ -211,7 +215,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
 
 JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
   if (opt.name == "reference") return jam_reference(pot, cell, std::move(x), opt);
-  if (opt.name == "fast") return jam_fast(pot, cell, std::move(x), opt);
+  if (opt.name == "fast" || opt.name == "fast-coarse") return jam_fast(pot, cell, std::move(x), opt);
   throw std::invalid_argument("unknown protocol '" + opt.name + "'");
 }
 

@@ -11,10 +11,13 @@
 //      halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact network
 //      for the exact φ_J and place the packing in the target window by one small
 //      compression from the exact jamming point. Levenberg–Marquardt minimizations.
-//      Step size and coverage (SPEC §10.14): at N = 6, γ = 0.23 steps of Δφ = 2e-2 from
-//      φ0 = 0.5 never reach 5 of the 26 classes in 3e4 trials (the reference protocol
-//      finds them in 2e3); 5e-3 finds all 26 in 1e4 trials at 1.7x the cost (369 vs
-//      223 evaluations per trial), and 1e-3 finds no more at 3x that. bench/RESULTS.md.
+//      Step size and coverage (SPEC §10.14): which packing a compression ends in
+//      depends on the step all the way up, not only near the onset. At N = 6 steps of
+//      Δφ = 2e-2 from φ0 = 0.5 never reach 5 of the 26 classes at γ = 0.23 in 3e4
+//      trials (the reference protocol finds them in 2e3); 5e-3 finds those 26 but
+//      misses 3 of 29 at γ = 0.5; 1e-3 finds 29 at γ = 0.5 like the reference
+//      protocol. "fast" uses 1e-3 (≈1000 evaluations per trial at N = 6),
+//      "fast-coarse" 5e-3 (≈370; complete at γ = 0 and 0.23 only). bench/RESULTS.md.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,14 +28,14 @@
 namespace msfam::sim {
 
 struct ProtocolOptions {
-  std::string name = "fast";           ///< "reference" or "fast"
+  std::string name = "fast";           ///< "reference", "fast" or "fast-coarse"
   MinimizerKind minimizer = MinimizerKind::LM;
   double phi_start = 0.50;             ///< φ of the random start
   double dphi_initial = 1e-4;          ///< reference: first Δφ
   double window_lo = 1e-16;            ///< target V/N window (SPEC §2)
   double window_hi = 2e-16;
   // fast protocol
-  double fast_dphi_initial = 5e-3;     ///< compression step until the first jam (see below)
+  double fast_dphi_initial = 1e-3;     ///< compression step until the first jam (see above)
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
   double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
   MinimizeOptions minimize;            ///< per-minimization options
