@@ -435,7 +435,12 @@ ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, st
                       hi_state.network.end(), std::back_inserter(ev.lost));
   std::set_difference(hi_state.network.begin(), hi_state.network.end(), lo_state.network.begin(),
                       lo_state.network.end(), std::back_inserter(ev.gained));
-  if (ev.displacement > opt.jump_displacement)
+  // Smooth evolution moves particles ~ the bracket width (O(1) per unit strain), so a
+  // bracket wider than the bisection resolution (protocol sub-steps) needs a threshold
+  // that grows with it: 20× the width, i.e. 0.02 σ_s for a whole step of 1e-3 — the
+  // smallest jump displacement seen (SPEC §10.10).
+  const double threshold = std::max(opt.jump_displacement, 20.0 * (ev.gamma_hi - ev.gamma_lo));
+  if (ev.displacement > threshold)
     ev.type = EventType::Jump;
   else if (ev.lost.size() == 1 && ev.gained.size() == 1)
     ev.type = EventType::Kink;

@@ -26,8 +26,10 @@ struct ShearArgs {
   bool all = false;
   double gamma_max = 1.0;
   double dgamma = 1e-3;
-  std::string protocol = "fast";
-  std::string minimizer;
+  // Default re-jam: the reference protocol's φ bisection with LM minimizations (as fast
+  // as, and more robust than, "fast" after small strain steps; bench/RESULTS.md "shear").
+  std::string protocol = "reference";
+  std::string minimizer = "lm";
   double noise = 0;
   std::uint64_t seed = 1;
   int frame_stride = 10;
@@ -474,8 +476,8 @@ void setup_shear(CLI::App& app) {
   app.add_flag("--all", a->all, "shear every catalog state");
   app.add_option("--gamma-max", a->gamma_max, "final strain")->default_val(1.0);
   app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
-  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("fast");
-  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
+  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("reference");
+  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm (cg = the published reference protocol)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--seed", a->seed, "noise seed")->default_val(1);
   app.add_option("--frame-stride", a->frame_stride, "store positions every K steps (0: never)")->default_val(10);

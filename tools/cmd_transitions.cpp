@@ -22,8 +22,10 @@ struct TransitionsArgs {
   std::string catalog;
   std::string output;
   double dgamma = 1e-3;
-  std::string protocol = "fast";
-  std::string minimizer;
+  // Default re-jam: the reference protocol's φ bisection with LM minimizations (as fast
+  // as, and more robust than, "fast" after small strain steps; bench/RESULTS.md "shear").
+  std::string protocol = "reference";
+  std::string minimizer = "lm";
   double noise = 0;
   int repeats = 1;
   std::uint64_t seed = 1;
@@ -32,6 +34,7 @@ struct TransitionsArgs {
   int max_new = 1000;
   double event_resolution = 1e-6;
   bool no_refine = false;
+  bool no_continuation = false;
   bool json = false;
 };
 
@@ -64,6 +67,7 @@ void run_transitions(const TransitionsArgs& a) {
   opt.shear.seed = a.seed;
   opt.shear.event_resolution = a.event_resolution;
   opt.shear.refine_events = !a.no_refine;
+  opt.shear.continuation = !a.no_continuation;
   if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
   check_writable(a.output);
   io::CatalogRun cat;
@@ -102,6 +106,9 @@ void run_transitions(const TransitionsArgs& a) {
                                  {"ms_threshold", opt.shear.analysis.ms_threshold},
                                  {"event_resolution", opt.shear.event_resolution},
                                  {"refine_events", opt.shear.refine_events},
+                                 {"continuation", opt.shear.continuation},
+                                 {"rejam_budget", opt.shear.rejam_budget},
+                                 {"lm_max_iterations", opt.shear.lm_max_iterations},
                                  {"jump_displacement", opt.shear.jump_displacement},
                                  {"max_recoveries", opt.shear.max_recoveries},
                                  {"nudge", opt.shear.nudge},
@@ -264,8 +271,8 @@ void setup_transitions(CLI::App& app) {
   app.add_option("--catalog", a->catalog, "catalog of MS packings at gamma = 0 (enumerate)")->required();
   app.add_option("-o,--output", a->output, "output map (HDF5, data/schema/map.md)")->required();
   app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
-  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("fast");
-  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
+  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("reference");
+  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm (cg = the published reference protocol)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--repeats", a->repeats, "noisy runs per start")->default_val(1);
   app.add_option("--seed", a->seed, "noise seed")->default_val(1);
@@ -274,6 +281,7 @@ void setup_transitions(CLI::App& app) {
   app.add_flag("!--no-follow-new", a->follow_new, "do not shear the new states found");
   app.add_option("--event-resolution", a->event_resolution, "bisection resolution of event strains")->default_val(1e-6);
   app.add_flag("--no-refine", a->no_refine, "do not bisect events (bracket = one strain step)");
+  app.add_flag("--no-continuation", a->no_continuation, "re-jam with the protocol at every step");
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.callback([a] { run_transitions(*a); });
 }
