@@ -513,6 +513,43 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
   return cur;
 }
 
+/// Without continuation: the protocol re-jams every step, and a network change inside a
+/// step is bisected with protocol re-jams from the step's start (each probe one affine
+/// step of size h' from `start`; the predicate is "the network is still the old one").
+ShearState protocol_step_with_events(const Potential& pot, const ShearState& start,
+                                     double h_end, const ShearOptions& opt,
+                                     std::vector<ShearEvent>& events) {
+  ShearState end = strain_step(pot, start, h_end, opt);
+  if (end.network == start.network || !opt.refine_events) {
+    if (end.network != start.network) events.push_back(make_event(start, end, end.step, opt));
+    return end;
+  }
+  double lo = 0, hi = h_end;
+  ShearState lo_state = start, hi_state = end;
+  int probes = 0;
+  while (hi - lo > opt.event_resolution) {
+    const double mid = 0.5 * (lo + hi);
+    ShearState probe = strain_step(pot, start, mid, opt);
+    ++probes;
+    if (probe.network == start.network) {
+      lo = mid;
+      lo_state = std::move(probe);
+    } else {
+      hi = mid;
+      hi_state = std::move(probe);
+    }
+  }
+  lo_state.cell.gamma = start.cell.gamma + lo;
+  hi_state.cell.gamma = start.cell.gamma + hi;
+  ShearEvent ev = make_event(lo_state, hi_state, end.step, opt);
+  ev.probes = probes;
+  ev.refined = true;
+  events.push_back(std::move(ev));
+  if (hi_state.network != end.network)  // more changes later in the step: unrefined
+    events.push_back(make_event(hi_state, end, end.step, opt));
+  return end;
+}
+
 }  // namespace
 
 void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
@@ -540,6 +577,8 @@ void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
       next = strain_step(pot, start, h, po);
       if (next.network != path.current.network)
         path.events.push_back(make_event(path.current, next, k + 1, opt));
+    } else if (!opt.continuation) {
+      next = protocol_step_with_events(pot, start, h, opt, path.events);
     } else if (opt.refine_events) {
       next = step_with_events(pot, start, h, opt, path.events);
     } else {
