@@ -100,10 +100,15 @@ bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev
   return false;
 }
 
-void finish_relative_force(Objective& f, const Vec& x, MinimizeSummary& s) {
-  if (s.reason == StopReason::ZeroEnergy || s.reason == StopReason::ForceConverged) return;
+/// Close a summary that ends without convergence (stalled, out of iterations).
+MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, Objective& f, const Vec& x,
+                         const Vec& g, double e) {
+  s.reason = reason;
+  s.energy = e;
+  s.max_force = max_particle_force(g);
   const double scale = f.force_scale(x);
   s.relative_force = scale > 0 ? s.max_force / scale : 0;
+  return s;
 }
 
 /// In-place Cholesky factorisation A = LLᵀ of a small dense symmetric matrix (lower
@@ -221,11 +226,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
         gd_prev = 0;
         continue;
       } else {
-        s.reason = StopReason::Stalled;
-        s.energy = e;
-        s.max_force = max_particle_force(g);
-        finish_relative_force(f, x, s);
-        return s;
+        return give_up(s, StopReason::Stalled, f, x, g, e);
       }
       a = a_lo;
     }
@@ -242,11 +243,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     alpha_prev = a;
     gd_prev = gd;
   }
-  s.reason = StopReason::MaxIterations;
-  s.energy = e;
-  s.max_force = max_particle_force(g);
-  finish_relative_force(f, x, s);
-  return s;
+  return give_up(s, StopReason::MaxIterations, f, x, g, e);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -293,11 +290,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
       alpha = alpha0;
       n_pos = 0;
       if (++rejections > 60 || dt < 1e-14) {
-        s.reason = StopReason::Stalled;
-        s.energy = e;
-        s.max_force = max_particle_force(g);
-        finish_relative_force(f, x, s);
-        return s;
+        return give_up(s, StopReason::Stalled, f, x, g, e);
       }
       continue;
     }
@@ -308,11 +301,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
     e = e_t;
     if (opt.observer) opt.observer(s.iterations, e);
   }
-  s.reason = StopReason::MaxIterations;
-  s.energy = e;
-  s.max_force = max_particle_force(g);
-  finish_relative_force(f, x, s);
-  return s;
+  return give_up(s, StopReason::MaxIterations, f, x, g, e);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -346,11 +335,7 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
       mu = std::max(mu * nu, 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12));
       nu *= 2.0;
       if (++failures > 60) {
-        s.reason = StopReason::Stalled;
-        s.energy = e;
-        s.max_force = max_particle_force(g);
-        finish_relative_force(f, x, s);
-        return s;
+        return give_up(s, StopReason::Stalled, f, x, g, e);
       }
       continue;
     }
@@ -386,19 +371,11 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
       mu *= nu;
       nu *= 2.0;
       if (++failures > 60) {
-        s.reason = StopReason::Stalled;
-        s.energy = e;
-        s.max_force = max_particle_force(g);
-        finish_relative_force(f, x, s);
-        return s;
+        return give_up(s, StopReason::Stalled, f, x, g, e);
       }
     }
   }
-  s.reason = StopReason::MaxIterations;
-  s.energy = e;
-  s.max_force = max_particle_force(g);
-  finish_relative_force(f, x, s);
-  return s;
+  return give_up(s, StopReason::MaxIterations, f, x, g, e);
 }
 
 MinimizeSummary minimize(MinimizerKind kind, Objective& f, Vec& x, const MinimizeOptions& opt) {
