@@ -177,9 +177,18 @@ bool continue_network(const Potential& pot, const ShearState& from, const Cell& 
 /// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
 /// as a 2N displacement with largest particle displacement 1 (empty if none).
 Vec softest_mode(const Potential& pot, const ShearState& s) {
-  const Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
-  if (b.size < 2) return {};
-  const Mat M = dynamical_matrix(pot, b);
+  Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
+  Mat M;
+  if (b.size >= 2) {
+    M = dynamical_matrix(pot, b);
+  } else {
+    // No backbone: a chain state (every disk has two contacts, SPEC §10.9). Use the
+    // Hessian of all disks, so the nudge bends the chain.
+    Vec g;
+    pot.hessian(s.cell, s.x, g, M);
+    b.rattler.assign(static_cast<std::size_t>(pot.n()), 0);
+    b.size = pot.n();
+  }
   Eigen::SelfAdjointEigenSolver<Mat> es(M);
   const auto idx = b.index();
   const int nb = b.size;
