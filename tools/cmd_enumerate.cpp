@@ -2,12 +2,9 @@
 // msfam merge     — combine trial slices of one run into the file the whole run gives.
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include <fmt/core.h>
-#include <unistd.h>
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
@@ -32,15 +29,6 @@ struct EnumerateArgs {
   double fingerprint_tolerance = 1e-8;
   double phi_start = 0.5;
 };
-
-/// Fail early (exit 2) if the output cannot be written, before hours of work.
-void check_writable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw UsageError("output directory " + dir.string() + " is not writable");
-  if (fs::is_directory(path)) throw UsageError("output " + path + " is a directory");
-}
 
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t trials) {
   if (s.empty()) return {0, trials};
@@ -110,7 +98,7 @@ void run_enumerate(const EnumerateArgs& a) {
   }
   opt.protocol.phi_start = a.phi_start;
   if (const std::string why = opt.protocol.validate(); !why.empty()) throw UsageError(why);
-  check_writable(a.output);
+  cli::check_output_path(a.output);
   const auto [begin, end] = parse_range(a.trial_range, a.trials);
   opt.n = a.n;
   opt.gamma = a.gamma;
@@ -183,7 +171,7 @@ void setup_enumerate(CLI::App& app) {
 
 void run_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {
   if (inputs.empty()) throw UsageError("merge needs at least one input file");
-  check_writable(output);
+  cli::check_output_path(output);
   std::vector<io::CatalogRun> runs;
   for (const auto& path : inputs) {
     try {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <unistd.h>
@@ -60,6 +61,17 @@ void write_provenance(io::H5Writer& out, const std::string& stage,
   out.attr("/", "parameters", parameters.dump());
   if (parameters.contains("seed"))
     out.attr("/", "seed", parameters.at("seed").get<std::int64_t>());
+}
+
+void check_output_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw UsageError("an output file (-o) is required");
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw UsageError("output directory " + dir.string() + " is not writable");
+  if (fs::is_directory(p)) throw UsageError("output " + path + " is a directory");
 }
 
 void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }

@@ -51,6 +51,11 @@ int resolve_threads(int threads);
 void write_provenance(io::H5Writer& out, const std::string& stage,
                       const nlohmann::json& parameters);
 
+/// Fail early (UsageError, exit 2) if an output file cannot be written: its directory
+/// must exist and be writable, and the path must not be a directory. Called before the
+/// work starts, so a typo in -o does not cost the run.
+void check_output_path(const std::string& path);
+
 /// Print a JSON object on stdout (one line), for --json.
 void print_json(const nlohmann::json& j);
 
