@@ -457,7 +457,10 @@ ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, st
     ev.type = EventType::Continuous;
   // Only a strain-driven jump must raise φ_J: with noise the bracket is a whole step and
   // the perturbation itself can lower φ_J, so no check there.
-  ev.phi_violation = opt.noise == 0 && ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
+  // Only refined brackets are checked: across a wider one φ_J also moves smoothly along
+  // steep branches (≈ slope × width), which can mask a small upward jump.
+  const bool narrow = ev.gamma_hi - ev.gamma_lo <= 2.0 * opt.event_resolution;
+  ev.phi_violation = opt.noise == 0 && narrow && ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
                      ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
   return ev;
 }

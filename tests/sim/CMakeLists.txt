@@ -16,3 +16,5 @@ add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
 set_tests_properties(cli.bad_input PROPERTIES LABELS "sim;cli")
 add_test(NAME cli.shear COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.shear PROPERTIES LABELS "sim;cli")
+add_test(NAME long.shear_n20 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_long.sh $<TARGET_FILE:msfam> 200)
+set_tests_properties(long.shear_n20 PROPERTIES LABELS long TIMEOUT 14400)

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Long validation (LABELS long, not in the default run): N = 20 from an unstrained packing,
+# sheared for GAMMA strain units (default 200). Reports the states at integer strains
+# (network key + φ_J), the first strain from which the sequence is periodic and its
+# period, and every split: a state seen before at an integer strain whose next state
+# differs from the one it led to before. Fails only if the run itself fails or steps end
+# non-MS for more than 1% of the path. Needs Debian's python3 with h5py.
+set -u
+msfam="$1"
+gamma="${2:-200}"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+"$msfam" enumerate --n 20 --trials 1 --threads 1 -o "$dir/cat.h5" >/dev/null 2>&1 || { echo "FAIL enumerate"; exit 1; }
+"$msfam" shear --in "$dir/cat.h5" --index 0 --gamma-max "$gamma" --frame-stride 0 --checkpoint 5000 --threads 1 -o "$dir/t.h5" --json || { echo "FAIL shear"; exit 1; }
+/usr/bin/python3 - "$dir/t.h5" <<'PY'
+import sys, h5py, numpy as np
+s = h5py.File(sys.argv[1])["steps"]
+g, phi, key, ms = s["gamma"][()], s["phi_j"][()], s["network_key"][()], s["ms"][()]
+at = [int(np.argmin(abs(g - k))) for k in range(int(round(g[-1])) + 1)]
+states = [(int(key[i]), round(float(phi[i]), 9)) for i in at]
+ids = {}
+seq = [ids.setdefault(x, len(ids)) for x in states]
+print("integer-strain states:", " ".join(map(str, seq)))
+nxt, splits = {}, []
+for k in range(len(seq) - 1):
+    a, b = seq[k], seq[k + 1]
+    if a in nxt and nxt[a] != b:
+        splits.append((k, a, nxt[a], b))
+    nxt.setdefault(a, b)
+period = None
+for p in range(1, len(seq) // 2 + 1):
+    if all(seq[k] == seq[k - p] for k in range(len(seq) - 2 * p, len(seq))):
+        period = p
+        break
+if period:
+    start = len(seq) - 1
+    while start - period >= 0 and seq[start] == seq[start - period]:
+        start -= 1
+    print(f"periodic with period {period} from gamma = {start - period + 1}")
+else:
+    print("no period found within the run")
+for k, a, before, now in splits:
+    print(f"split at gamma = {k}: state {a} led to {before} before, now to {now}")
+frac = float((ms == 0).mean())
+print(f"non-MS steps: {frac:.4f}")
+sys.exit(1 if frac > 0.01 else 0)
+PY
