@@ -67,8 +67,9 @@ for noise in 0 0.002; do
 done
 expect_usage_error "resume other params" shear --in "$dir/cat.h5" --index 0 --gamma-max 3 --resume -o "$dir/part.h5"
 
-"$msfam" transitions --catalog "$dir/cat.h5" --threads 1 -o "$dir/m1.h5" --json >"$dir/j1" 2>/dev/null || { echo "FAIL map 1 thread"; fail=1; }
-"$msfam" transitions --catalog "$dir/cat.h5" --threads 2 -o "$dir/m2.h5" --json >"$dir/j2" 2>/dev/null || { echo "FAIL map 2 threads"; fail=1; }
+"$msfam" enumerate --n 4 --trials 300 --threads 2 -o "$dir/cat4.h5" >/dev/null 2>&1 || { echo "FAIL enumerate N=4"; fail=1; }
+"$msfam" transitions --catalog "$dir/cat4.h5" --threads 1 -o "$dir/m1.h5" --json >"$dir/j1" 2>/dev/null || { echo "FAIL map 1 thread"; fail=1; }
+"$msfam" transitions --catalog "$dir/cat4.h5" --threads 2 -o "$dir/m2.h5" --json >"$dir/j2" 2>/dev/null || { echo "FAIL map 2 threads"; fail=1; }
 for key in n states new_states seconds map; do
   grep -q "\"$key\"" "$dir/j1" || { echo "FAIL: JSON lacks $key"; fail=1; }
 done
