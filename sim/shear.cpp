@@ -297,6 +297,7 @@ ShearState strain_step(const Potential& pot, const ShearState& from, double h,
   Vec x = from.x;
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
   if (opt.continuation && from.ms() && continue_network(pot, from, cell, x, opt, s)) {
+    s.rejam = Rejam::Continuation;
     evaluate(pot, s, opt);
     if (s.ms() && s.network == from.network) return s;
     s = ShearState{};  // the network changed after all: re-jam with the protocol
