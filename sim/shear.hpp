@@ -29,21 +29,28 @@
 // invariant under relabeling but, like any WL hash, not a complete invariant (it ignores
 // image offsets, and WL-equivalent networks collide); event detection never uses it.
 //
-// Events. When the network of step k+1 differs from step k, the first strain in
-// (γ_k, γ_k + h] at which it differs is found by bisection on single steps from state k
-// (each probe is one affine step of size h' from state k, re-jammed): to ≤ event_resolution.
-// Several changes inside one step are found one after another. Classification over the
-// refined bracket [γ_lo, γ_hi] (SPEC §10.10):
+// Events. Within a step the current network is carried by continuation as far as it goes;
+// where it ends (a force reaches zero, a gap closes, stability is lost) the end strain is
+// bisected on the predicate "the continuation to this strain succeeds with the same
+// network" down to event_resolution (Newton solves only), the protocol re-jams once from
+// the last state on the old network across the bracket, and the new network is carried on.
+// Several changes inside one step are found one after another. If the protocol returns
+// the old network (the continuation failed for a numerical reason) the step is finished
+// by the protocol and a further change gets a whole-step bracket (`refined` = false); so
+// do noisy steps and continuation = false without refine_events. With continuation =
+// false and refine_events, a change is bisected with protocol re-jams from the step's
+// start. Classification over the bracket [γ_lo, γ_hi] (SPEC §10.10):
 //   * jump: the largest non-affine displacement of particles that are in the backbone on
 //     both sides (rattlers excluded; affine part and dilation removed by comparing
-//     fractional coordinates, mean translation removed) exceeds jump_displacement. A
-//     smooth change moves ~(γ_hi − γ_lo) ≲ 1e-6; jumps move 0.02 … 1 σ_s.
+//     fractional coordinates, mean translation removed) exceeds max(jump_displacement,
+//     20·(γ_hi − γ_lo)). A smooth change moves ~(γ_hi − γ_lo) ≲ 1e-6; jumps move
+//     0.01 … 1 σ_s.
 //   * kink: no finite displacement, exactly one contact lost and one gained.
 //   * continuous: no finite displacement but another change (a contact only lost or only
 //     gained, e.g. a hyperstatic junction at γ = 0 losing its extra contact, or a rattler
 //     joining the backbone).
-// A jump must raise φ_J (SPEC §5). It is checked, and a jump that lowers φ_J is flagged
-// (`phi_violation`), never altered.
+// A jump must raise φ_J (SPEC §5). It is checked on refined brackets without noise, and a
+// jump that lowers φ_J is flagged (`phi_violation`), never altered.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -56,7 +63,7 @@ namespace msfam::sim {
 
 struct ShearOptions {
   double dgamma = 1e-3;            ///< strain step δγ
-  ProtocolOptions protocol;        ///< re-jam protocol (default: "fast", first step 1e-5)
+  ProtocolOptions protocol;        ///< re-jam protocol (for_protocol: first fast step 1e-5)
   AnalysisOptions analysis;        ///< MS threshold
   double event_resolution = 1e-6;  ///< bisection stops at γ_hi − γ_lo ≤ this
   bool refine_events = true;       ///< bisection on; off: events bracketed by the step only
