@@ -42,13 +42,6 @@ struct ShearArgs {
   bool json = false;
 };
 
-void check_writable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw UsageError("output directory " + dir.string() + " is not writable");
-  if (fs::is_directory(path)) throw UsageError("output " + path + " is a directory");
-}
 
 std::int64_t key_bits(std::uint64_t k) {
   std::int64_t v;
@@ -362,7 +355,7 @@ void run_shear(const ShearArgs& a) {
   opt.continuation = !a.no_continuation;
   opt.refine_events = !a.no_refine;
   if (const std::string why = opt.validate(); !why.empty()) throw UsageError(why);
-  check_writable(a.output);
+  cli::check_output_path(a.output);
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(a.input);

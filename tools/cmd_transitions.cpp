@@ -38,13 +38,6 @@ struct TransitionsArgs {
   bool json = false;
 };
 
-void check_writable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw UsageError("output directory " + dir.string() + " is not writable");
-  if (fs::is_directory(path)) throw UsageError("output " + path + " is a directory");
-}
 
 void run_transitions(const TransitionsArgs& a) {
   if (a.catalog.empty()) throw UsageError("--catalog FILE.h5 is required");
@@ -69,7 +62,7 @@ void run_transitions(const TransitionsArgs& a) {
   opt.shear.refine_events = !a.no_refine;
   opt.shear.continuation = !a.no_continuation;
   if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
-  check_writable(a.output);
+  cli::check_output_path(a.output);
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(a.catalog);
