@@ -9,7 +9,7 @@ target_link_libraries(msfam_io PUBLIC ${HDF5_C_LIBRARIES} CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
 
 # msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md).
-add_library(msfam_catalog_io io/catalog_file.cpp)
+add_library(msfam_catalog_io io/catalog_file.cpp io/parameters.cpp)
 add_library(msfam::catalog_io ALIAS msfam_catalog_io)
 target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam::warnings)
 

@@ -8,6 +8,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/parameters.hpp"
 
 namespace msfam {
 namespace {
@@ -125,21 +126,11 @@ void run_enumerate(const EnumerateArgs& a) {
                     {"trial_begin", begin},
                     {"trial_end", end},
                     {"protocol", a.protocol},
-                    {"minimizer", sim::to_string(opt.protocol.minimizer)},
-                    {"phi_start", opt.protocol.phi_start},
-                    {"dphi_initial", opt.protocol.dphi_initial},
-                    {"fast_dphi_initial", opt.protocol.fast_dphi_initial},
-                    {"fast_bracket", opt.protocol.fast_bracket},
-                    {"window_lo", opt.protocol.window_lo},
-                    {"window_hi", opt.protocol.window_hi},
-                    {"force_tolerance", opt.protocol.minimize.force_tolerance},
-                    {"force_floor", opt.protocol.minimize.force_floor},
-                    {"max_step", opt.protocol.minimize.max_step},
-                    {"max_iterations", opt.protocol.minimize.max_iterations},
                     {"ms_threshold", opt.analysis.ms_threshold},
                     {"phi_tolerance", opt.catalog.phi_tolerance},
                     {"fingerprint_tolerance", opt.catalog.fingerprint_tolerance},
                     {"position_tolerance", opt.catalog.position_tolerance}};
+  run.parameters.update(io::protocol_parameters(opt.protocol));
   run.result = sim::enumerate(opt);
   progress.finish();
   io::write_catalog(a.output, "enumerate", run);

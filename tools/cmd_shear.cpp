@@ -12,6 +12,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/parameters.hpp"
 #include "io/h5.hpp"
 #include "sim/shear.hpp"
 
@@ -307,30 +308,11 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
 }
 
 nlohmann::json run_params(const ShearArgs& a, const sim::ShearOptions& opt, const std::vector<int>& starts) {
-  return {{"input", a.input},
-          {"starts", starts},
-          {"gamma_max", a.gamma_max},
-          {"dgamma", a.dgamma},
-          {"protocol", a.protocol},
-          {"minimizer", sim::to_string(opt.protocol.minimizer)},
-          {"fast_dphi_initial", opt.protocol.fast_dphi_initial},
-          {"fast_bracket", opt.protocol.fast_bracket},
-          {"dphi_initial", opt.protocol.dphi_initial},
-          {"window_lo", opt.protocol.window_lo},
-          {"window_hi", opt.protocol.window_hi},
-          {"force_tolerance", opt.protocol.minimize.force_tolerance},
-          {"ms_threshold", opt.analysis.ms_threshold},
-          {"continuation", opt.continuation},
-          {"refine_events", opt.refine_events},
-          {"event_resolution", opt.event_resolution},
-          {"jump_displacement", opt.jump_displacement},
-          {"rejam_budget", opt.rejam_budget},
-          {"lm_max_iterations", opt.lm_max_iterations},
-          {"max_recoveries", opt.max_recoveries},
-          {"nudge", opt.nudge},
-          {"noise", a.noise},
-          {"seed", a.seed},
-          {"frame_stride", a.frame_stride}};
+  nlohmann::json j = {{"input", a.input},       {"starts", starts}, {"gamma_max", a.gamma_max},
+                      {"dgamma", a.dgamma},     {"protocol", a.protocol}, {"noise", a.noise},
+                      {"seed", a.seed},         {"frame_stride", a.frame_stride}};
+  j.update(io::shear_parameters(opt));
+  return j;
 }
 
 void run_shear(const ShearArgs& a) {

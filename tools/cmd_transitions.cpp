@@ -10,6 +10,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/parameters.hpp"
 #include "io/h5.hpp"
 #include "sim/transitions.hpp"
 
@@ -83,35 +84,20 @@ void run_transitions(const TransitionsArgs& a) {
   const sim::TransitionResult res = sim::transition_map(pot, cat.result.catalog, opt);
   progress.finish();
 
-  const nlohmann::json params = {{"catalog", a.catalog},
-                                 {"n", cat.n},
-                                 {"alpha", cat.alpha},
-                                 {"catalog_protocol", cat.protocol},
-                                 {"dgamma", a.dgamma},
-                                 {"protocol", a.protocol},
-                                 {"minimizer", sim::to_string(opt.shear.protocol.minimizer)},
-                                 {"fast_dphi_initial", opt.shear.protocol.fast_dphi_initial},
-                                 {"fast_bracket", opt.shear.protocol.fast_bracket},
-                                 {"dphi_initial", opt.shear.protocol.dphi_initial},
-                                 {"window_lo", opt.shear.protocol.window_lo},
-                                 {"window_hi", opt.shear.protocol.window_hi},
-                                 {"force_tolerance", opt.shear.protocol.minimize.force_tolerance},
-                                 {"ms_threshold", opt.shear.analysis.ms_threshold},
-                                 {"event_resolution", opt.shear.event_resolution},
-                                 {"refine_events", opt.shear.refine_events},
-                                 {"continuation", opt.shear.continuation},
-                                 {"rejam_budget", opt.shear.rejam_budget},
-                                 {"lm_max_iterations", opt.shear.lm_max_iterations},
-                                 {"jump_displacement", opt.shear.jump_displacement},
-                                 {"max_recoveries", opt.shear.max_recoveries},
-                                 {"nudge", opt.shear.nudge},
-                                 {"noise", a.noise},
-                                 {"repeats", a.repeats},
-                                 {"seed", a.seed},
-                                 {"follow_new", a.follow_new},
-                                 {"max_new", a.max_new},
-                                 {"phi_tolerance", opt.phi_tolerance},
-                                 {"position_tolerance", opt.position_tolerance}};
+  nlohmann::json params = {{"catalog", a.catalog},
+                           {"n", cat.n},
+                           {"alpha", cat.alpha},
+                           {"catalog_protocol", cat.protocol},
+                           {"dgamma", a.dgamma},
+                           {"protocol", a.protocol},
+                           {"noise", a.noise},
+                           {"repeats", a.repeats},
+                           {"seed", a.seed},
+                           {"follow_new", a.follow_new},
+                           {"max_new", a.max_new},
+                           {"phi_tolerance", opt.phi_tolerance},
+                           {"position_tolerance", opt.position_tolerance}};
+  params.update(io::shear_parameters(opt.shear));
   const int K = static_cast<int>(res.states.size());
   const int n = cat.n;
   io::H5Writer out(a.output);

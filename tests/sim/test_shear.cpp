@@ -153,7 +153,9 @@ TEST(Shear, JumpsMoveFarAndRaisePhiKinksDoNot) {
   EXPECT_GE(jumps + kinks, 1);
   // every step ends in an MS packing or is marked as not MS; φ_J finite when MS
   for (const auto& r : path.records)
-    if (r.ms) EXPECT_TRUE(std::isfinite(r.phi_j));
+    if (r.ms) {
+      EXPECT_TRUE(std::isfinite(r.phi_j));
+    }
 }
 
 TEST(Shear, AdvancingInPiecesEqualsOneGo) {

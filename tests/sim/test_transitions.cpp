@@ -41,7 +41,9 @@ TEST(Transitions, SameMapForOneAndTwoThreads) {
   for (std::size_t s = 0; s < a.paths.size(); ++s) EXPECT_GE(a.paths[s].dest, 0) << "start " << s;
   // the destination's φ_J is the φ_J reached
   for (const auto& o : a.paths)
-    if (o.dest >= 0) EXPECT_NEAR(a.states[static_cast<std::size_t>(o.dest)].packing.phi_j, o.phi_end, 1e-9);
+    if (o.dest >= 0) {
+      EXPECT_NEAR(a.states[static_cast<std::size_t>(o.dest)].packing.phi_j, o.phi_end, 1e-9);
+    }
 }
 
 TEST(Transitions, NoisyRunsCountTransitions) {

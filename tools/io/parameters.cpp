@@ -1,0 +1,33 @@
+#include "io/parameters.hpp"
+
+namespace msfam::io {
+
+nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
+  return {{"minimizer", sim::to_string(p.minimizer)},
+          {"phi_start", p.phi_start},
+          {"dphi_initial", p.dphi_initial},
+          {"fast_dphi_initial", p.fast_dphi_initial},
+          {"fast_bracket", p.fast_bracket},
+          {"window_lo", p.window_lo},
+          {"window_hi", p.window_hi},
+          {"force_tolerance", p.minimize.force_tolerance},
+          {"force_floor", p.minimize.force_floor},
+          {"max_step", p.minimize.max_step},
+          {"max_iterations", p.minimize.max_iterations}};
+}
+
+nlohmann::json shear_parameters(const sim::ShearOptions& s) {
+  nlohmann::json j = protocol_parameters(s.protocol);
+  j.update({{"ms_threshold", s.analysis.ms_threshold},
+            {"continuation", s.continuation},
+            {"refine_events", s.refine_events},
+            {"event_resolution", s.event_resolution},
+            {"jump_displacement", s.jump_displacement},
+            {"rejam_budget", s.rejam_budget},
+            {"lm_max_iterations", s.lm_max_iterations},
+            {"max_recoveries", s.max_recoveries},
+            {"nudge", s.nudge}});
+  return j;
+}
+
+}  // namespace msfam::io
