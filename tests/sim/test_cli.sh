@@ -6,18 +6,7 @@ msfam="$1"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail=0
-expect_usage_error() {
-  local what="$1"; shift
-  "$msfam" "$@" >"$dir/out" 2>"$dir/err"
-  local rc=$?
-  local lines
-  lines=$(wc -l <"$dir/err")
-  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ]; then
-    echo "FAIL $what: exit $rc, $lines stderr lines"; cat "$dir/err"; fail=1
-  else
-    echo "ok   $what: $(cat "$dir/err")"
-  fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 expect_usage_error "odd N"            enumerate --n 5 --trials 10 -o "$dir/a.h5"
 expect_usage_error "N < 2"            enumerate --n 0 --trials 10 -o "$dir/a.h5"
 expect_usage_error "negative trials"  enumerate --n 6 --trials -4 -o "$dir/a.h5"

@@ -9,18 +9,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail=0
 py=/usr/bin/python3
-expect_usage_error() {
-  local what="$1"; shift
-  "$msfam" "$@" >"$dir/out" 2>"$dir/err"
-  local rc=$?
-  local lines
-  lines=$(wc -l <"$dir/err")
-  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ]; then
-    echo "FAIL $what: exit $rc, $lines stderr lines"; cat "$dir/err"; fail=1
-  else
-    echo "ok   $what: $(cat "$dir/err")"
-  fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 "$msfam" enumerate --n 6 --trials 300 --threads 2 -o "$dir/cat.h5" >/dev/null 2>&1 || { echo "FAIL enumerate"; exit 1; }
 expect_usage_error "missing catalog"  shear --in "$dir/none.h5" --all -o "$dir/t.h5"
 expect_usage_error "index and all"    shear --in "$dir/cat.h5" --all --index 0 -o "$dir/t.h5"
