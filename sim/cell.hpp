@@ -11,8 +11,7 @@
 //
 // Self-images never touch: every non-zero lattice vector has |y| = |n|L ≥ L (n ≠ 0) or
 // |x| = |m|L ≥ L (n = 0), and L > 1.52 > σ_l for any N ≥ 2 below φ = 1 (N = 2 has disk
-// area 2.325, so L² > 2.325). The pair loops therefore skip i == j; Cell::valid_for()
-// checks the precondition L > largest diameter.
+// area 2.325, so L² > 2.325). The pair loops therefore skip i == j.
 #include <cmath>
 
 namespace msfam::sim {
@@ -30,16 +29,6 @@ inline int ceil_int(double x) { return -floor_int(-x); }
 struct Cell {
   double L = 1.0;      ///< side length, in small diameters
   double gamma = 0.0;  ///< shear strain Δx/L of the image row above
-
-  /// Reduce a separation to the minimum image (SPEC §1):
-  /// k = round(dy/L), dy -= kL, dx -= kγL, dx -= L round(dx/L).
-  void minimum_image(double& dx, double& dy) const {
-    const double inv_L = 1.0 / L;
-    const int k = round_int(dy * inv_L);
-    dy -= k * L;
-    dx -= k * gamma * L;
-    dx -= L * round_int(dx * inv_L);
-  }
 
   /// Call f(vx, vy, r2, m, n) for every image v = d + m·a1 + n·a2 of the separation
   /// d = (dx, dy) with |v| < cutoff. (m, n) are the lattice offsets *after* reduction
@@ -60,7 +49,9 @@ struct Cell {
     bool single_image;
     template <class F>
     void visit(double dx, double dy, double cutoff, F&& f) const {
-      const int k = round_int(dy * inv_L);  // minimum image first (SPEC §1)
+      // Minimum image first (SPEC §1): k = round(dy/L), dy −= kL, dx −= kγL,
+      // dx −= L round(dx/L).
+      const int k = round_int(dy * inv_L);
       dy -= k * L;
       dx -= k * gL;
       dx -= L * round_int(dx * inv_L);
@@ -99,12 +90,6 @@ struct Cell {
     m = round_int((vx - dx - n * gamma * L) / L);
   }
 
-  /// The strain reduced to [-1/2, 1/2): the same lattice (γ has period 1).
-  [[nodiscard]] double reduced_gamma() const { return gamma - std::nearbyint(gamma); }
-
-  [[nodiscard]] bool valid_for(double largest_diameter) const {
-    return L > largest_diameter && std::isfinite(L) && std::isfinite(gamma);
-  }
 };
 
 }  // namespace msfam::sim

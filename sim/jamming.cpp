@@ -1,5 +1,6 @@
 #include "sim/jamming.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -12,6 +13,17 @@ namespace msfam::sim {
 
 std::vector<std::string> protocol_names() { return {"reference", "fast", "fast-coarse"}; }
 
+namespace {
+std::string unknown_protocol(const std::string& name) {
+  std::string known;
+  for (const auto& p : protocol_names()) {
+    if (!known.empty()) known += ", ";
+    known += p;
+  }
+  return "unknown protocol '" + name + "' (" + known + ")";
+}
+}  // namespace
+
 ProtocolOptions ProtocolOptions::named(const std::string& name) {
   ProtocolOptions o;
   o.name = name;
@@ -23,14 +35,14 @@ ProtocolOptions ProtocolOptions::named(const std::string& name) {
     o.minimizer = MinimizerKind::LM;
     o.fast_dphi_initial = 5e-3;
   } else {
-    throw std::invalid_argument("unknown protocol '" + name + "' (reference, fast, fast-coarse)");
+    throw std::invalid_argument(unknown_protocol(name));
   }
   return o;
 }
 
 std::string ProtocolOptions::validate() const {
-  if (name != "reference" && name != "fast" && name != "fast-coarse")
-    return "unknown protocol '" + name + "'";
+  const auto names = protocol_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) return unknown_protocol(name);
   if (!(phi_start > 0 && phi_start < 0.9)) return "phi_start must be in (0, 0.9)";
   if (!(dphi_initial > 0)) return "dphi_initial must be > 0";
   if (!(window_lo > 0 && window_hi > window_lo)) return "need 0 < window_lo < window_hi";
@@ -216,7 +228,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
 JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
   if (opt.name == "reference") return jam_reference(pot, cell, std::move(x), opt);
   if (opt.name == "fast" || opt.name == "fast-coarse") return jam_fast(pot, cell, std::move(x), opt);
-  throw std::invalid_argument("unknown protocol '" + opt.name + "'");
+  throw std::invalid_argument(unknown_protocol(opt.name));
 }
 
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
