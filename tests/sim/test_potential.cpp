@@ -84,12 +84,13 @@ double brute_force_energy(const Potential& pot, const Cell& cell, const Vec& x) 
 TEST(Potential, AllImagesMatchBruteForceSumIncludingSmallCells) {
   for (int n : {2, 4, 6}) {
     const Potential pot(Disks::bidisperse(n));
-    for (double gamma : {0.0, 0.2, 0.5, 0.9}) {
-      const Cell cell{pot.disks().side_for_phi(0.88), gamma};
-      const Vec x = random_state(pot, cell, 11);
-      EXPECT_NEAR(pot.energy(cell, x), brute_force_energy(pot, cell, x), 1e-13)
-          << "n=" << n << " gamma=" << gamma;
-    }
+    for (double gamma : {0.0, 0.2, 0.5, 0.9})
+      for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+        const Cell cell{pot.disks().side_for_phi(0.88), gamma};
+        const Vec x = random_state(pot, cell, seed);
+        EXPECT_NEAR(pot.energy(cell, x), brute_force_energy(pot, cell, x), 1e-13)
+            << "n=" << n << " gamma=" << gamma << " seed=" << seed;
+      }
   }
 }
 
