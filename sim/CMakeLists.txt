@@ -13,7 +13,8 @@ add_library(msfam_sim
   enumerate.cpp
   shear.cpp
   transitions.cpp
+  network_key.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(msfam_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE fmt::fmt msfam::warnings)
+target_link_libraries(msfam_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE fmt::fmt msfam::warnings Nauty::Nauty)
