@@ -14,6 +14,7 @@ add_library(msfam_sim
   shear.cpp
   transitions.cpp
   network_key.cpp
+  family.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})

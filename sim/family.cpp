@@ -1,0 +1,518 @@
+#include "sim/family.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <tuple>
+
+#include <Eigen/QR>
+
+#include "sim/jamming_point.hpp"
+
+namespace msfam::sim {
+
+const char* to_string(EndType t) {
+  switch (t) {
+    case EndType::Range: return "range";
+    case EndType::Kink: return "kink";
+    case EndType::Jump: return "jump";
+    case EndType::Continuous: return "continuous";
+    case EndType::Failed: return "failed";
+  }
+  return "?";
+}
+
+const char* to_string(EndCause c) {
+  switch (c) {
+    case EndCause::Range: return "range";
+    case EndCause::Force: return "force";
+    case EndCause::Contact: return "contact";
+    case EndCause::Unstable: return "unstable";
+    case EndCause::NoSolution: return "no_solution";
+  }
+  return "?";
+}
+
+namespace {
+
+using Key4 = std::tuple<int, int, int, int>;
+
+Key4 key4(const Contact& c) { return {c.i, c.j, c.m, c.n}; }
+
+// Contact vector of (i, j, m, n) in cell at positions x.
+void contact_vector(const Cell& cell, const Vec& x, int i, int j, int m, int n, double& vx, double& vy) {
+  vx = x[2 * j] - x[2 * i] + cell.L * (m + n * cell.gamma);
+  vy = x[2 * j + 1] - x[2 * i + 1] + cell.L * n;
+}
+
+Contact make_contact(const Disks& d, const Cell& cell, const Vec& x, int i, int j, int m, int n) {
+  Contact c;
+  c.i = i;
+  c.j = j;
+  c.m = m;
+  c.n = n;
+  contact_vector(cell, x, i, j, m, n, c.vx, c.vy);
+  c.r = std::hypot(c.vx, c.vy);
+  c.sigma = d.sigma(i, j);
+  return c;
+}
+
+Backbone backbone_from(const Disks& d, const Cell& cell, const Vec& x, std::vector<Contact> cs) {
+  Backbone b = find_backbone(cs, d.n());
+  for (auto& c : b.contacts) c = make_contact(d, cell, x, c.i, c.j, c.m, c.n);
+  return b;
+}
+
+// Tangent of the network's solution curve: min-norm t with J_{x,L} t = −∂r/∂γ.
+// Returns dx/dγ for every particle (rattlers affine: (y, 0) + (L'/L) x) and dL/dγ.
+void tangent(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, Vec& tx, double& tL) {
+  const auto idx = b.index();
+  const int nb = b.size;
+  const auto nc = static_cast<Eigen::Index>(b.contacts.size());
+  Mat J = Mat::Zero(nc, 2 * nb + 1);
+  Vec rhs(nc);
+  for (Eigen::Index k = 0; k < nc; ++k) {
+    const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+    double vx, vy;
+    contact_vector(cell, x, c.i, c.j, c.m, c.n, vx, vy);
+    const double r = std::hypot(vx, vy), nx = vx / r, ny = vy / r;
+    const int a = idx[static_cast<std::size_t>(c.i)], bb = idx[static_cast<std::size_t>(c.j)];
+    J(k, 2 * bb) += nx;
+    J(k, 2 * bb + 1) += ny;
+    J(k, 2 * a) -= nx;
+    J(k, 2 * a + 1) -= ny;
+    J(k, 2 * nb) = nx * (c.m + c.n * cell.gamma) + ny * c.n;
+    rhs[k] = -nx * cell.L * c.n;  // −∂r/∂γ
+  }
+  (void)d;
+  Eigen::CompleteOrthogonalDecomposition<Mat> cod(J);
+  const Vec t = nc > 0 ? Vec(cod.solve(rhs)) : Vec::Zero(2 * nb + 1);
+  tL = t[2 * nb];
+  tx.resize(x.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    if (idx[i] >= 0) {
+      tx[2 * ii] = t[2 * idx[i]];
+      tx[2 * ii + 1] = t[2 * idx[i] + 1];
+    } else {
+      tx[2 * ii] = x[2 * ii + 1] + tL / cell.L * x[2 * ii];
+      tx[2 * ii + 1] = tL / cell.L * x[2 * ii + 1];
+    }
+  }
+}
+
+struct Probe {
+  bool valid = false;
+  EndCause cause = EndCause::NoSolution;
+  int force_contact = -1;      // contact with the smallest force
+  NetworkEdge gap_pair{};      // pair image with the smallest gap
+  double min_force = 0, min_gap = 0;
+  NetworkState state;          // solved state (when converged)
+  double dphi = 0, phi = 0;
+  Vec tx;
+  double tL = 0;
+};
+
+// Smallest gap over backbone pair images that are not contacts; also lists images with
+// gap below `near` into *near_list.
+double min_gap(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, NetworkEdge& which,
+               double near = -1, std::vector<NetworkEdge>* near_list = nullptr) {
+  std::set<Key4> in;
+  for (const auto& c : b.contacts) in.insert(key4(c));
+  double best = std::numeric_limits<double>::infinity();
+  const int n = d.n();
+  for (int i = 0; i < n; ++i) {
+    if (b.rattler[static_cast<std::size_t>(i)]) continue;
+    for (int j = i + 1; j < n; ++j) {
+      if (b.rattler[static_cast<std::size_t>(j)]) continue;
+      const double s = d.sigma(i, j);
+      const double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
+      cell.for_each_image(dx, dy, s + 0.5, [&](double vx, double vy, double r2, int, int) {
+        int m, nn;
+        cell.image_offsets(dx, dy, vx, vy, m, nn);
+        if (in.count({i, j, m, nn})) return;
+        const double g = std::sqrt(r2) - s;
+        if (g < best) {
+          best = g;
+          which = {i, j, m, nn};
+        }
+        if (near_list && g < near) near_list->push_back({i, j, m, nn});
+      });
+    }
+  }
+  return std::isfinite(best) ? best : 0.5;
+}
+
+// Solve the network of `b` at strain gamma from the predictor (x0, L0) and check validity.
+Probe probe(const Disks& d, const Vec& x0, double L0, double gamma, const Backbone& b,
+            const FamilyOptions& opt, double max_move) {
+  Probe p;
+  const Cell cell{L0, gamma};
+  const JammingPoint jp = solve_jamming_point(d, cell, x0, b, 4e-16, 60);
+  if (!jp.converged || jp.max_residual > 1e-12) return p;
+  // a corrector far from the predictor went to another branch
+  double move = 0;
+  const auto idx = b.index();
+  for (std::size_t i = 0; i < idx.size(); ++i)
+    if (idx[i] >= 0)
+      move = std::max(move, std::hypot(jp.x[2 * static_cast<Eigen::Index>(i)] - x0[2 * static_cast<Eigen::Index>(i)],
+                                       jp.x[2 * static_cast<Eigen::Index>(i) + 1] - x0[2 * static_cast<Eigen::Index>(i) + 1]));
+  if (move > max_move) return p;
+  p.state.cell = jp.cell;
+  p.state.x = jp.x;
+  p.state.backbone = b;
+  p.state.backbone.contacts = jp.contacts;
+  p.phi = jp.phi_j;
+  // forces
+  p.min_force = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < jp.forces.size(); ++k)
+    if (jp.forces[k] < p.min_force) {
+      p.min_force = jp.forces[k];
+      p.force_contact = static_cast<int>(k);
+    }
+  p.min_gap = min_gap(d, jp.cell, jp.x, b, p.gap_pair);
+  tangent(d, jp.cell, jp.x, p.state.backbone, p.tx, p.tL);
+  p.dphi = -2.0 * p.phi * p.tL / jp.cell.L;
+  if (!(p.min_force > 0)) {
+    p.cause = EndCause::Force;
+    return p;
+  }
+  if (p.min_gap < 0) {
+    p.cause = EndCause::Contact;
+    return p;
+  }
+  const StabilityReport st = check_stability(stiffness_matrix(p.state.backbone), b.size, opt.ms_threshold);
+  if (!st.mechanically_stable) {
+    p.cause = EndCause::Unstable;
+    return p;
+  }
+  p.valid = true;
+  return p;
+}
+
+// Probe at gamma continued from a valid probe `from` (tangent predictor).
+Probe probe_from(const Disks& d, const Probe& from, double gamma, const FamilyOptions& opt) {
+  const double h = gamma - from.state.cell.gamma;
+  const Vec x0 = from.state.x + h * from.tx;
+  const double L0 = from.state.cell.L + h * from.tL;
+  return probe(d, x0, L0, gamma, from.state.backbone, opt, opt.max_jump_per_step + 10 * std::abs(h));
+}
+
+FamilyPoint point_of(const Probe& p) {
+  FamilyPoint q;
+  q.gamma = p.state.cell.gamma;
+  q.L = p.state.cell.L;
+  q.phi = p.phi;
+  q.dphi = p.dphi;
+  q.min_force = p.min_force;
+  q.min_gap = p.min_gap;
+  q.x = p.state.x;
+  return q;
+}
+
+// Largest non-affine displacement of backbone particles between state a (positions xa in
+// cell ca) and b, comparing fractional coordinates modulo the lattice, mean removed.
+double nonaffine(const Cell& ca, const Vec& xa, const Cell& cb, const Vec& xb,
+                 const std::vector<std::uint8_t>& ra, const std::vector<std::uint8_t>& rb) {
+  const std::size_t n = ra.size();
+  std::vector<std::array<double, 2>> ds;
+  std::vector<std::size_t> who;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ra[i] || rb[i]) continue;
+    const auto ii = static_cast<Eigen::Index>(i);
+    auto frac = [](const Cell& c, double x, double y) {
+      const double v = y / c.L;
+      return std::array<double, 2>{x / c.L - c.gamma * v, v};
+    };
+    const auto fa = frac(ca, xa[2 * ii], xa[2 * ii + 1]), fb = frac(cb, xb[2 * ii], xb[2 * ii + 1]);
+    double du = fb[0] - fa[0], dv = fb[1] - fa[1];
+    du -= std::round(du);
+    dv -= std::round(dv);
+    ds.push_back({du, dv});
+    who.push_back(i);
+  }
+  if (ds.empty()) return 0;
+  // mean on the torus: take the first as reference to avoid wrap splits
+  double mu = 0, mv = 0;
+  for (auto& e : ds) {
+    e[0] -= std::round(e[0] - ds[0][0]);
+    e[1] -= std::round(e[1] - ds[0][1]);
+    mu += e[0];
+    mv += e[1];
+  }
+  mu /= static_cast<double>(ds.size());
+  mv /= static_cast<double>(ds.size());
+  double best = 0;
+  for (const auto& e : ds) {
+    const double u = e[0] - mu, v = e[1] - mv;
+    best = std::max(best, std::hypot(cb.L * (u + cb.gamma * v), cb.L * v));
+  }
+  return best;
+}
+
+NetworkEdge edge_of(const Contact& c) { return {c.i, c.j, c.m, c.n}; }
+
+// Classify the end at `end` (valid) with the invalid probe's cause; dir = ±1.
+void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
+              const FamilyOptions& opt, FamilyEnd& e) {
+  const Disks& d = pot.disks();
+  e.cause = bad.cause;
+  e.phi_end = end.phi;
+  const Backbone& b = end.state.backbone;
+  NetworkEdge dummy;
+  std::vector<NetworkEdge> near;
+  min_gap(d, end.state.cell, end.state.x, b, dummy, opt.near_gap, &near);
+  if (bad.cause == EndCause::Contact) {
+    const NetworkEdge& g = bad.gap_pair;
+    if (std::find(near.begin(), near.end(), g) == near.end()) near.push_back(g);
+  }
+  const double target = end.state.cell.gamma + dir * opt.past;
+  const int nc = static_cast<int>(b.contacts.size());
+  bool found = false;
+  for (int s = -1; s < nc; ++s) {
+    for (int a = -1; a < static_cast<int>(near.size()); ++a) {
+      if (s < 0 && a < 0) continue;
+      std::vector<Contact> cs;
+      for (int k = 0; k < nc; ++k)
+        if (k != s) cs.push_back(b.contacts[static_cast<std::size_t>(k)]);
+      if (a >= 0) {
+        const NetworkEdge& g = near[static_cast<std::size_t>(a)];
+        cs.push_back(make_contact(d, end.state.cell, end.state.x, g.i, g.j, g.m, g.n));
+      }
+      Backbone nb = backbone_from(d, end.state.cell, end.state.x, cs);
+      if (nb.size < 2) continue;
+      Vec tx;
+      double tL;
+      tangent(d, end.state.cell, end.state.x, nb, tx, tL);
+      const double h = target - end.state.cell.gamma;
+      Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
+      if (!p.valid) continue;
+      ++e.candidates_valid;
+      if (found) continue;
+      found = true;
+      e.has_next = true;
+      e.next = p.state;
+      e.next_ms = true;
+      e.phi_next = p.phi;
+      e.lost.clear();
+      e.gained.clear();
+      if (s >= 0) e.lost.push_back(edge_of(b.contacts[static_cast<std::size_t>(s)]));
+      if (a >= 0) e.gained.push_back(near[static_cast<std::size_t>(a)]);
+      e.type = (s >= 0 && a >= 0) ? EndType::Kink : EndType::Continuous;
+    }
+  }
+  if (found) return;
+  // No stable continuation: the protocol re-jams from the end state strained by `past`.
+  const double h = std::max(opt.past, 10 * opt.locate_tolerance) * dir;
+  Cell cell = end.state.cell;
+  Vec x = end.state.x;
+  for (int i = 0; i < d.n(); ++i) x[2 * i] += h * x[2 * i + 1];
+  cell.gamma += h;
+  const JamResult jr = jam_from(pot, cell, x, opt.protocol);
+  e.type = EndType::Jump;
+  if (!jr.success) {
+    e.type = EndType::Failed;
+    return;
+  }
+  const Packing pk = analyze(pot, jr, opt.analysis);
+  if (!pk.mechanically_stable) {
+    e.type = EndType::Failed;
+    return;
+  }
+  e.has_next = true;
+  e.next_ms = true;
+  e.next = state_from_packing(pk, opt);
+  e.phi_next = pk.phi_j;
+  e.displacement = nonaffine(cell, x, e.next.cell, e.next.x, b.rattler, e.next.backbone.rattler);
+  if (e.displacement < 1e-6 && std::abs(pk.phi_j - end.phi) < 1e-9) e.type = EndType::Kink;
+}
+
+// March from the valid probe `start` in direction dir, appending points (not `start`).
+void march(const Potential& pot, Probe start, int dir, const FamilyOptions& opt,
+           std::vector<FamilyPoint>& pts, FamilyEnd& e, int& solves) {
+  const Disks& d = pot.disks();
+  const double bound = dir > 0 ? opt.gamma_max : opt.gamma_min;
+  Probe cur = std::move(start);
+  double h = opt.step;
+  for (;;) {
+    const double g = cur.state.cell.gamma;
+    if (dir * (bound - g) <= 0) {
+      e.type = EndType::Range;
+      e.cause = EndCause::Range;
+      e.gamma = g;
+      e.phi_end = cur.phi;
+      return;
+    }
+    const double target = dir > 0 ? std::min(g + h, bound) : std::max(g - h, bound);
+    Probe q = probe_from(d, cur, target, opt);
+    ++solves;
+    if (q.valid) {
+      pts.push_back(point_of(q));
+      cur = std::move(q);
+      h = std::min(opt.step, 2 * h);
+      continue;
+    }
+    if (q.cause == EndCause::NoSolution && h > opt.min_step) {
+      h *= 0.125;  // a numerical failure, not yet an end: smaller steps
+      continue;
+    }
+    // Bisection on validity between cur (valid) and target (invalid).
+    double hi = target;
+    Probe bad = std::move(q);
+    while (std::abs(hi - cur.state.cell.gamma) > opt.locate_tolerance) {
+      const double mid = 0.5 * (hi + cur.state.cell.gamma);
+      Probe m = probe_from(d, cur, mid, opt);
+      ++solves;
+      if (m.valid) {
+        cur = std::move(m);
+      } else {
+        hi = mid;
+        bad = std::move(m);
+      }
+    }
+    if (pts.empty() || pts.back().gamma != cur.state.cell.gamma) pts.push_back(point_of(cur));
+    e.gamma = cur.state.cell.gamma;
+    e.bracket = std::abs(hi - cur.state.cell.gamma);
+    classify(pot, cur, bad, dir, opt, e);
+    return;
+  }
+}
+
+}  // namespace
+
+double Family::mean_phi() const {
+  if (points.size() < 2 || length() <= 0) return points.empty() ? 0 : points.front().phi;
+  double s = 0;
+  for (std::size_t k = 1; k < points.size(); ++k)
+    s += 0.5 * (points[k].phi + points[k - 1].phi) * (points[k].gamma - points[k - 1].gamma);
+  return s / length();
+}
+
+double Family::mean_curvature() const {
+  if (points.size() < 2 || length() <= 0) return std::numeric_limits<double>::quiet_NaN();
+  return (points.back().dphi - points.front().dphi) / length();
+}
+
+double Family::min_curvature() const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const double dg = points[k].gamma - points[k - 1].gamma;
+    if (dg < 1e-6) continue;  // too close for a difference of derivatives
+    best = std::min(best, (points[k].dphi - points[k - 1].dphi) / dg);
+  }
+  return best;
+}
+
+NetworkState state_from_packing(const Packing& p, const FamilyOptions& opt) {
+  NetworkState s;
+  s.cell = p.jam_cell;
+  s.x = p.x_jam;
+  Disks d{p.diameter};
+  std::vector<Contact> cs;
+  const int n = d.n();
+  for (int i = 0; i < n; ++i) {
+    if (p.rattler[static_cast<std::size_t>(i)]) continue;
+    for (int j = i + 1; j < n; ++j) {
+      if (p.rattler[static_cast<std::size_t>(j)]) continue;
+      const double sg = d.sigma(i, j);
+      const double dx = s.x[2 * j] - s.x[2 * i], dy = s.x[2 * j + 1] - s.x[2 * i + 1];
+      s.cell.for_each_image(dx, dy, sg + opt.contact_tolerance, [&](double vx, double vy, double r2, int, int) {
+        if (std::sqrt(r2) < sg - opt.contact_tolerance) return;
+        int m, nn;
+        s.cell.image_offsets(dx, dy, vx, vy, m, nn);
+        cs.push_back(make_contact(d, s.cell, s.x, i, j, m, nn));
+      });
+    }
+  }
+  s.backbone = backbone_from(d, s.cell, s.x, cs);
+  return s;
+}
+
+NetworkKey network_key_of(const std::vector<double>& diameter, const Backbone& b) {
+  return canonical_network_key(diameter, network_edges(b.contacts));
+}
+
+Family trace_family(const Potential& pot, const NetworkState& seed, const FamilyOptions& opt) {
+  const Disks& d = pot.disks();
+  Family f;
+  f.diameter = d.diameter;
+  f.seed_gamma = seed.cell.gamma;
+  f.key = network_key_of(d.diameter, seed.backbone);
+  Probe p0 = probe(d, seed.x, seed.cell.L, seed.cell.gamma, seed.backbone, opt, 1e-6);
+  ++f.solves;
+  if (!p0.valid) {
+    f.valid_seed = false;
+    f.failure = std::string("seed is not a valid state of its network (") + to_string(p0.cause) + ")";
+    f.backbone = seed.backbone;
+    if (p0.state.x.size() > 0) {
+      f.points.push_back(point_of(p0));
+    } else {
+      FamilyPoint q;
+      q.gamma = seed.cell.gamma;
+      q.L = seed.cell.L;
+      q.phi = d.phi(seed.cell.L);
+      q.x = seed.x;
+      f.points.push_back(q);
+    }
+    f.lower.gamma = f.upper.gamma = seed.cell.gamma;
+    f.lower.type = f.upper.type = EndType::Failed;
+    f.lower.cause = f.upper.cause = p0.cause;
+    return f;
+  }
+  f.backbone = p0.state.backbone;
+  std::vector<FamilyPoint> up, down;
+  march(pot, p0, +1, opt, up, f.upper, f.solves);
+  march(pot, p0, -1, opt, down, f.lower, f.solves);
+  f.points.reserve(up.size() + down.size() + 1);
+  for (auto it = down.rbegin(); it != down.rend(); ++it) f.points.push_back(std::move(*it));
+  f.points.push_back(point_of(p0));
+  for (auto& q : up) f.points.push_back(std::move(q));
+  return f;
+}
+
+bool family_state_at(const Potential& pot, const Family& f, double gamma, NetworkState& out, double* phi) {
+  if (f.points.empty() || gamma < f.gamma_begin() - 1e-12 || gamma > f.gamma_end() + 1e-12) return false;
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < f.points.size(); ++k)
+    if (std::abs(f.points[k].gamma - gamma) < std::abs(f.points[best].gamma - gamma)) best = k;
+  const FamilyPoint& q = f.points[best];
+  Backbone b = f.backbone;
+  const Cell c{q.L, q.gamma};
+  for (auto& ct : b.contacts) ct = make_contact(pot.disks(), c, q.x, ct.i, ct.j, ct.m, ct.n);
+  Vec tx;
+  double tL;
+  tangent(pot.disks(), c, q.x, b, tx, tL);
+  const double h = gamma - q.gamma;
+  const Cell cell{q.L + h * tL, gamma};
+  const JammingPoint jp = solve_jamming_point(pot.disks(), cell, q.x + h * tx, b, 4e-16, 60);
+  if (!jp.converged || jp.max_residual > 1e-11) return false;
+  out.cell = jp.cell;
+  out.x = jp.x;
+  out.backbone = b;
+  out.backbone.contacts = jp.contacts;
+  if (phi) *phi = jp.phi_j;
+  return true;
+}
+
+StateGeometry geometry_of(const std::vector<double>& diameter, const NetworkState& s) {
+  StateGeometry g;
+  g.cell = s.cell;
+  for (std::size_t i = 0; i < diameter.size(); ++i) {
+    if (s.backbone.rattler[i]) continue;
+    g.position.emplace_back(s.x[2 * static_cast<Eigen::Index>(i)], s.x[2 * static_cast<Eigen::Index>(i) + 1]);
+    g.diameter.push_back(diameter[i]);
+  }
+  return g;
+}
+
+bool on_family(const Potential& pot, const Family& f, const NetworkKey& key, const NetworkState& s,
+               double tolerance) {
+  if (!(f.key == key)) return false;
+  NetworkState fs;
+  if (!family_state_at(pot, f, s.cell.gamma, fs)) return false;
+  return same_state(geometry_of(f.diameter, fs), geometry_of(f.diameter, s), tolerance);
+}
+
+}  // namespace msfam::sim

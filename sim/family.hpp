@@ -1,0 +1,151 @@
+#pragma once
+// Geometrical families by continuation (SPEC §6, issue 5).
+//
+// A family is one contact network over a continuous strain interval. Its states solve the
+// network's constraint equations (sim/jamming_point.hpp)
+//     r_c(x, L; γ) = |x_j − x_i + L·(m + nγ, n)| − σ_ij = 0   for every contact c,
+// with φ free (through L) and translations fixed by minimum-norm steps; the contact forces
+// follow from force balance J_xᵀ f = 0, J_Lᵀ f = 1. Positions are never re-wrapped along a
+// trace, so the offsets (m, n) of a contact stay constant (the lattice basis a1 = (L, 0),
+// a2 = (γL, L) moves with γ).
+//
+// Continuation. From a state at γ the tangent (dx/dγ, dL/dγ) is the minimum-norm solution
+// of J_{x,L} t = −∂r/∂γ (∂r_c/∂γ = n̂_x·L·n); the predictor x + h t is corrected by the
+// Gauss–Newton solve at γ + h. A state is *valid* (on the family) iff
+//   (a) the solve converges (max |r_c − σ_c| ≤ 1e-12) without a jump of the geometry,
+//   (b) every contact force is positive,
+//   (c) no other pair image among backbone particles overlaps (r ≥ σ),
+//   (d) the backbone is stable: the stiffness matrix Σ n̂n̂ᵀ/σ² has 2(N'−1) eigenvalues
+//       above ms_threshold·λ_max (SPEC §3, §10.3).
+// The family ends where validity is lost; the end is located by bisection on validity
+// between the last valid and the first invalid strain, to locate_tolerance (1e-9) in γ.
+// A failed corrector on a healthy state is first retried with smaller steps (down to
+// min_step) so that a numerical failure does not fake an end (SPEC §10.13).
+//
+// Ends. cause: force (a contact force reached zero), contact (a gap closed), unstable,
+// no_solution, or range (the strain range was reached; the family is clipped there).
+// Classification (SPEC §5): from the end state, candidate networks are the old one with at
+// most one contact removed and at most one near-touching pair image (gap < 1e-7) added;
+// each is continued a distance `past` beyond the end and accepted if valid and continuous
+// (no particle moves more than 1e-5). One accepted candidate with one lost and one gained
+// contact: kink; with only a loss or only a gain: continuous (e.g. a hyperstatic junction
+// at γ = 0 losing its extra contact). No stable continuation: jump — the protocol re-jams
+// from the end state strained a further `past` (affine step, then jam_from, SPEC §5), and
+// the packing it lands on seeds the neighbour family. A protocol landing within 1e-6 of
+// the end geometry (a continuation the candidate search missed) is recorded as a kink.
+//
+// Rattlers are not part of a family: they move affinely with the cell along a trace and
+// are only used to start the protocol at a jump. A rattler's cage closing is not detected
+// (a particle caged exactly in one packing and rattling in another gives two networks
+// with different keys: "twins" of SPEC §10.13 are two families).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/jamming.hpp"
+#include "sim/network_key.hpp"
+#include "sim/packing.hpp"
+#include "sim/symmetry.hpp"
+
+namespace msfam::sim {
+
+struct FamilyOptions {
+  double step = 1e-3;              ///< continuation step in γ (also the sample spacing)
+  double min_step = 1e-6;          ///< smallest retry step before a failure counts as an end
+  double locate_tolerance = 1e-9;  ///< end bracket width in γ
+  double gamma_min = 0.0, gamma_max = 0.5;  ///< strain range: families are clipped to it
+  double contact_tolerance = 1e-9; ///< |r − σ| that counts as a contact at a jamming point
+  double near_gap = 1e-7;          ///< gap (σ_s) of a pair image that may join at an end
+  double past = 1e-7;              ///< how far past an end continuations are tried (γ)
+  double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue threshold (SPEC §10.3)
+  double max_jump_per_step = 0.05; ///< a corrector moving a particle further than this
+                                   ///  (plus 10 h) beyond the predictor is rejected
+  ProtocolOptions protocol = ProtocolOptions::named("reference");  ///< re-jam at jumps
+  AnalysisOptions analysis;
+};
+
+/// A state on a network: cell (its γ), all positions (rattlers ride along affinely), and
+/// the backbone (rattler flags and contacts with offsets in the gauge of x).
+struct NetworkState {
+  Cell cell;
+  Vec x;
+  Backbone backbone;
+};
+
+/// One sample of a family.
+struct FamilyPoint {
+  double gamma = 0;
+  double L = 0;
+  double phi = 0;
+  double dphi = 0;                 ///< dφ_J/dγ from the tangent
+  double min_force = 0;            ///< smallest normalised contact force
+  double min_gap = 0;              ///< smallest gap of a non-contact pair image (σ_s)
+  Vec x;                           ///< positions (backbone exact; rattlers affine)
+};
+
+enum class EndType : std::int8_t { Range = 0, Kink = 1, Jump = 2, Continuous = 3, Failed = 4 };
+enum class EndCause : std::int8_t { Range = 0, Force = 1, Contact = 2, Unstable = 3, NoSolution = 4 };
+const char* to_string(EndType t);
+const char* to_string(EndCause c);
+
+struct FamilyEnd {
+  double gamma = 0;                ///< last valid strain (the end, to locate_tolerance)
+  double bracket = 0;              ///< width of the final bracket
+  EndType type = EndType::Range;
+  EndCause cause = EndCause::Range;
+  std::vector<NetworkEdge> lost, gained;  ///< contacts (original labels, family gauge)
+  double phi_end = 0;              ///< φ_J at the end
+  double phi_next = 0;             ///< φ_J of the neighbour at its start (jump: after)
+  double displacement = 0;         ///< largest non-affine move of a backbone particle (jump)
+  bool has_next = false;
+  NetworkState next;               ///< the neighbour's state just past the end
+  bool next_ms = false;            ///< jump: the protocol landed in an MS packing
+  int candidates_valid = 0;        ///< continuations accepted (more than one: ambiguous)
+  std::int64_t neighbour = -1;     ///< family index of the neighbour (set by the map)
+};
+
+struct Family {
+  std::vector<double> diameter;
+  NetworkKey key;                  ///< canonical key of the backbone network
+  Backbone backbone;               ///< contacts in the gauge of points[k].x
+  std::vector<FamilyPoint> points; ///< ascending γ; front/back are the ends
+  FamilyEnd lower, upper;
+  double seed_gamma = 0;
+  bool valid_seed = true;          ///< false: the seed itself was not a valid state
+  std::string failure;
+  int solves = 0;                  ///< Gauss–Newton solves spent
+  [[nodiscard]] double gamma_begin() const { return points.empty() ? 0 : points.front().gamma; }
+  [[nodiscard]] double gamma_end() const { return points.empty() ? 0 : points.back().gamma; }
+  [[nodiscard]] double length() const { return gamma_end() - gamma_begin(); }
+  /// ∫φ_J dγ / length by the trapezoid rule on the samples (φ_J at the seed if length 0).
+  [[nodiscard]] double mean_phi() const;
+  /// Mean curvature (dφ/dγ(end) − dφ/dγ(begin)) / length: the mean of d²φ_J/dγ².
+  [[nodiscard]] double mean_curvature() const;
+  /// Smallest second difference of φ_J between neighbouring samples (concavity check).
+  [[nodiscard]] double min_curvature() const;
+};
+
+/// The network state of an analysed MS packing at its exact jamming point: backbone
+/// contacts re-read from x_jam (|r − σ| ≤ contact_tolerance), rattlers at their positions.
+NetworkState state_from_packing(const Packing& p, const FamilyOptions& opt);
+
+/// Canonical key of a state's backbone network (rattlers as isolated vertices).
+NetworkKey network_key_of(const std::vector<double>& diameter, const Backbone& b);
+
+/// Trace the family through `seed` in both directions within [gamma_min, gamma_max].
+Family trace_family(const Potential& pot, const NetworkState& seed, const FamilyOptions& opt);
+
+/// The family's exact state at strain γ (continued from the nearest sample); false if γ
+/// is outside the family or the solve fails.
+bool family_state_at(const Potential& pot, const Family& f, double gamma, NetworkState& out,
+                     double* phi = nullptr);
+
+/// Backbone geometry of a network state (for same_state comparisons).
+StateGeometry geometry_of(const std::vector<double>& diameter, const NetworkState& s);
+
+/// True iff the state lies on family f: same key, γ inside the family, and the family's
+/// state at that strain is the same state (same_state within `tolerance`).
+bool on_family(const Potential& pot, const Family& f, const NetworkKey& key,
+               const NetworkState& s, double tolerance = 1e-6);
+
+}  // namespace msfam::sim
