@@ -3,7 +3,9 @@
 // determinism of restarts and of the noise stream.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "sim/jamming_point.hpp"
 #include "sim/shear.hpp"
@@ -126,6 +128,171 @@ TEST(Shear, EventStrainMatchesTheNetworkConstraintSolve) {
   }
   EXPECT_GE(checked, 2);
   EXPECT_GE(refined, static_cast<int>(path.events.size()) - 2);
+}
+
+/// How a contact network ends under shear, found independently of the shear code: the
+/// network's Newton-solved jamming point (jamming_point.hpp) continued from `from` (affine
+/// shift of from's positions, then the solve), bisected to 1e-12 in strain on "converged,
+/// every force > 0, no gap closed between backbone particles", then classified at the
+/// upper end: a force through zero (contact (i, j) lost) or a gap closing (pair (i, j)
+/// touching). Gaps r/σ − 1 come from the contacts of the disks inflated by 5%.
+struct NetworkEnd {
+  double h = -1;  ///< strain offset from `from`; −1: the network survives h_max
+  enum Kind { Force, Gap, Fail } kind = Fail;
+  int i = -1, j = -1;
+};
+
+NetworkEnd network_end_detail(const Potential& pot, const ShearState& from, double h_max) {
+  const Backbone b = find_backbone(pot.contacts(from.cell, from.x), pot.n());
+  Disks wide_disks = pot.disks();
+  for (double& d : wide_disks.diameter) d *= 1.05;
+  const Potential wide(wide_disks, pot.law());
+  struct Probe {
+    bool converged = false;
+    double fmin = 0, gmin = 1;
+    int fi = -1, fj = -1, gi = -1, gj = -1;
+  };
+  auto probe = [&](double h) {
+    Probe p;
+    Cell c = from.cell;
+    c.gamma += h;
+    Vec x = from.x;
+    for (Eigen::Index k = 0; k + 1 < x.size(); k += 2) x[k] += h * x[k + 1];
+    const JammingPoint jp = solve_jamming_point(pot.disks(), c, x, b);
+    p.converged = jp.converged;
+    if (!jp.converged) return p;
+    p.fmin = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < jp.forces.size(); ++k)
+      if (jp.forces[k] < p.fmin) {
+        p.fmin = jp.forces[k];
+        p.fi = jp.contacts[k].i;
+        p.fj = jp.contacts[k].j;
+      }
+    for (const Contact& k : wide.contacts(jp.cell, jp.x)) {
+      if (b.rattler[static_cast<std::size_t>(k.i)] || b.rattler[static_cast<std::size_t>(k.j)]) continue;
+      bool in_network = false;
+      for (const Contact& n : jp.contacts) in_network = in_network || (n.i == k.i && n.j == k.j && n.m == k.m && n.n == k.n);
+      if (in_network) continue;
+      const double gap = k.r / pot.disks().sigma(k.i, k.j) - 1.0;
+      if (gap < p.gmin) {
+        p.gmin = gap;
+        p.gi = k.i;
+        p.gj = k.j;
+      }
+    }
+    return p;
+  };
+  auto alive = [](const Probe& p) { return p.converged && p.fmin > 0 && p.gmin > 0; };
+  NetworkEnd end;
+  if (alive(probe(h_max))) return end;
+  double lo = 0, hi = h_max;
+  while (hi - lo > 1e-12) {
+    const double mid = 0.5 * (lo + hi);
+    (alive(probe(mid)) ? lo : hi) = mid;
+  }
+  end.h = hi;
+  const Probe p = probe(hi);
+  if (!p.converged) return end;
+  if (p.fmin <= 0) {
+    end.kind = NetworkEnd::Force;
+    end.i = p.fi;
+    end.j = p.fj;
+  } else {
+    end.kind = NetworkEnd::Gap;
+    end.i = p.gi;
+    end.j = p.gj;
+  }
+  return end;
+}
+
+bool has_pair(const Network& net, int i, int j) {
+  for (const LabeledContact& c : net)
+    if (c.i == std::min(i, j) && c.j == std::max(i, j)) return true;
+  return false;
+}
+
+TEST(Shear, HandMadeJumpAndKinkAtTheirExactStrains) {
+  // A fixed N = 6 packing (written out here, so the case does not depend on the jamming
+  // protocol's trials): catalog state 1 of `msfam enumerate --n 6 --trials 20000 --seed 1`,
+  // φ_J = 0.7774818161880686, isostatic (6 disks, 11 contacts), the state the N = 6 map's
+  // period-1 orbit runs through. Sheared with the CLI's default re-jam (reference + LM) to
+  // γ = 0.14, it meets a kink (near γ ≈ 0.0565) and then a jump (near γ ≈ 0.1294).
+  // Their strains and mechanisms are known exactly from the old network's constraint
+  // solve alone (network_end_detail, to 1e-12):
+  //   * kink: a gap between two backbone disks closes at γ*; the event gains exactly that
+  //     pair and loses one other contact, φ_J continuous at γ* (to the window precision);
+  //   * jump: a contact force passes through zero at γ*; the event loses that contact,
+  //     moves backbone disks a finite distance and raises φ_J.
+  // The event bracket (width ≤ 1e-6) must contain γ*, with one resolution of slack (the
+  // shear code decides on window states, overlaps ~1e-8, not on the exact solve).
+  const Potential pot(Disks::bidisperse(6));
+  const Cell cell{2.995065313484688, 0.0};
+  Vec x(12);
+  x << 2.8217022025998344, 0.53974561417004252, 2.093715040827226, 2.8068237658821218,
+      0.068868235624252247, 2.5645924193730165, 0.91739635693014643, 1.7160642980671221,
+      2.314581103580676, 1.6273246459840842, 1.0061360090131843, 0.31887955141659241;
+  ShearOptions opt = ShearOptions::for_protocol("reference");
+  opt.protocol.minimizer = MinimizerKind::LM;
+  ShearPath path = start_path(initial_state(pot, cell, x, opt), 0.14, 0, opt);
+  ASSERT_TRUE(path.current.ms());
+  ASSERT_NEAR(path.current.phi(), 0.7774818161880686, 1e-12);
+  ASSERT_EQ(path.current.network.size(), 11u);
+  std::vector<ShearState> states{path.current};
+  while (!path.done()) {
+    advance_path(pot, path, 1, opt);
+    states.push_back(path.current);
+  }
+  bool kink_checked = false, jump_checked = false;
+  for (const ShearEvent& e : path.events) {
+    const bool first_in_step = std::none_of(path.events.begin(), path.events.end(), [&](const ShearEvent& o) {
+      return o.step == e.step && o.gamma_lo < e.gamma_lo;
+    });
+    if (!e.refined || !first_in_step) continue;
+    if (e.type == EventType::Kink && kink_checked) continue;
+    if (e.type == EventType::Jump && jump_checked) continue;
+    if (e.type == EventType::Continuous) continue;
+    const ShearState& before = states[static_cast<std::size_t>(e.step - 1)];
+    ASSERT_TRUE(before.ms());
+    const NetworkEnd end = network_end_detail(pot, before, opt.dgamma);
+    ASSERT_GT(end.h, 0) << "the network survives the step of the event at " << e.gamma();
+    const double g_star = before.cell.gamma + end.h;
+    EXPECT_LE(e.gamma_hi - e.gamma_lo, opt.event_resolution * 1.0001);
+    EXPECT_GE(g_star, e.gamma_lo - opt.event_resolution) << to_string(e.type);
+    EXPECT_LE(g_star, e.gamma_hi + opt.event_resolution) << to_string(e.type);
+    if (e.type == EventType::Kink) {
+      EXPECT_EQ(end.kind, NetworkEnd::Gap) << "a kink starts with a gap closing";
+      ASSERT_EQ(e.gained.size(), 1u);
+      ASSERT_EQ(e.lost.size(), 1u);
+      EXPECT_TRUE(has_pair(e.gained, end.i, end.j)) << "gained the pair whose gap closed";
+      // φ_J continuous: across the 1e-6 bracket it moves by the branch slope (|dφ_J/dγ|
+      // ≲ 1) times the width only; the slope itself changes (the kink).
+      EXPECT_LT(std::abs(e.phi_after - e.phi_before), 1e-6);
+      EXPECT_LT(e.displacement, 1e-4);
+      const std::size_t k1 = static_cast<std::size_t>(e.step + 1);  // one step later
+      ASSERT_LT(k1, states.size());
+      const double slope_after = (states[k1].phi() - e.phi_after) / (states[k1].cell.gamma - e.gamma_hi);
+      const double slope_before = (e.phi_before - before.phi()) / (e.gamma_lo - before.cell.gamma);
+      // here −0.114 before and −0.216 after; each is a one-sided difference over < 1e-3 of
+      // strain on one smooth branch (curvature error ≪ 0.02)
+      const bool next_step_smooth = std::none_of(path.events.begin(), path.events.end(),
+                                                 [&](const ShearEvent& o) { return o.step == e.step + 1 || (o.step == e.step && o.gamma_lo > e.gamma_lo); });
+      if (next_step_smooth) {
+        EXPECT_GT(std::abs(slope_after - slope_before), 0.02) << "no slope change at the kink";
+      }
+      EXPECT_NEAR(g_star, 0.0565, 1e-3);
+      kink_checked = true;
+    } else {
+      EXPECT_EQ(end.kind, NetworkEnd::Force) << "a jump starts with a force reaching zero";
+      EXPECT_TRUE(has_pair(e.lost, end.i, end.j)) << "lost the contact whose force vanished";
+      EXPECT_GT(e.displacement, 1e-2);
+      EXPECT_GT(e.phi_after, e.phi_before + 1e-4);
+      EXPECT_FALSE(e.phi_violation);
+      EXPECT_NEAR(g_star, 0.1294, 1e-3);
+      jump_checked = true;
+    }
+  }
+  EXPECT_TRUE(kink_checked) << "no refined kink met";
+  EXPECT_TRUE(jump_checked) << "no refined jump met";
 }
 
 TEST(Shear, JumpsMoveFarAndRaisePhiKinksDoNot) {
