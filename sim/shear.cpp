@@ -1,6 +1,7 @@
 #include "sim/shear.hpp"
 
 #include "sim/jamming_point.hpp"
+#include "sim/network_key.hpp"
 #include "sim/packing_objective.hpp"
 
 #include <algorithm>
@@ -81,7 +82,6 @@ Network labeled_network(const Backbone& b, const std::vector<std::int64_t>& wrap
   return net;
 }
 
-std::uint64_t mix(std::uint64_t h, std::uint64_t v) { return splitmix64(h ^ splitmix64(v)); }
 
 /// Jam and analyze from (cell, x); returns false if the protocol failed.
 bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOptions& opt,
@@ -222,39 +222,16 @@ Vec softest_mode(const Potential& pot, const ShearState& s) {
 
 }  // namespace
 
-std::uint64_t network_key(const Network& net, const std::vector<double>& diameter,
-                          const std::vector<std::uint8_t>& rattler) {
-  const std::size_t n = diameter.size();
-  std::vector<std::uint64_t> colour(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t d;
-    const double di = diameter[i];
-    static_assert(sizeof(d) == sizeof(di));
-    std::memcpy(&d, &di, sizeof d);
-    colour[i] = mix(mix(0x5eed, d), rattler.empty() ? 0 : rattler[i]);
-  }
-  std::vector<std::vector<std::size_t>> adj(n);
-  for (const auto& c : net) {
-    adj[static_cast<std::size_t>(c.i)].push_back(static_cast<std::size_t>(c.j));
-    adj[static_cast<std::size_t>(c.j)].push_back(static_cast<std::size_t>(c.i));
-  }
-  // Colour refinement: as many rounds as particles is always enough to stabilise.
-  std::vector<std::uint64_t> next(n), nb;
-  for (std::size_t round = 0; round < std::min<std::size_t>(n, 8); ++round) {
-    for (std::size_t i = 0; i < n; ++i) {
-      nb.clear();
-      for (std::size_t j : adj[i]) nb.push_back(colour[j]);
-      std::sort(nb.begin(), nb.end());
-      std::uint64_t h = mix(colour[i], nb.size());
-      for (auto c : nb) h = mix(h, c);
-      next[i] = h;
-    }
-    colour.swap(next);
-  }
-  std::sort(colour.begin(), colour.end());
-  std::uint64_t h = mix(0xc0ffee, net.size());
-  for (auto c : colour) h = mix(h, c);
-  return h;
+std::uint64_t network_key(const Network& net, const std::vector<double>& diameter, double gamma) {
+  // Offsets (m, n) are coefficients in the basis (a1, a2(γ)); a2(γ) = a2(f) + g·a1 with
+  // g = round(γ), f = γ − g, so in the basis of the reduced strain f the offsets are
+  // (m + g·n, n). (The wrap counters convert the same way, which only changes the
+  // offsets by a coboundary, and the canonical form is gauge invariant.)
+  const auto g = static_cast<int>(std::nearbyint(gamma));
+  std::vector<NetworkEdge> e;
+  e.reserve(net.size());
+  for (const LabeledContact& c : net) e.push_back({c.i, c.j, c.m + g * c.n, c.n});
+  return canonical_network_key(diameter, e).hash;
 }
 
 void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt) {
@@ -374,7 +351,7 @@ ShearRecord make_record(const ShearState& s) {
   r.rejam = s.rejam;
   r.backbone_size = s.packing.backbone_size;
   r.n_contacts = static_cast<int>(s.network.size());
-  r.network_key = network_key(s.network, s.packing.diameter, s.packing.rattler);
+  r.network_key = s.packing.diameter.empty() ? 0 : network_key(s.network, s.packing.diameter, s.cell.gamma);
   return r;
 }
 

@@ -24,10 +24,14 @@
 // (unwrapped X_i = x_i + w_i,m a1 + w_i,n a2), and a contact seen at image offset (m, n)
 // of the wrapped positions has unwrapped offset (m + w_i,m − w_j,m, n + w_i,n − w_j,n).
 // That list changes exactly when a contact is made or broken, never by wrapping. For
-// comparisons *across* trajectories (families) each record also carries a label-invariant
-// key: a Weisfeiler–Lehman hash of the backbone multigraph coloured by disk size. It is
-// invariant under relabeling but, like any WL hash, not a complete invariant (it ignores
-// image offsets, and WL-equivalent networks collide); event detection never uses it.
+// comparisons *across* trajectories (families, periods) each record also carries a
+// label-invariant key: the hash of the exact canonical form of the backbone network with
+// image offsets (sim/network_key.hpp: nauty labelling, particle size as colour, gauge of
+// the offsets fixed, rotation by π identified). Equal networks up to relabeling of
+// same-size disks, translation and −I have equal keys; the certificate itself is a
+// complete invariant, the stored 64-bit hash of it collides with probability ~2^-64 per
+// pair. Offsets are expressed in the lattice basis of the reduced strain γ − round(γ), so
+// the same network at γ and γ + 1 has the same key. Event detection never uses the key.
 //
 // Events. Within a step the current network is carried by continuation as far as it goes;
 // where it ends (a force reaches zero, a gap closes, stability is lost) the end strain is
@@ -126,7 +130,7 @@ struct ShearRecord {
   Rejam rejam = Rejam::None;
   int backbone_size = 0;
   int n_contacts = 0;
-  std::uint64_t network_key = 0; ///< label-invariant WL hash
+  std::uint64_t network_key = 0; ///< hash of the canonical network form (network_key)
   double max_nonaffine = 0;    ///< largest non-affine backbone displacement in this step (σ_s)
 };
 
@@ -147,9 +151,10 @@ struct ShearEvent {
   bool refined = false;        ///< bracket from the bisection (else: a protocol sub-step)
 };
 
-/// Label-invariant Weisfeiler–Lehman key of a backbone network (see the header comment).
-std::uint64_t network_key(const Network& net, const std::vector<double>& diameter,
-                          const std::vector<std::uint8_t>& rattler);
+/// Label-invariant key of a backbone network at strain gamma: the 64-bit hash of
+/// canonical_network_key (sim/network_key.hpp) with offsets in the basis of the reduced
+/// strain γ − round(γ) (see the header comment).
+std::uint64_t network_key(const Network& net, const std::vector<double>& diameter, double gamma);
 
 /// Build a state from a packing (e.g. a catalog entry's protocol state): wrap counters 0.
 ShearState initial_state(const Potential& pot, const Cell& cell, const Vec& x,

@@ -367,15 +367,30 @@ TEST(Shear, NoiseStreamIsSeeded) {
   EXPECT_NE(run(3), run(4));
 }
 
-TEST(Shear, NetworkKeyIsLabelInvariant) {
+TEST(Shear, NetworkKeyIsLabelInvariantAndCompleteOnOffsets) {
   // Relabel two same-size disks: the labeled network changes, the key does not.
   const std::vector<double> d{1, 1, 1.4, 1.4};
-  const std::vector<std::uint8_t> r(4, 0);
   const Network a{{0, 1, 0, 0}, {0, 2, 0, 0}, {1, 3, 0, 1}, {2, 3, 1, 0}, {0, 3, 0, 0}};
   const Network b{{0, 1, 0, 0}, {1, 2, 0, 0}, {0, 3, 0, 1}, {2, 3, 1, 0}, {1, 3, 0, 0}};  // 0 <-> 1
-  EXPECT_EQ(network_key(a, d, r), network_key(b, d, r));
+  EXPECT_EQ(network_key(a, d, 0.3), network_key(b, d, 0.3));
   const Network c{{0, 1, 0, 0}, {0, 2, 0, 0}, {0, 3, 0, 0}, {1, 2, 0, 1}, {1, 3, 0, 0}};  // other degrees
-  EXPECT_NE(network_key(a, d, r), network_key(c, d, r));
+  EXPECT_NE(network_key(a, d, 0.3), network_key(c, d, 0.3));
+  // Same pairs and degrees, one contact through another image: the old WL hash of the
+  // bare multigraph could not tell these apart, the canonical form does.
+  const Network a2{{0, 1, 0, 0}, {0, 2, 0, 0}, {1, 3, 0, 1}, {2, 3, 1, 1}, {0, 3, 0, 0}};
+  EXPECT_NE(network_key(a, d, 0.3), network_key(a2, d, 0.3));
+  // Rotation by π (every offset negated) is the same state under simple shear.
+  Network neg;
+  for (const auto& k : a) neg.push_back({k.i, k.j, -k.m, -k.n});
+  std::sort(neg.begin(), neg.end());
+  EXPECT_EQ(network_key(a, d, 0.3), network_key(neg, d, 0.3));
+  // γ + 1 is the γ lattice with a2 → a2 + a1: the same contact vectors have offsets
+  // (m − n, n) there, and the key (offsets in the basis of γ − round(γ)) is the same.
+  Network shifted;
+  for (const auto& k : a) shifted.push_back({k.i, k.j, k.m - k.n, k.n});
+  std::sort(shifted.begin(), shifted.end());
+  EXPECT_EQ(network_key(a, d, 0.3), network_key(shifted, d, 1.3));
+  EXPECT_NE(network_key(a, d, 0.3), network_key(a, d, 1.3));
 }
 
 }  // namespace
