@@ -15,6 +15,7 @@ add_library(msfam_sim
   transitions.cpp
   network_key.cpp
   family.cpp
+  family_map.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <set>
 #include <tuple>
 
+#include <Eigen/LU>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 
 #include "sim/jamming_point.hpp"
 
@@ -67,7 +71,8 @@ Backbone backbone_from(const Disks& d, const Cell& cell, const Vec& x, std::vect
 
 // Tangent of the network's solution curve: min-norm t with J_{x,L} t = −∂r/∂γ.
 // Returns dx/dγ for every particle (rattlers affine: (y, 0) + (L'/L) x) and dL/dγ.
-void tangent(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, Vec& tx, double& tL) {
+void tangent(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, Vec& tx, double& tL,
+             Mat* J_out = nullptr) {
   const auto idx = b.index();
   const int nb = b.size;
   const auto nc = static_cast<Eigen::Index>(b.contacts.size());
@@ -87,6 +92,7 @@ void tangent(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, 
     rhs[k] = -nx * cell.L * c.n;  // −∂r/∂γ
   }
   (void)d;
+  if (J_out) *J_out = J;
   Eigen::CompleteOrthogonalDecomposition<Mat> cod(J);
   const Vec t = nc > 0 ? Vec(cod.solve(rhs)) : Vec::Zero(2 * nb + 1);
   tL = t[2 * nb];
@@ -103,6 +109,64 @@ void tangent(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b, 
   }
 }
 
+// Hyperstatic networks have self-stresses: force balance fixes f only up to f0 + N t
+// (N spans the null space of Jᵀ). The network is held by repulsive contacts iff some
+// such f has every component positive, so take the t that maximises min_c f_c: a small
+// linear programme, solved by enumerating its vertices (k+1 active constraints for a
+// k-dimensional self-stress space; k ≤ 2, else the minimum-norm f is kept).
+Vec most_positive_forces(const Mat& J, const Vec& f0) {
+  const Eigen::Index nc = J.rows();
+  if (nc == 0) return f0;
+  Eigen::JacobiSVD<Mat> svd(J.transpose(), Eigen::ComputeFullV);
+  const Vec& sv = svd.singularValues();
+  const double tol = 1e-10 * (sv.size() ? sv[0] : 1.0);
+  Eigen::Index rank = 0;
+  for (Eigen::Index k = 0; k < sv.size(); ++k) rank += sv[k] > tol;
+  const Eigen::Index k = nc - rank;
+  if (k == 0 || k > 2) return f0;
+  const Mat N = svd.matrixV().rightCols(k);  // nc × k self-stresses
+  double best_s = -std::numeric_limits<double>::infinity();
+  Vec best = f0;
+  // constraints f0_c + N_c t ≥ s; vertices: k+1 of them active
+  std::vector<Eigen::Index> pick(static_cast<std::size_t>(k + 1));
+  auto try_vertex = [&]() {
+    Mat A(k + 1, k + 1);
+    Vec rhs(k + 1);
+    for (Eigen::Index r = 0; r <= k; ++r) {
+      const Eigen::Index c = pick[static_cast<std::size_t>(r)];
+      A.row(r).head(k) = N.row(c);
+      A(r, k) = -1.0;  // N_c t − s = −f0_c
+      rhs[r] = -f0[c];
+    }
+    Eigen::FullPivLU<Mat> lu(A);
+    if (lu.rank() < k + 1) return;
+    const Vec sol = lu.solve(rhs);
+    const Vec f = f0 + N * sol.head(k);
+    const double s = f.minCoeff();
+    if (s > best_s + 1e-15) {
+      best_s = s;
+      best = f;
+    }
+  };
+  if (k == 1) {
+    for (Eigen::Index a = 0; a < nc; ++a)
+      for (Eigen::Index b = a + 1; b < nc; ++b) {
+        pick = {a, b};
+        try_vertex();
+      }
+  } else {
+    for (Eigen::Index a = 0; a < nc; ++a)
+      for (Eigen::Index b = a + 1; b < nc; ++b)
+        for (Eigen::Index c = b + 1; c < nc; ++c) {
+          pick = {a, b, c};
+          try_vertex();
+        }
+  }
+  return best_s > f0.minCoeff() ? best : f0;
+}
+
+bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b);
+
 struct Probe {
   bool valid = false;
   EndCause cause = EndCause::NoSolution;
@@ -113,6 +177,7 @@ struct Probe {
   double dphi = 0, phi = 0;
   Vec tx;
   double tL = 0;
+  bool rattler_caged = false;
 };
 
 // Smallest gap over backbone pair images that are not contacts; also lists images with
@@ -165,22 +230,39 @@ Probe probe(const Disks& d, const Vec& x0, double L0, double gamma, const Backbo
   p.state.backbone = b;
   p.state.backbone.contacts = jp.contacts;
   p.phi = jp.phi_j;
-  // forces
-  p.min_force = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < jp.forces.size(); ++k)
-    if (jp.forces[k] < p.min_force) {
-      p.min_force = jp.forces[k];
-      p.force_contact = static_cast<int>(k);
-    }
   p.min_gap = min_gap(d, jp.cell, jp.x, b, p.gap_pair);
-  tangent(d, jp.cell, jp.x, p.state.backbone, p.tx, p.tL);
+  Mat J;
+  tangent(d, jp.cell, jp.x, p.state.backbone, p.tx, p.tL, &J);
   p.dphi = -2.0 * p.phi * p.tL / jp.cell.L;
+  // Jammed (a strict maximum of φ on the network): force balance J_xᵀ f = 0, J_Lᵀ f = 1
+  // must hold. A network with too few contacts (floppy with L free) fails here.
+  {
+    const Vec f = Eigen::Map<const Vec>(jp.forces.data(), static_cast<Eigen::Index>(jp.forces.size()));
+    Vec res = J.transpose() * f;
+    res[res.size() - 1] -= 1.0;
+    if (!(res.cwiseAbs().maxCoeff() < 1e-8 * std::max(1.0, f.cwiseAbs().maxCoeff()))) {
+      p.cause = EndCause::Unstable;
+      return p;
+    }
+    const Vec fp = most_positive_forces(J, f);
+    p.min_force = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < fp.size(); ++k)
+      if (fp[k] < p.min_force) {
+        p.min_force = fp[k];
+        p.force_contact = static_cast<int>(k);
+      }
+  }
   if (!(p.min_force > 0)) {
     p.cause = EndCause::Force;
     return p;
   }
   if (p.min_gap < 0) {
     p.cause = EndCause::Contact;
+    return p;
+  }
+  if (!relax_rattlers(d, p.state.cell, p.state.x, b)) {
+    p.cause = EndCause::Contact;  // a rattler's cage closed on it
+    p.rattler_caged = true;
     return p;
   }
   const StabilityReport st = check_stability(stiffness_matrix(p.state.backbone), b.size, opt.ms_threshold);
@@ -252,6 +334,53 @@ double nonaffine(const Cell& ca, const Vec& xa, const Cell& cb, const Vec& xb,
   return best;
 }
 
+// Rattlers ride along affinely; where that makes one overlap, move it inside its cage
+// (backbone frozen): x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij, the gradient step of the
+// harmonic overlap energy, until no overlap is left (1e-12 σ_s). False if its cage has
+// closed (overlap remains after 2000 steps).
+bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
+  const int n = d.n();
+  for (int it = 0; it < 2000; ++it) {
+    double worst = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!b.rattler[static_cast<std::size_t>(i)]) continue;
+      double gx = 0, gy = 0;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double s = d.sigma(i, j);
+        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                            [&](double vx, double vy, double r2, int, int) {
+                              const double r = std::sqrt(r2), ov = s - r;
+                              worst = std::max(worst, ov);
+                              gx += ov * vx / r;
+                              gy += ov * vy / r;
+                            });
+      }
+      x[2 * i] -= 0.5 * gx;
+      x[2 * i + 1] -= 0.5 * gy;
+    }
+    if (worst < 1e-12) return true;
+  }
+  return false;
+}
+
+// True iff no rattler of b overlaps any other particle (r ≥ σ − 1e-9).
+bool rattlers_fit(const Disks& d, const Cell& cell, const Vec& x, const Backbone& b) {
+  const int n = d.n();
+  for (int i = 0; i < n; ++i) {
+    if (!b.rattler[static_cast<std::size_t>(i)]) continue;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double s = d.sigma(i, j);
+      bool overlap = false;
+      cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s - 1e-9,
+                          [&](double, double, double, int, int) { overlap = true; });
+      if (overlap) return false;
+    }
+  }
+  return true;
+}
+
 NetworkEdge edge_of(const Contact& c) { return {c.i, c.j, c.m, c.n}; }
 
 // Classify the end at `end` (valid) with the invalid probe's cause; dir = ±1.
@@ -271,36 +400,63 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   const double target = end.state.cell.gamma + dir * opt.past;
   const int nc = static_cast<int>(b.contacts.size());
   bool found = false;
-  for (int s = -1; s < nc; ++s) {
-    for (int a = -1; a < static_cast<int>(near.size()); ++a) {
-      if (s < 0 && a < 0) continue;
-      std::vector<Contact> cs;
-      for (int k = 0; k < nc; ++k)
-        if (k != s) cs.push_back(b.contacts[static_cast<std::size_t>(k)]);
-      if (a >= 0) {
-        const NetworkEdge& g = near[static_cast<std::size_t>(a)];
-        cs.push_back(make_contact(d, end.state.cell, end.state.x, g.i, g.j, g.m, g.n));
+  // Candidate changes: remove a set S of contacts (|S| ≤ 2) and add a set A of near
+  // pair images (|A| ≤ 2), smallest change first; the first valid one is taken, and the
+  // valid candidates of that size are counted (more than one: ambiguous).
+  std::vector<std::vector<int>> subsets_s{{}}, subsets_a{{}};
+  for (int k = 0; k < nc; ++k) subsets_s.push_back({k});
+  for (int k = 0; k < nc; ++k)
+    for (int l = k + 1; l < nc; ++l) subsets_s.push_back({k, l});
+  const int nn = static_cast<int>(near.size());
+  for (int k = 0; k < nn; ++k) subsets_a.push_back({k});
+  for (int k = 0; k < nn; ++k)
+    for (int l = k + 1; l < nn; ++l) subsets_a.push_back({k, l});
+  for (std::size_t size = 1; size <= 4 && !found; ++size) {
+    for (const auto& S : subsets_s) {
+      for (const auto& A : subsets_a) {
+        if (S.size() + A.size() != size) continue;
+        std::vector<Contact> cs;
+        for (int k = 0; k < nc; ++k)
+          if (std::find(S.begin(), S.end(), k) == S.end()) cs.push_back(b.contacts[static_cast<std::size_t>(k)]);
+        for (int a : A) {
+          const NetworkEdge& g = near[static_cast<std::size_t>(a)];
+          cs.push_back(make_contact(d, end.state.cell, end.state.x, g.i, g.j, g.m, g.n));
+        }
+        Backbone nb = backbone_from(d, end.state.cell, end.state.x, cs);
+        // A change that makes a rattler is accepted only if the new rattler overlaps
+        // nothing at the end (its cage is not tracked further, header comment).
+        if (nb.size != b.size && !rattlers_fit(d, end.state.cell, end.state.x, nb)) continue;
+        Vec tx;
+        double tL;
+        tangent(d, end.state.cell, end.state.x, nb, tx, tL);
+        const double h = target - end.state.cell.gamma;
+        Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
+        if (std::getenv("MSFAM_FAMILY_DEBUG"))
+          std::fprintf(stderr, "end %.9f dir %d cause %s: candidate -%zu +%zu: %s %s f=%.3g g=%.3g\n",
+                       end.state.cell.gamma, dir, to_string(bad.cause), S.size(), A.size(),
+                       p.valid ? "valid" : "invalid", to_string(p.cause), p.min_force, p.min_gap);
+        if (p.valid) {  // a removed contact must open (not stay at r = σ by redundancy)
+          for (int k : S) {
+            const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+            double vx, vy;
+            contact_vector(p.state.cell, p.state.x, c.i, c.j, c.m, c.n, vx, vy);
+            if (std::hypot(vx, vy) - c.sigma < 1e-12) p.valid = false;
+          }
+        }
+        if (!p.valid) continue;
+        ++e.candidates_valid;
+        if (found) continue;
+        found = true;
+        e.has_next = true;
+        e.next = p.state;
+        e.next_ms = true;
+        e.phi_next = p.phi;
+        e.lost.clear();
+        e.gained.clear();
+        for (int k : S) e.lost.push_back(edge_of(b.contacts[static_cast<std::size_t>(k)]));
+        for (int a : A) e.gained.push_back(near[static_cast<std::size_t>(a)]);
+        e.type = (!S.empty() && !A.empty()) ? EndType::Kink : EndType::Continuous;
       }
-      Backbone nb = backbone_from(d, end.state.cell, end.state.x, cs);
-      if (nb.size < 2) continue;
-      Vec tx;
-      double tL;
-      tangent(d, end.state.cell, end.state.x, nb, tx, tL);
-      const double h = target - end.state.cell.gamma;
-      Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
-      if (!p.valid) continue;
-      ++e.candidates_valid;
-      if (found) continue;
-      found = true;
-      e.has_next = true;
-      e.next = p.state;
-      e.next_ms = true;
-      e.phi_next = p.phi;
-      e.lost.clear();
-      e.gained.clear();
-      if (s >= 0) e.lost.push_back(edge_of(b.contacts[static_cast<std::size_t>(s)]));
-      if (a >= 0) e.gained.push_back(near[static_cast<std::size_t>(a)]);
-      e.type = (s >= 0 && a >= 0) ? EndType::Kink : EndType::Continuous;
     }
   }
   if (found) return;
@@ -310,14 +466,18 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   Vec x = end.state.x;
   for (int i = 0; i < d.n(); ++i) x[2 * i] += h * x[2 * i + 1];
   cell.gamma += h;
-  const JamResult jr = jam_from(pot, cell, x, opt.protocol);
+  // The protocol, and the fast protocol if it fails or stops in a non-MS state (SPEC §10.9).
   e.type = EndType::Jump;
-  if (!jr.success) {
-    e.type = EndType::Failed;
-    return;
+  Packing pk;
+  bool ok = false;
+  for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+    const ProtocolOptions po = attempt == 0 ? opt.protocol : ProtocolOptions::named("fast");
+    const JamResult jr = jam_from(pot, cell, x, po);
+    if (!jr.success) continue;
+    pk = analyze(pot, jr, opt.analysis);
+    ok = pk.mechanically_stable;
   }
-  const Packing pk = analyze(pot, jr, opt.analysis);
-  if (!pk.mechanically_stable) {
+  if (!ok) {
     e.type = EndType::Failed;
     return;
   }
@@ -473,7 +633,9 @@ Family trace_family(const Potential& pot, const NetworkState& seed, const Family
 }
 
 bool family_state_at(const Potential& pot, const Family& f, double gamma, NetworkState& out, double* phi) {
-  if (f.points.empty() || gamma < f.gamma_begin() - 1e-12 || gamma > f.gamma_end() + 1e-12) return false;
+  // (within two end-location tolerances of the ends: a family that starts at a junction
+  // is located at γ_J ± 1e-9)
+  if (f.points.empty() || gamma < f.gamma_begin() - 2e-9 || gamma > f.gamma_end() + 2e-9) return false;
   std::size_t best = 0;
   for (std::size_t k = 1; k < f.points.size(); ++k)
     if (std::abs(f.points[k].gamma - gamma) < std::abs(f.points[best].gamma - gamma)) best = k;

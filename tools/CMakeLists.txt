@@ -21,6 +21,7 @@ set(MSFAM_COMMAND_SOURCES
   cmd_orbits.cpp
   cmd_transitions.cpp
   cmd_shear.cpp
+  cmd_families.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})

@@ -1,0 +1,394 @@
+// msfam families — the complete family map φ_J(γ) with exact family ends (SPEC §6,
+// issue 5). Schema of the output: data/schema/families.md.
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <memory>
+
+#include <fmt/core.h>
+
+#include "io/cli.hpp"
+#include "io/h5.hpp"
+#include "io/parameters.hpp"
+#include "sim/family_map.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct FamiliesArgs {
+  int n = 6;
+  std::string gamma_range = "0:0.5";
+  double dgamma = 0.01;
+  std::int64_t trials = 2000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string method = "exact";
+  std::string protocol = "fast";        // enumeration
+  std::string jump_protocol = "reference";  // re-jam at jumps
+  double step = 1e-3;
+  std::vector<double> check;            // independent enumerations at these strains
+  std::int64_t check_trials = 0;        // 0: --trials
+  std::string output;
+  bool json = false;
+};
+
+std::pair<double, double> parse_range(const std::string& s) {
+  const auto colon = s.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    std::size_t ua = 0, ub = 0;
+    const double a = std::stod(s.substr(0, colon), &ua);
+    const double b = std::stod(s.substr(colon + 1), &ub);
+    if (ua != colon || ub != s.size() - colon - 1) throw std::invalid_argument("junk");
+    if (!(std::isfinite(a) && std::isfinite(b) && a < b)) throw UsageError("--gamma-range " + s + ": need A < B");
+    return {a, b};
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw UsageError("--gamma-range must be A:B with numbers, got '" + s + "'");
+  }
+}
+
+void write_end(io::H5Writer& out, const std::string& g, const std::vector<sim::Family>& fam, bool upper) {
+  std::vector<std::int64_t> type, cause, neighbour, cand, nlost, ngained;
+  std::vector<double> gamma, bracket, phi_end, phi_next, disp;
+  for (const auto& f : fam) {
+    const sim::FamilyEnd& e = upper ? f.upper : f.lower;
+    type.push_back(static_cast<std::int64_t>(e.type));
+    cause.push_back(static_cast<std::int64_t>(e.cause));
+    neighbour.push_back(e.neighbour);
+    cand.push_back(e.candidates_valid);
+    nlost.push_back(static_cast<std::int64_t>(e.lost.size()));
+    ngained.push_back(static_cast<std::int64_t>(e.gained.size()));
+    gamma.push_back(e.gamma);
+    bracket.push_back(e.bracket);
+    phi_end.push_back(e.phi_end);
+    phi_next.push_back(e.has_next ? e.phi_next : std::nan(""));
+    disp.push_back(e.displacement);
+  }
+  out.write(g + "/type", type);
+  out.write(g + "/cause", cause);
+  out.write(g + "/neighbour", neighbour);
+  out.write(g + "/candidates_valid", cand);
+  out.write(g + "/n_lost", nlost);
+  out.write(g + "/n_gained", ngained);
+  out.write(g + "/gamma", gamma);
+  out.write(g + "/bracket", bracket);
+  out.write(g + "/phi_end", phi_end);
+  out.write(g + "/phi_next", phi_next);
+  out.write(g + "/displacement", disp);
+  out.attr(g + "/type", "codes", std::string("0 range, 1 kink, 2 jump, 3 continuous, 4 failed"));
+  out.attr(g + "/cause", "codes", std::string("0 range, 1 force, 2 contact, 3 unstable, 4 no_solution"));
+}
+
+void run_families(const FamiliesArgs& a) {
+  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
+  const auto [g0, g1] = parse_range(a.gamma_range);
+  if (!(a.dgamma > 0) || a.dgamma > g1 - g0) throw UsageError("--dgamma must be in (0, range length]");
+  if (a.trials < 1) throw UsageError("--trials must be >= 1");
+  if (!(a.step > 0 && a.step <= 0.1)) throw UsageError("--step must be in (0, 0.1]");
+  if (a.method != "exact" && a.method != "grid" && a.method != "both")
+    throw UsageError("--method must be exact, grid or both, got '" + a.method + "'");
+  if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
+  sim::FamilyMapOptions opt;
+  try {
+    opt.enumeration_protocol = sim::ProtocolOptions::named(a.protocol);
+    opt.family.protocol = sim::ProtocolOptions::named(a.jump_protocol);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  cli::check_output_path(a.output);
+  opt.n = a.n;
+  opt.gamma_min = g0;
+  opt.gamma_max = g1;
+  opt.dgamma = a.dgamma;
+  opt.trials = a.trials;
+  opt.seed = a.seed;
+  opt.threads = cli::resolve_threads(a.threads);
+  opt.family.step = a.step;
+  opt.log = [](const std::string& s) { std::cerr << "families: " << s << "\n"; };
+
+  const double t0 = cli::now_seconds();
+  auto grid = sim::enumerate_grid(opt);
+  const double t_enum = cli::now_seconds() - t0;
+  sim::FamilyMap map = sim::build_family_map(opt, std::move(grid));
+  map.seconds_enumerate = t_enum;
+  const sim::FamilyStatistics st = sim::family_statistics(map);
+  const sim::Potential pot(sim::Disks::bidisperse(a.n), sim::PairLaw{opt.alpha});
+
+  // completeness on the grid
+  std::int64_t grid_states = 0, grid_on = 0;
+  for (const auto& g : map.grid)
+    for (auto f : g.family) {
+      ++grid_states;
+      grid_on += f >= 0;
+    }
+  // packings at the range's lower end against its enumeration
+  const int at_begin = sim::states_at(pot, map.families, g0);
+  const int enum_begin = map.grid.empty() ? 0 : static_cast<int>(map.grid.front().states.size());
+
+  // independent enumerations at strains off the grid
+  nlohmann::json checks = nlohmann::json::array();
+  std::vector<double> check_gamma;
+  std::vector<std::int64_t> check_states, check_on;
+  for (double gc : a.check) {
+    sim::FamilyMapOptions co = opt;
+    co.gamma_min = co.gamma_max = gc;
+    co.dgamma = 1;
+    co.seed = a.seed + 7777777;
+    co.trials = a.check_trials > 0 ? a.check_trials : a.trials;
+    auto cg = sim::enumerate_grid(co);
+    std::int64_t on = 0, total = 0;
+    for (std::size_t k = 0; k < cg.front().states.size(); ++k) {
+      ++total;
+      on += sim::find_family(pot, map.families, cg.front().keys[k], cg.front().states[k]) >= 0;
+    }
+    int traced_here = 0;
+    for (const auto& f : map.families)
+      if (f.valid_seed && f.length() >= 1e-7 && f.gamma_begin() <= gc && gc <= f.gamma_end()) ++traced_here;
+    checks.push_back({{"gamma", gc}, {"enumerated_states", total}, {"on_family", on}, {"families_at_gamma", traced_here}});
+    check_gamma.push_back(gc);
+    check_states.push_back(total);
+    check_on.push_back(on);
+    std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it)\n",
+                             gc, on, total, traced_here);
+  }
+
+  // grid (published) construction
+  std::vector<sim::GridFamily> gridfam, gridfam_exact;
+  if (a.method != "exact") {
+    gridfam = sim::grid_families(pot, map, {false});
+    gridfam_exact = sim::grid_families(pot, map, {true});
+  }
+  const double seconds = cli::now_seconds() - t0;
+
+  io::H5Writer out(a.output);
+  nlohmann::json params = {{"n", a.n},         {"gamma_min", g0},      {"gamma_max", g1},
+                           {"dgamma", a.dgamma}, {"trials", a.trials},   {"seed", a.seed},
+                           {"method", a.method}, {"step", a.step},       {"locate_tolerance", opt.family.locate_tolerance},
+                           {"past", opt.family.past}, {"near_gap", opt.family.near_gap},
+                           {"contact_tolerance", opt.family.contact_tolerance},
+                           {"ms_threshold", opt.family.ms_threshold},
+                           {"enumeration_protocol", io::protocol_parameters(opt.enumeration_protocol)},
+                           {"jump_protocol", io::protocol_parameters(opt.family.protocol)},
+                           {"check", a.check}};
+  cli::write_provenance(out, "families", params);
+  const auto& fam = map.families;
+  std::vector<double> gb, ge, mphi, mc, minc, sg, len;
+  std::vector<std::int64_t> hash, nc, nb, soff{0}, coff{0}, koff{0}, certs, contacts;
+  std::vector<std::uint8_t> valid;
+  std::vector<double> s_gamma, s_phi, s_dphi, s_force, s_gap, s_L;
+  for (const auto& f : fam) {
+    gb.push_back(f.gamma_begin());
+    ge.push_back(f.gamma_end());
+    len.push_back(f.length());
+    mphi.push_back(f.mean_phi());
+    mc.push_back(f.mean_curvature());
+    minc.push_back(f.min_curvature());
+    sg.push_back(f.seed_gamma);
+    std::int64_t h;
+    std::memcpy(&h, &f.key.hash, sizeof h);
+    hash.push_back(h);
+    nc.push_back(static_cast<std::int64_t>(f.backbone.contacts.size()));
+    nb.push_back(f.backbone.size);
+    valid.push_back(f.valid_seed ? 1 : 0);
+    for (auto w : f.key.certificate) certs.push_back(w);
+    koff.push_back(static_cast<std::int64_t>(certs.size()));
+    for (const auto& c : f.backbone.contacts) {
+      contacts.push_back(c.i);
+      contacts.push_back(c.j);
+      contacts.push_back(c.m);
+      contacts.push_back(c.n);
+    }
+    coff.push_back(static_cast<std::int64_t>(contacts.size() / 4));
+    for (const auto& p : f.points) {
+      s_gamma.push_back(p.gamma);
+      s_phi.push_back(p.phi);
+      s_dphi.push_back(p.dphi);
+      s_force.push_back(p.min_force);
+      s_gap.push_back(p.min_gap);
+      s_L.push_back(p.L);
+    }
+    soff.push_back(static_cast<std::int64_t>(s_gamma.size()));
+  }
+  out.write("/families/gamma_begin", gb);
+  out.write("/families/gamma_end", ge);
+  out.write("/families/length", len);
+  out.write("/families/mean_phi_j", mphi);
+  out.write("/families/mean_curvature", mc);
+  out.write("/families/min_curvature", minc);
+  out.write("/families/seed_gamma", sg);
+  out.write("/families/key_hash", hash);
+  out.write("/families/key_certificate", certs);
+  out.write("/families/key_offset", koff);
+  out.write("/families/n_contacts", nc);
+  out.write("/families/backbone_size", nb);
+  out.write("/families/valid", valid);
+  out.write("/families/contacts", contacts, {contacts.size() / 4, 4});
+  out.write("/families/contact_offset", coff);
+  out.write("/families/sample_offset", soff);
+  out.write("/families/samples/gamma", s_gamma);
+  out.write("/families/samples/phi_j", s_phi);
+  out.write("/families/samples/dphi_dgamma", s_dphi);
+  out.write("/families/samples/min_force", s_force);
+  out.write("/families/samples/min_gap", s_gap);
+  out.write("/families/samples/L", s_L);
+  write_end(out, "/families/lower", fam, false);
+  write_end(out, "/families/upper", fam, true);
+  // events for graph::FamilyGraph: one per end with a known neighbour
+  std::vector<std::int64_t> ev_from, ev_to, ev_type, ev_dir;
+  std::vector<double> ev_strain, ev_phi_before, ev_phi_after;
+  for (std::size_t k = 0; k < fam.size(); ++k)
+    for (int side = 0; side < 2; ++side) {
+      const auto& e = side ? fam[k].upper : fam[k].lower;
+      if (e.neighbour < 0) continue;
+      ev_from.push_back(static_cast<std::int64_t>(k));
+      ev_to.push_back(e.neighbour);
+      ev_type.push_back(e.type == sim::EndType::Jump ? 0 : 1);
+      ev_dir.push_back(side ? 1 : -1);
+      ev_strain.push_back(e.gamma);
+      ev_phi_before.push_back(e.phi_end);
+      ev_phi_after.push_back(e.phi_next);
+    }
+  out.write("/events/from_family", ev_from);
+  out.write("/events/to_family", ev_to);
+  out.write("/events/type", ev_type);
+  out.attr("/events/type", "codes", std::string("0 jump, 1 kink (continuous ends included)"));
+  out.write("/events/direction", ev_dir);
+  out.write("/events/strain", ev_strain);
+  out.write("/events/phi_before", ev_phi_before);
+  out.write("/events/phi_after", ev_phi_after);
+  // grid
+  std::vector<double> grid_gamma, grid_phi;
+  std::vector<std::int64_t> grid_n, grid_classes, grid_family, grid_off{0};
+  for (const auto& g : map.grid) {
+    grid_gamma.push_back(g.gamma);
+    grid_n.push_back(static_cast<std::int64_t>(g.states.size()));
+    grid_classes.push_back(g.classes);
+    for (std::size_t k = 0; k < g.states.size(); ++k) {
+      grid_phi.push_back(g.phi[k]);
+      grid_family.push_back(g.family[k]);
+    }
+    grid_off.push_back(static_cast<std::int64_t>(grid_phi.size()));
+  }
+  out.write("/grid/gamma", grid_gamma);
+  out.write("/grid/n_states", grid_n);
+  out.write("/grid/n_classes", grid_classes);
+  out.write("/grid/state_offset", grid_off);
+  out.write("/grid/state_phi_j", grid_phi);
+  out.write("/grid/state_family", grid_family);
+  out.write("/curve/gamma", st.curve_gamma);
+  out.write("/curve/n_states", st.curve_count);
+  out.write("/curve/mean_phi_j", st.curve_phi);
+  if (!check_gamma.empty()) {
+    out.write("/check/gamma", check_gamma);
+    out.write("/check/enumerated_states", check_states);
+    out.write("/check/on_family", check_on);
+  }
+  auto write_grid_families = [&](const std::string& g, const std::vector<sim::GridFamily>& gf) {
+    std::vector<double> b, e, phi;
+    std::vector<std::int64_t> ex, span, nm;
+    for (const auto& f : gf) {
+      b.push_back(f.gamma_begin);
+      e.push_back(f.gamma_end);
+      phi.push_back(f.mean_phi_j);
+      ex.push_back(f.exact_family);
+      span.push_back(f.exact_families_spanned);
+      nm.push_back(static_cast<std::int64_t>(f.members.size()));
+    }
+    out.write(g + "/gamma_begin", b);
+    out.write(g + "/gamma_end", e);
+    out.write(g + "/mean_phi_j", phi);
+    out.write(g + "/exact_family", ex);
+    out.write(g + "/exact_families_spanned", span);
+    out.write(g + "/n_members", nm);
+  };
+  if (!gridfam.empty()) {
+    write_grid_families("/grid_method/spectrum", gridfam);
+    write_grid_families("/grid_method/canonical", gridfam_exact);
+  }
+  nlohmann::json summary = {{"n", a.n},
+                            {"gamma_min", g0},
+                            {"gamma_max", g1},
+                            {"n_families", st.n_families},
+                            {"n_junctions", st.n_junctions},
+                            {"n_invalid_seeds", st.n_invalid},
+                            {"mean_distinct_polarized", st.mean_distinct_polarized},
+                            {"mean_phi_j", st.mean_phi_j},
+                            {"xi", st.xi},
+                            {"mean_length", st.mean_length},
+                            {"censored", st.censored},
+                            {"mean_curvature", st.mean_curvature},
+                            {"n_nonconcave", st.n_nonconcave},
+                            {"ends", {{"kink", st.ends_kink}, {"jump", st.ends_jump}, {"continuous", st.ends_continuous},
+                                      {"failed", st.ends_failed}, {"range", st.ends_range},
+                                      {"ambiguous", st.ambiguous_ends}, {"jumps_lowering_phi", st.jumps_down}}},
+                            {"grid_states", grid_states},
+                            {"grid_states_on_family", grid_on},
+                            {"states_at_gamma_min", at_begin},
+                            {"enumerated_states_at_gamma_min", enum_begin},
+                            {"traces", map.traces},
+                            {"duplicates", map.duplicates},
+                            {"neighbour_rounds", map.neighbour_rounds},
+                            {"checks", checks},
+                            {"seconds_enumerate", map.seconds_enumerate},
+                            {"seconds", seconds}};
+  if (!gridfam.empty()) {
+    auto gsum = [&](const std::vector<sim::GridFamily>& gf) {
+      int merged = 0;
+      for (const auto& f : gf) merged += f.exact_families_spanned > 1;
+      return nlohmann::json{{"n_families", gf.size()}, {"chains_spanning_several_exact", merged}};
+    };
+    summary["grid_method"] = {{"spectrum", gsum(gridfam)}, {"canonical", gsum(gridfam_exact)}};
+  }
+  for (auto it = summary.begin(); it != summary.end(); ++it)
+    if (it->is_number()) {
+      if (it->is_number_float()) out.attr("/", "stat_" + it.key(), it->get<double>());
+      else out.attr("/", "stat_" + it.key(), it->get<std::int64_t>());
+    }
+  out.commit();
+  if (a.json) {
+    cli::print_json(summary);
+  } else {
+    std::cout << fmt::format(
+        "N = {}  gamma in [{}, {}]  grid {} strains x {} trials\n"
+        "families N_f = {}  (junctions {}, invalid seeds {})\n"
+        "<N_s^p(gamma)> = {:.4f}  <phi_J(gamma)> = {:.10f}\n"
+        "length: mean {:.5f}  xi = {:.5f} ({} censored)\n"
+        "mean curvature C = {:.5f}  non-concave families {}\n"
+        "ends: kink {}  jump {}  continuous {}  failed {}  range {}  (ambiguous {}, jumps lowering phi {})\n"
+        "grid states on a family {}/{}; states at gamma = {}: families {} vs enumeration {}\n"
+        "{:.1f} s\n",
+        a.n, g0, g1, map.grid.size(), a.trials, st.n_families, st.n_junctions, st.n_invalid,
+        st.mean_distinct_polarized, st.mean_phi_j, st.mean_length, st.xi, st.censored, st.mean_curvature,
+        st.n_nonconcave, st.ends_kink, st.ends_jump, st.ends_continuous, st.ends_failed, st.ends_range,
+        st.ambiguous_ends, st.jumps_down, grid_on, grid_states, g0, at_begin, enum_begin, seconds);
+  }
+}
+
+void setup_families(CLI::App& app) {
+  auto a = std::make_shared<FamiliesArgs>();
+  app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
+  app.add_option("--gamma-range", a->gamma_range, "strain range A:B")->default_val("0:0.5");
+  app.add_option("--dgamma", a->dgamma, "seed grid spacing")->default_val(0.01);
+  app.add_option("--trials", a->trials, "enumeration trials per grid strain")->default_val(2000);
+  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  cli::add_threads_option(app, a->threads);
+  app.add_option("--method", a->method, "exact | grid | both (grid: also the published construction)")
+      ->default_val("exact");
+  app.add_option("--protocol", a->protocol, "enumeration protocol")->default_val("fast");
+  app.add_option("--jump-protocol", a->jump_protocol, "protocol that re-jams past a jump")->default_val("reference");
+  app.add_option("--step", a->step, "continuation step (sample spacing) in gamma")->default_val(1e-3);
+  app.add_option("--check", a->check, "independent enumerations at these strains, checked against the map");
+  app.add_option("--check-trials", a->check_trials, "trials of each --check enumeration (default --trials)");
+  app.add_option("-o,--output", a->output, "output families file (HDF5)")->required();
+  app.add_flag("--json", a->json, "print a JSON summary on stdout");
+  app.callback([a] { run_families(*a); });
+}
+
+const bool registered = cli::register_command({"families", "complete family map phi_J(gamma) by continuation", setup_families});
+
+}  // namespace
+}  // namespace msfam
