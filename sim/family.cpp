@@ -350,7 +350,7 @@ bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b)
         const double s = d.sigma(i, j);
         cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
                             [&](double vx, double vy, double r2, int, int) {
-                              const double r = std::sqrt(r2), ov = s - r;
+                              const double r = std::max(std::sqrt(r2), 1e-12), ov = s - r;
                               worst = std::max(worst, ov);
                               gx += ov * vx / r;
                               gy += ov * vy / r;
@@ -470,6 +470,10 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   e.type = EndType::Jump;
   Packing pk;
   bool ok = false;
+  if (!x.allFinite() || !std::isfinite(cell.L)) {
+    e.type = EndType::Failed;
+    return;
+  }
   for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
     const ProtocolOptions po = attempt == 0 ? opt.protocol : ProtocolOptions::named("fast");
     const JamResult jr = jam_from(pot, cell, x, po);

@@ -2,9 +2,11 @@
 // φ_J(γ), kink and jump classification, agreement with protocol re-jams.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "sim/family.hpp"
+#include "sim/family_map.hpp"
 
 using namespace msfam::sim;
 
@@ -91,4 +93,128 @@ TEST(Families, RangeClipsTheFamily) {
   EXPECT_EQ(f.upper.type, EndType::Range);
   EXPECT_DOUBLE_EQ(f.gamma_end(), 0.5);
   EXPECT_NEAR(f.gamma_begin(), 0.0, 1e-9);
+}
+
+namespace {
+
+// Largest displacement of common backbone particles between two labelled states, in
+// fractional coordinates modulo the lattice, mean translation removed (σ_s).
+double displacement(const NetworkState& a, const NetworkState& b) {
+  std::vector<std::array<double, 2>> d;
+  for (std::size_t i = 0; i < a.backbone.rattler.size(); ++i) {
+    if (a.backbone.rattler[i] || b.backbone.rattler[i]) continue;
+    const auto ii = static_cast<Eigen::Index>(i);
+    const double va = a.x[2 * ii + 1] / a.cell.L, vb = b.x[2 * ii + 1] / b.cell.L;
+    const double ua = a.x[2 * ii] / a.cell.L - a.cell.gamma * va, ub = b.x[2 * ii] / b.cell.L - b.cell.gamma * vb;
+    double du = ub - ua, dv = vb - va;
+    du -= std::round(du);
+    dv -= std::round(dv);
+    d.push_back({du, dv});
+  }
+  double mu = 0, mv = 0;
+  for (auto& e : d) {
+    e[0] -= std::round(e[0] - d[0][0]);
+    e[1] -= std::round(e[1] - d[0][1]);
+    mu += e[0] / static_cast<double>(d.size());
+    mv += e[1] / static_cast<double>(d.size());
+  }
+  double best = 0;
+  for (const auto& e : d) best = std::max(best, b.cell.L * std::hypot(e[0] - mu, e[1] - mv));
+  return best;
+}
+
+// N = 4 map on [0, 1/2] from a coarse grid (few trials: the neighbour flood completes it).
+const FamilyMap& n4_map() {
+  static const FamilyMap map = [] {
+    FamilyMapOptions o;
+    o.n = 4;
+    o.dgamma = 0.05;
+    o.trials = 150;
+    o.threads = 2;
+    return build_family_map(o, enumerate_grid(o));
+  }();
+  return map;
+}
+
+}  // namespace
+
+TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
+  const FamilyMap& map = n4_map();
+  const Potential pot(Disks::bidisperse(4));
+  int kinks = 0, jumps = 0, rejammed = 0;
+  for (const Family& f : map.families) {
+    if (!f.valid_seed) continue;
+    for (int side = 0; side < 2; ++side) {
+      const FamilyEnd& e = side ? f.upper : f.lower;
+      const int dir = side ? 1 : -1;
+      if (e.type == EndType::Jump) {
+        ++jumps;
+        // φ_J jumps up (SPEC §5) by a finite amount, particles move a finite distance
+        EXPECT_GT(e.phi_next, e.phi_end + 1e-9) << "family ends at " << e.gamma;
+        EXPECT_GT(e.displacement, 1e-3);
+      }
+      if (e.type != EndType::Kink) continue;
+      ASSERT_TRUE(e.has_next);
+      if (e.next.cell.gamma < 0 || e.next.cell.gamma > 0.5) continue;  // continues outside the range
+      ++kinks;
+      ASSERT_GE(e.neighbour, 0);
+      // continuous: φ_J of the new network `past` beyond the end
+      EXPECT_NEAR(e.phi_next, e.phi_end, 1e-6);
+      EXPECT_EQ(e.lost.size() + e.gained.size() >= 2, true);
+      // the neighbour family begins (ends) where this one ends
+      const Family& g = map.families[static_cast<std::size_t>(e.neighbour)];
+      EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 3e-9);
+      // independently: the reference protocol re-jamming across the end (affine step of
+      // 2e-7 from 1e-7 before the end) moves no particle a finite distance
+      NetworkState before;
+      ASSERT_TRUE(family_state_at(pot, f, e.gamma - dir * 1e-7, before));
+      Cell cell = before.cell;
+      Vec x = before.x;
+      for (int i = 0; i < 4; ++i) x[2 * i] += dir * 2e-7 * x[2 * i + 1];
+      cell.gamma += dir * 2e-7;
+      Packing pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("reference")));
+      if (!pk.mechanically_stable) pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("fast")));
+      if (!pk.mechanically_stable) continue;  // the protocol's own non-MS stops (SPEC §10.9)
+      ++rejammed;
+      const NetworkState after = state_from_packing(pk, FamilyOptions{});
+      EXPECT_LT(displacement(before, after), 1e-4) << "kink at " << e.gamma;
+    }
+  }
+  EXPECT_GT(kinks, 0);
+  EXPECT_GT(rejammed, 0);
+  EXPECT_GT(jumps, 0);
+  // every grid state lies on a family; the γ = 0 count is the published N_s^p = 6
+  for (const auto& g : map.grid)
+    for (auto fi : g.family) EXPECT_GE(fi, 0) << "gamma " << g.gamma;
+  EXPECT_EQ(states_at(pot, map.families, 0.0), 6);
+}
+
+TEST(Families, TracedPhiAgreesWithProtocolRejamming) {
+  // At sampled strains inside every family of the N = 4 map: decompress the family's
+  // state by 1e-4 in φ and re-jam with the reference protocol. The packing reached has
+  // the family's network and φ_J within 1e-10.
+  const FamilyMap& map = n4_map();
+  const Potential pot(Disks::bidisperse(4));
+  int checked = 0;
+  for (const Family& f : map.families) {
+    if (!f.valid_seed || f.length() < 1e-3) continue;
+    for (double t : {0.25, 0.5, 0.75}) {
+      const double g = f.gamma_begin() + t * f.length();
+      NetworkState s;
+      double phi = 0;
+      ASSERT_TRUE(family_state_at(pot, f, g, s, &phi));
+      Cell cell = s.cell;
+      Vec x = s.x;
+      rescale(pot.disks(), cell, x, phi - 1e-4);
+      const JamResult jr = jam_from(pot, cell, x, ProtocolOptions::named("reference"));
+      ASSERT_TRUE(jr.success);
+      const Packing pk = analyze(pot, jr);
+      if (!pk.mechanically_stable) continue;  // (the protocol's own non-MS stops, SPEC §10.9)
+      const NetworkState r = state_from_packing(pk, FamilyOptions{});
+      if (!(network_key_of(pk.diameter, r.backbone) == f.key)) continue;  // fell into another basin
+      EXPECT_NEAR(pk.phi_j, phi, 1e-10) << "gamma " << g;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
 }
