@@ -490,7 +490,10 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   e.next = state_from_packing(pk, opt);
   e.phi_next = pk.phi_j;
   e.displacement = nonaffine(cell, x, e.next.cell, e.next.x, b.rattler, e.next.backbone.rattler);
-  if (e.displacement < 1e-6 && std::abs(pk.phi_j - end.phi) < 1e-9) e.type = EndType::Kink;
+  // A landing without finite displacement is a continuous change the candidate search
+  // missed (typically a rattler joining the backbone): a kink. Jumps move 0.01 … 1 σ_s,
+  // continuous changes over `past` ~1e-7 (SPEC §10.10).
+  if (e.displacement < 1e-5) e.type = EndType::Kink;
 }
 
 // March from the valid probe `start` in direction dir, appending points (not `start`).

@@ -31,8 +31,9 @@
 // contact: kink; with only a loss or only a gain: continuous (e.g. a hyperstatic junction
 // at γ = 0 losing its extra contact). No stable continuation: jump — the protocol re-jams
 // from the end state strained a further `past` (affine step, then jam_from, SPEC §5), and
-// the packing it lands on seeds the neighbour family. A protocol landing within 1e-6 of
-// the end geometry (a continuation the candidate search missed) is recorded as a kink.
+// the packing it lands on seeds the neighbour family. A protocol landing that moves no
+// backbone particle more than 1e-5 σ_s non-affinely (a continuation the candidate search
+// missed, e.g. a rattler joining the backbone) is recorded as a kink with empty lost/gained.
 //
 // Rattlers are not part of a family: they move affinely with the cell along a trace and
 // are only used to start the protocol at a jump. A rattler's cage closing is not detected
