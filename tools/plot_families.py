@@ -1,0 +1,149 @@
+#!/usr/bin/python3
+"""Plots of a `msfam families` map (PNG): family map, P(length), P(C), N_s^p(gamma).
+
+    tools/plot_families.py FAMILIES.h5 -o OUTDIR [--shear TRAJ.h5] [--prefix NAME]
+
+Writes OUTDIR/NAME_map.png (every family's arc phi_J(gamma); kinks blue circles, jumps
+red triangles at the end they leave from; with --shear the phi_J(gamma) of `msfam shear`
+trajectories in the same strain range drawn over it), NAME_length.png (P(family length),
+semilog, with the exponential of decay length xi), NAME_curvature.png (P(C), the mean
+d^2 phi_J/dgamma^2 per family), NAME_count.png (N_s^p(gamma)/<N_s^p> of the map, with the
+grid enumerations' counts), and NAME_grid_missed.png (fraction of exact families a grid
+of spacing dgamma never samples, against dgamma). Schema: data/schema/families.md.
+Uses Debian's python3 (numpy, h5py, matplotlib)."""
+import argparse
+import json
+import os
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load(path):
+    with h5py.File(path, "r") as f:
+        F = f["families"]
+        d = {k: F[k][()] for k in ("gamma_begin", "gamma_end", "length", "mean_curvature", "valid", "sample_offset")}
+        d["s_gamma"] = F["samples/gamma"][()]
+        d["s_phi"] = F["samples/phi_j"][()]
+        for side in ("lower", "upper"):
+            d[side] = {k: F[side][k][()] for k in ("type", "gamma", "phi_end")}
+        d["curve_gamma"] = f["curve/gamma"][()]
+        d["curve_n"] = f["curve/n_states"][()]
+        d["grid_gamma"] = f["grid/gamma"][()]
+        d["grid_n"] = f["grid/n_states"][()]
+        d["params"] = json.loads(f.attrs["parameters"])
+        d["xi"] = float(f.attrs.get("stat_xi", np.nan))
+        d["n"] = int(d["params"]["n"])
+    return d
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("families")
+    ap.add_argument("-o", "--outdir", required=True)
+    ap.add_argument("--shear", help="msfam shear trajectory file to overlay on the map")
+    ap.add_argument("--prefix", help="file name prefix (default: from the input name)")
+    a = ap.parse_args()
+    d = load(a.families)
+    os.makedirs(a.outdir, exist_ok=True)
+    prefix = a.prefix or os.path.splitext(os.path.basename(a.families))[0]
+    out = lambda name: os.path.join(a.outdir, f"{prefix}_{name}.png")  # noqa: E731
+    real = (d["valid"] == 1) & (d["length"] >= 1e-7)
+    g0, g1 = d["params"]["gamma_min"], d["params"]["gamma_max"]
+
+    # family map
+    fig, ax = plt.subplots(figsize=(8, 6))
+    off = d["sample_offset"]
+    for k in np.flatnonzero(real):
+        s = slice(off[k], off[k + 1])
+        ax.plot(d["s_gamma"][s], d["s_phi"][s], lw=0.8)
+    for side in ("lower", "upper"):
+        e = d[side]
+        for t, m, c, lab in ((1, "o", "tab:blue", "kink"), (2, "^", "tab:red", "jump")):
+            sel = real & (e["type"] == t)
+            ax.plot(e["gamma"][sel], e["phi_end"][sel], m, ms=2.5, color=c, ls="none",
+                    label=lab if side == "upper" else None)
+    if a.shear:
+        with h5py.File(a.shear, "r") as f:
+            tr, g, phi, ms = (f["steps"][k][()] for k in ("trajectory", "gamma", "phi_j", "ms"))
+        for t in np.unique(tr):
+            sel = (tr == t) & (ms == 1) & (g >= g0) & (g <= g1)
+            ax.plot(g[sel], phi[sel], color="k", lw=0.4, alpha=0.5)
+    ax.set_xlabel("shear strain $\\gamma$")
+    ax.set_ylabel("$\\phi_J$")
+    ax.set_title(f"N = {d['n']}: {int(real.sum())} geometrical families")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out("map"), dpi=150)
+    plt.close(fig)
+
+    # P(length)
+    L = d["length"][real]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    bins = np.linspace(0, L.max() if L.size else 1, 25)
+    h, e = np.histogram(L, bins=bins, density=True)
+    c = 0.5 * (e[1:] + e[:-1])
+    ax.semilogy(c[h > 0], h[h > 0], "o", label="families")
+    if np.isfinite(d["xi"]) and d["xi"] > 0:
+        ax.semilogy(c, np.exp(-c / d["xi"]) / d["xi"], "-", label=f"$e^{{-\\ell/\\xi}}/\\xi$, $\\xi$ = {d['xi']:.4f}")
+    ax.set_xlabel("family length $\\ell$ (strain)")
+    ax.set_ylabel("P($\\ell$)")
+    ax.set_title(f"N = {d['n']}: family lengths (clipped families included)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out("length"), dpi=150)
+    plt.close(fig)
+
+    # P(C)
+    C = d["mean_curvature"][real & np.isfinite(d["mean_curvature"])]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.hist(C, bins=40, density=True)
+    ax.axvline(C.mean() if C.size else 0, color="k", ls="--", label=f"C = {C.mean() if C.size else 0:.3f}")
+    ax.set_xlabel("$\\langle d^2\\phi_J/d\\gamma^2\\rangle$ per family")
+    ax.set_ylabel("P(C)")
+    ax.set_title(f"N = {d['n']}: family curvature")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out("curvature"), dpi=150)
+    plt.close(fig)
+
+    # N_s^p(gamma)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    mean_n = d["curve_n"].mean() if d["curve_n"].size else 1
+    ax.plot(d["curve_gamma"], d["curve_n"] / mean_n, "-", label="family map")
+    ax.plot(d["grid_gamma"], d["grid_n"] / mean_n, "o", ms=3, label="grid enumerations")
+    ax.set_xlabel("$\\gamma$")
+    ax.set_ylabel("$N_s^p(\\gamma) / \\langle N_s^p \\rangle$")
+    ax.set_title(f"N = {d['n']}: $\\langle N_s^p\\rangle$ = {mean_n:.2f}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out("count"), dpi=150)
+    plt.close(fig)
+
+    # grid spacing against missed families
+    b, en = d["gamma_begin"][real], d["gamma_end"][real]
+    spacings = np.array([0.0025, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1])
+    missed = []
+    for dg in spacings:
+        grid = np.arange(g0, g1 + 1e-12, dg)
+        hit = np.array([np.any((grid >= x - 1e-12) & (grid <= y + 1e-12)) for x, y in zip(b, en)])
+        missed.append(1 - hit.mean() if hit.size else 0)
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(spacings, missed, "o-")
+    ax.set_xscale("log")
+    ax.set_xlabel("grid spacing $\\Delta\\gamma$")
+    ax.set_ylabel("fraction of families no grid strain falls on")
+    ax.set_title(f"N = {d['n']}: families invisible to the grid construction")
+    fig.tight_layout()
+    fig.savefig(out("grid_missed"), dpi=150)
+    plt.close(fig)
+    for dg, m in zip(spacings, missed):
+        print(f"dgamma {dg:g}: missed fraction {m:.4f}")
+
+
+if __name__ == "__main__":
+    main()
