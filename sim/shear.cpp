@@ -139,11 +139,11 @@ bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOpti
 /// backbone network: then it is the packing any protocol reaches (same network, same
 /// φ_J), found with one Newton solve instead of a bracket search. Otherwise the caller
 /// falls back to the full protocol (an event happened in this step).
-bool continue_network(const Potential& pot, const ShearState& from, const Cell& cell,
-                      const Vec& x, const ShearOptions& opt, ShearState& out) {
-  const Backbone b = find_backbone(pot.contacts(from.cell, from.x), pot.n());
+bool continue_backbone(const Potential& pot, const Backbone& b, const Cell& cell, const Vec& x,
+                       const ShearOptions& opt, ShearState& out, double* phi_j = nullptr) {
   if (b.size < 2) return false;
   const JammingPoint jp = solve_jamming_point(pot.disks(), cell, x, b);
+  if (phi_j) *phi_j = jp.phi_j;
   if (!jp.converged || !jp.forces_positive) return false;
   const int n = pot.n();
   PackingObjective f(pot, jp.cell);
@@ -172,6 +172,11 @@ bool continue_network(const Potential& pot, const ShearState& from, const Cell& 
     kappa *= std::pow(target / e, 1.0 / alpha);
   }
   return false;
+}
+
+bool continue_network(const Potential& pot, const ShearState& from, const Cell& cell,
+                      const Vec& x, const ShearOptions& opt, ShearState& out) {
+  return continue_backbone(pot, find_backbone(pot.contacts(from.cell, from.x), pot.n()), cell, x, opt, out);
 }
 
 /// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
@@ -443,6 +448,62 @@ ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, st
   return ev;
 }
 
+/// A hyperstatic backbone (more than 2N' − 1 contacts: a gap has just closed at a kink, or a
+/// junction that is hyperstatic by symmetry at γ = 0, SPEC §10.13) has no continuation of
+/// its own: its constraints are consistent at the junction strain only, and beyond it one
+/// contact opens. Which one is decided by the constraint solve: each network with one
+/// contact removed (still ≥ 2N' − 1 contacts on the same particles) is continued from
+/// `from` by a strain offset s; the candidates that converge with all forces positive and
+/// whose window state is MS with exactly that network survive. s grows 4e-6, 1.6e-5,
+/// 6.4e-5, 2.56e-4 (capped by s_max): near the junction the opening contact still
+/// overlaps at the window's overlaps (~1e-8), so the smallest s is not always enough.
+/// The first s with a surviving candidate wins (the first such candidate in contact order,
+/// deterministic). Returns false if none survives (the caller falls back to the protocol).
+/// `phi_at_from`: the surviving network's exact φ_J at from's strain (its value at the
+/// junction), for the event record.
+/// A stable state with more backbone contacts than 2N' − 1: a candidate junction.
+bool junction(const ShearState& s) {
+  const int nb = s.packing.backbone_size;
+  return s.packing.stability.mechanically_stable && nb >= 2 &&
+         static_cast<int>(s.packing.contacts.size()) > 2 * nb - 1;
+}
+
+bool drop_one(const Potential& pot, const ShearState& from, double s_max, const ShearOptions& opt,
+              ShearState& out, double& phi_at_from) {
+  // `from` is MS, or stable but without a jamming point (the Gauss–Newton solve of an
+  // inconsistent hyperstatic network does not converge, so analyze() says not MS).
+  if (!from.packing.stability.mechanically_stable || s_max <= 0) return false;
+  const Backbone b = find_backbone(pot.contacts(from.cell, from.x), pot.n());
+  const auto nc = static_cast<int>(b.contacts.size());
+  if (b.size < 2 || nc <= 2 * b.size - 1) return false;
+  for (double s = 4e-6;; s *= 4.0) {
+    const double h = std::min(s, s_max);
+    Cell cell = from.cell;
+    cell.gamma += h;
+    Vec x = from.x;
+    for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
+    for (int k = 0; k < nc; ++k) {
+      Backbone bk = b;
+      bk.contacts.erase(bk.contacts.begin() + k);
+      ShearState t;
+      t.step = from.step;
+      t.wrap = from.wrap;
+      if (!continue_backbone(pot, bk, cell, x, opt, t)) continue;
+      t.rejam = Rejam::Continuation;
+      evaluate(pot, t, opt);
+      if (!t.ms() || t.network != labeled_network(bk, from.wrap)) continue;
+      // φ_J of the surviving network at the junction strain itself
+      ShearState unused;
+      double phi = t.phi();
+      continue_backbone(pot, bk, from.cell, from.x, opt, unused, &phi);
+      phi_at_from = phi;
+      out = std::move(t);
+      return true;
+    }
+    if (h >= s_max || s >= 2.56e-4) return false;
+  }
+}
+
 /// One strain step of size h_end from `start` with its events refined: the current
 /// network is carried by continuation as far as it goes; where it ends, the end strain is
 /// bisected (predicate: the continuation to that strain succeeds) down to
@@ -459,6 +520,28 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
     if (carry(pot, cur, h_end - done, opt, probe)) {
       probe.step = step;
       return probe;
+    }
+    // A hyperstatic state that cannot move at all (a junction: the network holds at this
+    // strain only): the contact that opens is decided by the constraint solve, at once.
+    {
+      double phi_junction = 0;
+      ShearState dropped;
+      if (junction(cur) &&
+          (!cur.ms() || !carry(pot, cur, std::min(opt.event_resolution, h_end - done), opt, probe)) &&
+          drop_one(pot, cur, std::min(2.56e-4, h_end - done), opt, dropped, phi_junction)) {
+        const double reached = dropped.cell.gamma;
+        dropped.step = step;
+        ShearEvent ev = make_event(cur, dropped, step, opt);
+        ev.gamma_hi = ev.gamma_lo;     // the junction is at cur's strain exactly
+        ev.phi_after = phi_junction;
+        ev.refined = true;
+        ev.phi_violation = false;      // a junction: no jump by construction (continuation)
+        events.push_back(std::move(ev));
+        cur = std::move(dropped);
+        done = reached - start.cell.gamma;
+        if (done >= h_end - 1e-15) return cur;
+        continue;
+      }
     }
     if (!cur.ms() || e == opt.max_events_per_step) {  // nothing to continue: plain step
       ShearState next = strain_step(pot, cur, h_end - done, opt);
@@ -483,6 +566,32 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
     ShearState hi_state = strain_step(pot, lo_state, hi - lo, opt);
     hi_state.step = step;
     lo_state.step = step;
+    // A kink seen at window overlaps: the protocol across the bracket returns the old
+    // network plus the contact that just closed (hyperstatic; or the old network itself if
+    // it already was). That network cannot be carried on; the constraint solve decides
+    // which contact opens (drop_one), and the event is one change across [lo, hi].
+    double phi_junction = 0;
+    ShearState dropped;
+    if (junction(hi_state) &&
+        (!hi_state.ms() || !carry(pot, hi_state, std::min(opt.event_resolution, h_end - hi), opt, probe)) &&
+        drop_one(pot, hi_state, std::min(2.56e-4, h_end - hi), opt, dropped, phi_junction) &&
+        dropped.network != lo_state.network) {
+      const double reached = dropped.cell.gamma;
+      dropped.step = step;
+      ShearEvent ev = make_event(lo_state, dropped, step, opt);
+      ev.gamma_hi = hi_state.cell.gamma;  // the new network holds from the junction on
+      ev.phi_after = phi_junction;        // its exact φ_J at gamma_hi
+      ev.probes = probes;
+      ev.refined = true;
+      const bool narrow = ev.gamma_hi - ev.gamma_lo <= 2.0 * opt.event_resolution;
+      ev.phi_violation = opt.noise == 0 && narrow && ev.type == EventType::Jump && ev.ms_before &&
+                         ev.ms_after && ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+      events.push_back(std::move(ev));
+      cur = std::move(dropped);
+      done = reached - start.cell.gamma;
+      if (done >= h_end - 1e-15) return cur;
+      continue;
+    }
     ShearEvent ev = make_event(lo_state, hi_state, step, opt);
     ev.probes = probes;
     ev.refined = true;
