@@ -6,11 +6,24 @@
 // the catalog sequentially in trial order, so the result is identical for any thread
 // count, and a run over trials [A, B) followed by merge() with the other slices gives
 // the same catalog as the whole run.
+//
+// Adaptive stop (SPEC §9, `until_complete` > 0): after every `check_interval` trials
+// (counted from trial_begin, so the check points do not depend on the block size or the
+// thread count) the Good–Turing estimate of the unseen probability mass over distinct
+// *states* (polarizations told apart) is computed from the catalog's counts; the run
+// stops at the first check where it is below until_complete and at least
+// 1/until_complete MS packings were found (f1/n cannot resolve a mass below 1/n: with
+// no singleton yet, f1/n = 0 says nothing), and the trials after that
+// point (already run in the same block) are discarded. trial_end is then only a cap.
+// States rather than classes: a class is unseen-once only if its single state is, so
+// f1(states) ≥ f1(classes) and the state criterion is the stricter of the two (both are
+// reported, richness.hpp).
 #include <cstdint>
 #include <functional>
 #include <vector>
 
 #include "sim/catalog.hpp"
+#include "sim/richness.hpp"
 
 namespace msfam::sim {
 
@@ -26,6 +39,8 @@ struct EnumerationOptions {
   AnalysisOptions analysis;
   CatalogOptions catalog;
   std::function<void(std::int64_t)> progress;  ///< called with trials done (any thread)
+  double until_complete = 0;          ///< stop when Good–Turing unseen mass (states) < this; 0 = off
+  std::int64_t check_interval = 256;  ///< trials between stop checks
 };
 
 /// What one trial gave: the state it reached (−1: not MS) and its cost.
@@ -43,7 +58,21 @@ struct EnumerationResult {
   std::vector<TrialRecord> trials;  ///< in trial order
   std::int64_t ms_packings = 0;     ///< trials that ended in an MS packing
   double seconds = 0;
+  bool complete = false;            ///< the adaptive stop fired (until_complete > 0)
 };
+
+/// Richness estimates over the catalog's distinct states (N_s^p) or eigenvalue classes (N_s).
+Richness state_richness(const Catalog& catalog);
+Richness class_richness(const Catalog& catalog);
+
+/// The estimates after every `interval` trials of a run (and after its last trial),
+/// recomputed from the trial records in trial order: what the adaptive stop saw.
+struct RichnessPoint {
+  std::int64_t trials = 0;        ///< trials done
+  std::int64_t ms_packings = 0;
+  Richness states, classes;
+};
+std::vector<RichnessPoint> richness_curve(const EnumerationResult& run, std::int64_t interval);
 
 EnumerationResult enumerate(const EnumerationOptions& opt);
 

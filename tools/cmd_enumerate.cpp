@@ -29,7 +29,13 @@ struct EnumerateArgs {
   bool json = false;
   double fingerprint_tolerance = 1e-8;
   double phi_start = 0.5;
+  double until_complete = 0;        // 0: run every trial
+  std::int64_t check_interval = 256;
+  bool trials_given = false;        // --trials on the command line (a cap with --until-complete)
 };
+
+/// With --until-complete and no --trials, the cap: "rather than a fixed 10^6" (SPEC §9).
+constexpr std::int64_t kAdaptiveTrialCap = 10'000'000;
 
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t trials) {
   if (s.empty()) return {0, trials};
@@ -57,6 +63,13 @@ void print_table(const io::CatalogRun& run, double seconds) {
       "(predicted from symmetry: {})  {:.2f} s\n\n",
       run.n, run.gamma, run.protocol, run.seed, run.result.trials.size(), run.result.ms_packings,
       cat.distinct(), cat.distinct_polarized(), cat.predicted_polarized(), seconds);
+  const sim::Richness rs = sim::state_richness(cat), rc = sim::class_richness(cat);
+  std::cout << fmt::format(
+      "completeness: Good-Turing unseen mass {:.3g} (states) {:.3g} (classes); Chao1 total "
+      "N_s^p {:.1f} +- {:.1f} [{:.1f}, {:.1f}], N_s {:.1f} +- {:.1f} [{:.1f}, {:.1f}]{}\n\n",
+      rs.unseen_mass, rc.unseen_mass, rs.chao1, rs.chao1_sd, rs.chao1_lower, rs.chao1_upper,
+      rc.chao1, rc.chao1_sd, rc.chao1_lower, rc.chao1_upper,
+      run.result.complete ? "  (stopped: --until-complete reached)" : "");
   std::cout << fmt::format("{:>5} {:>18} {:>4} {:>8} {:>9} {:>7} {:>9}\n", "class", "phi_J", "N'",
                            "contacts", "frequency", "states", "predicted");
   const double ms = std::max<double>(1, static_cast<double>(run.result.ms_packings));
@@ -69,9 +82,26 @@ void print_table(const io::CatalogRun& run, double seconds) {
   }
 }
 
+nlohmann::json richness_json(const sim::Richness& r) {
+  return {{"good_turing_unseen", r.unseen_mass}, {"singletons", r.f1},   {"doubletons", r.f2},
+          {"chao1", r.chao1},                    {"chao1_sd", r.chao1_sd}, {"chao1_lower", r.chao1_lower},
+          {"chao1_upper", r.chao1_upper}};
+}
+
 nlohmann::json summary(const io::CatalogRun& run, double seconds) {
   const auto& cat = run.result.catalog;
+  const sim::Richness rs = sim::state_richness(cat), rc = sim::class_richness(cat);
   return {{"n", run.n},
+          {"good_turing_unseen_polarized", rs.unseen_mass},
+          {"good_turing_unseen_classes", rc.unseen_mass},
+          {"chao1_polarized", rs.chao1},
+          {"chao1_sd_polarized", rs.chao1_sd},
+          {"chao1_classes", rc.chao1},
+          {"chao1_sd_classes", rc.chao1_sd},
+          {"richness_polarized", richness_json(rs)},
+          {"richness_classes", richness_json(rc)},
+          {"complete", run.result.complete},
+          {"until_complete", run.parameters.value("until_complete", 0.0)},
           {"gamma", run.gamma},
           {"trials", run.result.trials.size()},
           {"ms_packings", run.result.ms_packings},
@@ -90,6 +120,11 @@ void run_enumerate(const EnumerateArgs& a) {
   if (!(a.alpha > 1.0)) throw UsageError("--alpha must be > 1, got " + std::to_string(a.alpha));
   if (!(a.fingerprint_tolerance > 0)) throw UsageError("--fingerprint-tol must be > 0");
   if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
+  if (!(a.until_complete >= 0 && a.until_complete < 1))
+    throw UsageError("--until-complete EPS needs 0 < EPS < 1 (0 = off)");
+  if (a.check_interval < 1) throw UsageError("--check-interval must be >= 1");
+  if (a.until_complete > 0 && !a.trial_range.empty())
+    throw UsageError("--until-complete stops on the whole run's counts; it cannot be combined with --trial-range");
   sim::EnumerationOptions opt;
   try {
     opt.protocol = sim::ProtocolOptions::named(a.protocol);
@@ -100,7 +135,9 @@ void run_enumerate(const EnumerateArgs& a) {
   opt.protocol.phi_start = a.phi_start;
   if (const std::string why = opt.protocol.validate(); !why.empty()) throw UsageError(why);
   cli::check_output_path(a.output);
-  const auto [begin, end] = parse_range(a.trial_range, a.trials);
+  // With --until-complete, --trials is the cap (default kAdaptiveTrialCap if not given).
+  const std::int64_t cap = a.until_complete > 0 && !a.trials_given ? kAdaptiveTrialCap : a.trials;
+  const auto [begin, end] = parse_range(a.trial_range, cap);
   opt.n = a.n;
   opt.gamma = a.gamma;
   opt.alpha = a.alpha;
@@ -109,6 +146,8 @@ void run_enumerate(const EnumerateArgs& a) {
   opt.trial_end = end;
   opt.threads = cli::resolve_threads(a.threads);
   opt.catalog.fingerprint_tolerance = a.fingerprint_tolerance;
+  opt.until_complete = a.until_complete;
+  opt.check_interval = a.check_interval;
   cli::Progress progress("enumerate", end - begin);
   opt.progress = [&](std::int64_t k) { progress.tick(k); };
 
@@ -122,17 +161,21 @@ void run_enumerate(const EnumerateArgs& a) {
                     {"gamma", a.gamma},
                     {"alpha", a.alpha},
                     {"seed", a.seed},
-                    {"trials", a.trials},
+                    {"trials", cap},
                     {"trial_begin", begin},
                     {"trial_end", end},
                     {"protocol", a.protocol},
                     {"ms_threshold", opt.analysis.ms_threshold},
                     {"phi_tolerance", opt.catalog.phi_tolerance},
                     {"fingerprint_tolerance", opt.catalog.fingerprint_tolerance},
-                    {"position_tolerance", opt.catalog.position_tolerance}};
+                    {"position_tolerance", opt.catalog.position_tolerance},
+                    {"until_complete", a.until_complete},
+                    {"check_interval", a.check_interval}};
   run.parameters.update(io::protocol_parameters(opt.protocol));
   run.result = sim::enumerate(opt);
   progress.finish();
+  // An adaptive run ends where it stopped: trial_end records the trials actually run.
+  run.parameters["trial_end"] = begin + static_cast<std::int64_t>(run.result.trials.size());
   io::write_catalog(a.output, "enumerate", run);
   if (a.json)
     cli::print_json(summary(run, run.result.seconds));
@@ -144,7 +187,16 @@ void setup_enumerate(CLI::App& app) {
   auto a = std::make_shared<EnumerateArgs>();
   app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
   app.add_option("--gamma", a->gamma, "shear strain of the cell")->default_val(0.0);
-  app.add_option("--trials", a->trials, "number of random starts")->default_val(10000);
+  app.add_option("--trials", a->trials,
+                 "number of random starts (with --until-complete: the cap, default 1e7)")
+      ->default_val(10000);
+  app.add_option("--until-complete", a->until_complete,
+                 "stop when the Good-Turing unseen probability mass over distinct states "
+                 "(f1/n) is below EPS, checked every --check-interval trials")
+      ->default_val(0.0);
+  app.add_option("--check-interval", a->check_interval,
+                 "trials between --until-complete checks (fixed, so any --threads stops alike)")
+      ->default_val(256);
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   cli::add_threads_option(app, a->threads);
   app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast | fast-coarse")->default_val("fast");
@@ -157,7 +209,11 @@ void setup_enumerate(CLI::App& app) {
   app.add_option("--trial-range", a->trial_range, "run only trials A:B (for slices; see merge)");
   app.add_option("-o,--output", a->output, "output catalog (HDF5)")->required();
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
-  app.callback([a] { run_enumerate(*a); });
+  CLI::App* self = &app;
+  app.callback([a, self] {
+    a->trials_given = self->count("--trials") > 0;
+    run_enumerate(*a);
+  });
 }
 
 void run_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {

@@ -8,6 +8,7 @@ add_executable(sim_tests
   test_transitions.cpp
   test_network_key.cpp
   test_families.cpp
+  test_richness.cpp
 )
 target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main nlohmann_json::nlohmann_json msfam::warnings)
 target_compile_definitions(sim_tests PRIVATE MSFAM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

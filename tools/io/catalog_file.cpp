@@ -121,6 +121,44 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   out.attr("/", "distinct_polarized", static_cast<std::int64_t>(cat.distinct_polarized()));
   out.attr("/", "predicted_polarized", static_cast<std::int64_t>(cat.predicted_polarized()));
   out.attr("/", "seconds", run.result.seconds);
+  // Completeness estimates (sim/richness.hpp): over states (N_s^p) and classes (N_s).
+  const sim::Richness rs = sim::state_richness(cat), rc = sim::class_richness(cat);
+  for (const auto& [suffix, r] : {std::pair{std::string("polarized"), rs}, std::pair{std::string("classes"), rc}}) {
+    out.attr("/", "good_turing_unseen_" + suffix, r.unseen_mass);
+    out.attr("/", "singletons_" + suffix, r.f1);
+    out.attr("/", "doubletons_" + suffix, r.f2);
+    out.attr("/", "chao1_" + suffix, r.chao1);
+    out.attr("/", "chao1_sd_" + suffix, r.chao1_sd);
+    out.attr("/", "chao1_lower_" + suffix, r.chao1_lower);
+    out.attr("/", "chao1_upper_" + suffix, r.chao1_upper);
+  }
+  out.attr("/", "complete", static_cast<std::int64_t>(run.result.complete ? 1 : 0));
+  // The same estimates along the run (what an adaptive stop saw), every check interval.
+  const std::int64_t interval = run.parameters.value("check_interval", std::int64_t{256});
+  std::vector<std::int64_t> r_trials, r_ms, r_ds, r_dc;
+  std::vector<double> r_gts, r_gtc, r_cs, r_csd, r_cc, r_ccd;
+  for (const auto& pt : sim::richness_curve(run.result, interval)) {
+    r_trials.push_back(pt.trials);
+    r_ms.push_back(pt.ms_packings);
+    r_ds.push_back(pt.states.observed);
+    r_dc.push_back(pt.classes.observed);
+    r_gts.push_back(pt.states.unseen_mass);
+    r_gtc.push_back(pt.classes.unseen_mass);
+    r_cs.push_back(pt.states.chao1);
+    r_csd.push_back(pt.states.chao1_sd);
+    r_cc.push_back(pt.classes.chao1);
+    r_ccd.push_back(pt.classes.chao1_sd);
+  }
+  out.write("/richness/trials", r_trials);
+  out.write("/richness/ms_packings", r_ms);
+  out.write("/richness/distinct_polarized", r_ds);
+  out.write("/richness/distinct", r_dc);
+  out.write("/richness/good_turing_unseen_polarized", r_gts);
+  out.write("/richness/good_turing_unseen_classes", r_gtc);
+  out.write("/richness/chao1_polarized", r_cs);
+  out.write("/richness/chao1_sd_polarized", r_csd);
+  out.write("/richness/chao1_classes", r_cc);
+  out.write("/richness/chao1_sd_classes", r_ccd);
   out.commit();
 }
 
