@@ -132,7 +132,7 @@ void run_families(const FamiliesArgs& a) {
   // independent enumerations at strains off the grid
   nlohmann::json checks = nlohmann::json::array();
   std::vector<double> check_gamma;
-  std::vector<std::int64_t> check_states, check_on;
+  std::vector<std::int64_t> check_states, check_on, check_map;
   for (double gc : a.check) {
     sim::FamilyMapOptions co = opt;
     co.gamma_min = co.gamma_max = gc;
@@ -148,12 +148,15 @@ void run_families(const FamiliesArgs& a) {
     int traced_here = 0;
     for (const auto& f : map.families)
       if (f.valid_seed && f.length() >= 1e-7 && f.gamma_begin() <= gc && gc <= f.gamma_end()) ++traced_here;
-    checks.push_back({{"gamma", gc}, {"enumerated_states", total}, {"on_family", on}, {"families_at_gamma", traced_here}});
+    const int map_states = sim::states_at(pot, map.families, gc);  // distinct states of the map at gc
+    checks.push_back({{"gamma", gc}, {"enumerated_states", total}, {"on_family", on},
+                      {"families_at_gamma", traced_here}, {"map_states", map_states}});
+    check_map.push_back(map_states);
     check_gamma.push_back(gc);
     check_states.push_back(total);
     check_on.push_back(on);
-    std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it)\n",
-                             gc, on, total, traced_here);
+    std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it, {} distinct map states)\n",
+                             gc, on, total, traced_here, map_states);
   }
 
   // grid (published) construction
@@ -286,6 +289,7 @@ void run_families(const FamiliesArgs& a) {
     out.write("/check/gamma", check_gamma);
     out.write("/check/enumerated_states", check_states);
     out.write("/check/on_family", check_on);
+    out.write("/check/map_states", check_map);
   }
   auto write_grid_families = [&](const std::string& g, const std::vector<sim::GridFamily>& gf) {
     std::vector<double> b, e, phi;
