@@ -1,6 +1,8 @@
 #include "sim/catalog.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace msfam::sim {
@@ -13,6 +15,13 @@ bool Catalog::same_class(const Packing& a, const Packing& b) const {
   return ((a.fingerprint - b.fingerprint).array().abs() <= opt_.fingerprint_tolerance * scale).all();
 }
 
+double Catalog::fingerprint_distance(const Packing& a, const Packing& b) {
+  if (a.fingerprint.size() != b.fingerprint.size() || a.fingerprint.size() == 0)
+    return std::numeric_limits<double>::infinity();
+  const double scale = std::max(a.fingerprint.maxCoeff(), b.fingerprint.maxCoeff());
+  return (a.fingerprint - b.fingerprint).array().abs().maxCoeff() / scale;
+}
+
 int Catalog::add(Packing p, std::int64_t trial, std::int64_t count) {
   StateGeometry geom = state_geometry(p);
   for (std::size_t c = 0; c < classes_.size(); ++c) {
@@ -22,6 +31,7 @@ int Catalog::add(Packing p, std::int64_t trial, std::int64_t count) {
     for (int s : cls.states) {
       CatalogState& st = states_[static_cast<std::size_t>(s)];
       if (same_state(st.geometry, geom, opt_.position_tolerance)) {
+        st.fingerprint_spread = std::max(st.fingerprint_spread, fingerprint_distance(st.packing, p));
         st.count += count;
         st.first_trial = std::min(st.first_trial, trial);
         return s;
@@ -85,7 +95,39 @@ std::vector<int> Catalog::finalize() {
         states_[static_cast<std::size_t>(cls.states.front())].geometry, opt_.position_tolerance);
   }
   classes_ = std::move(classes);
+  // Uncertain classifications (see catalog.hpp).
+  const double f = opt_.uncertain_factor;
+  for (auto& st : states_) {
+    st.nearest_class = std::numeric_limits<double>::infinity();
+    st.uncertain = st.fingerprint_spread > opt_.fingerprint_tolerance / f;
+  }
+  for (std::size_t a = 0; a < classes_.size(); ++a) {
+    const Packing& pa = states_[static_cast<std::size_t>(classes_[a].states.front())].packing;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < classes_.size(); ++b) {
+      if (a == b) continue;
+      const Packing& pb = states_[static_cast<std::size_t>(classes_[b].states.front())].packing;
+      if (pa.backbone_size != pb.backbone_size || std::abs(pa.phi_j - pb.phi_j) > f * opt_.phi_tolerance)
+        continue;
+      nearest = std::min(nearest, fingerprint_distance(pa, pb));
+    }
+    const auto& members = classes_[a].states;
+    for (int s : members) {
+      CatalogState& st = states_[static_cast<std::size_t>(s)];
+      st.nearest_class = nearest;
+      if (nearest <= f * opt_.fingerprint_tolerance) st.uncertain = true;
+      for (int o : members)
+        if (o != s && same_state(st.geometry, states_[static_cast<std::size_t>(o)].geometry,
+                                 f * opt_.position_tolerance))
+          st.uncertain = true;
+    }
+  }
   return old_to_new;
+}
+
+int Catalog::uncertain() const {
+  return static_cast<int>(std::count_if(states_.begin(), states_.end(),
+                                        [](const CatalogState& s) { return s.uncertain; }));
 }
 
 int Catalog::predicted_polarized() const {

@@ -15,6 +15,18 @@
 // Insertion order decides which trial's packing represents a state (the first), and
 // finalize() sorts deterministically (φ_J descending, then first trial), so a catalog
 // built from trials in order does not depend on how they were scheduled.
+//
+// Uncertain classification (SPEC §9; flagged, never silently merged or split): finalize()
+// marks a state `uncertain` when its identity hangs on a tolerance, i.e. when
+//  * another class would be the same class at uncertain_factor × the φ and fingerprint
+//    tolerances (nearest_class: the smallest max_k |Δλ_k|/λ_max to a class of the same
+//    backbone size with |Δφ_J| ≤ uncertain_factor·phi_tolerance; +inf if none), or
+//  * another state of its class would be the same state at uncertain_factor ×
+//    position_tolerance, or
+//  * the packings merged into it spread by more than fingerprint_tolerance /
+//    uncertain_factor (fingerprint_spread: the largest max_k |Δλ_k|/λ_max of a merged
+//    packing from the stored one, over the packings added in this run — a class about to
+//    split at a tighter tolerance).
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +39,7 @@ struct CatalogOptions {
   double phi_tolerance = 1e-10;         ///< |Δφ_J| for the same class
   double fingerprint_tolerance = 1e-8;  ///< max |Δλ_k| / λ_max for the same class
   double position_tolerance = 1e-7;     ///< per-disk distance for the same state (σ_s)
+  double uncertain_factor = 10;         ///< margin below which a classification is flagged
 };
 
 struct CatalogState {
@@ -36,6 +49,9 @@ struct CatalogState {
   std::int64_t first_trial = 0;
   int class_id = 0;
   int polarization = 0;  ///< index of this state inside its class (order of discovery)
+  double fingerprint_spread = 0;  ///< largest relative fingerprint deviation of a merged packing
+  double nearest_class = 0;       ///< relative fingerprint distance to the nearest other class (after finalize)
+  bool uncertain = false;         ///< classification within uncertain_factor of a tolerance (after finalize)
 };
 
 struct EigenClass {
@@ -62,6 +78,10 @@ class Catalog {
   /// Σ over classes of predicted_states (valid after finalize): the N_s^p a saturated
   /// enumeration must reach (SPEC §10.7).
   [[nodiscard]] int predicted_polarized() const;
+  /// States flagged uncertain (valid after finalize).
+  [[nodiscard]] int uncertain() const;
+  /// max_k |Δλ_k| / λ_max of two fingerprints (+inf if their sizes differ).
+  [[nodiscard]] static double fingerprint_distance(const Packing& a, const Packing& b);
   [[nodiscard]] const CatalogOptions& options() const { return opt_; }
 
   /// True iff the two packings are in the same eigenvalue class.

@@ -101,6 +101,7 @@ nlohmann::json summary(const io::CatalogRun& run, double seconds) {
           {"richness_polarized", richness_json(rs)},
           {"richness_classes", richness_json(rc)},
           {"complete", run.result.complete},
+          {"uncertain", cat.uncertain()},
           {"until_complete", run.parameters.value("until_complete", 0.0)},
           {"gamma", run.gamma},
           {"trials", run.result.trials.size()},

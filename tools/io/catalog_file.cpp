@@ -22,7 +22,8 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   std::vector<double> positions, positions_jam, diameters, box, box_jam, gamma, phi_j, phi_p,
       energy, fingerprint, jam_residual, lambda_max;
   std::vector<std::int64_t> count, first_trial, class_id, polarization, backbone, n_contacts;
-  std::vector<std::uint8_t> rattler;
+  std::vector<std::uint8_t> rattler, uncertain;
+  std::vector<double> spread, nearest;
   std::vector<std::int64_t> c_packing, c_i, c_j, c_m, c_n;
   std::vector<double> c_force;
   for (std::size_t k = 0; k < states.size(); ++k) {
@@ -48,6 +49,9 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     backbone.push_back(p.backbone_size);
     n_contacts.push_back(static_cast<std::int64_t>(p.contacts.size()));
     rattler.insert(rattler.end(), p.rattler.begin(), p.rattler.end());
+    uncertain.push_back(s.uncertain ? 1 : 0);
+    spread.push_back(s.fingerprint_spread);
+    nearest.push_back(s.nearest_class);
     for (std::size_t c = 0; c < p.contacts.size(); ++c) {
       c_packing.push_back(static_cast<std::int64_t>(k));
       c_i.push_back(p.contacts[c].i);
@@ -77,6 +81,9 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   out.write("/packings/backbone_size", backbone, {K});
   out.write("/packings/n_contacts", n_contacts, {K});
   out.write("/packings/rattler", rattler, {K, N});
+  out.write("/packings/uncertain", uncertain, {K});
+  out.write("/packings/fingerprint_spread", spread, {K});
+  out.write("/packings/nearest_class_distance", nearest, {K});
   out.write("/contacts/packing", c_packing);
   out.write("/contacts/i", c_i);
   out.write("/contacts/j", c_j);
@@ -132,6 +139,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     out.attr("/", "chao1_lower_" + suffix, r.chao1_lower);
     out.attr("/", "chao1_upper_" + suffix, r.chao1_upper);
   }
+  out.attr("/", "uncertain", static_cast<std::int64_t>(cat.uncertain()));
   out.attr("/", "complete", static_cast<std::int64_t>(run.result.complete ? 1 : 0));
   // The same estimates along the run (what an adaptive stop saw), every check interval.
   const std::int64_t interval = run.parameters.value("check_interval", std::int64_t{256});
