@@ -16,6 +16,7 @@ target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam
 # One source file per subcommand; each registers itself with msfam::cli.
 set(MSFAM_COMMAND_SOURCES
   cmd_bench.cpp
+  bench_accuracy.cpp
   cmd_enumerate.cpp
   cmd_master.cpp
   cmd_orbits.cpp

@@ -11,6 +11,7 @@
 #include "sim/packing.hpp"
 
 namespace msfam {
+void setup_bench_accuracy(CLI::App& bench);  // `bench accuracy`, tools/bench_accuracy.cpp
 namespace {
 
 using cli::UsageError;
@@ -120,6 +121,7 @@ void setup_bench(CLI::App& app) {
   p->add_option("--gamma", a->gamma, "strain")->default_val(0.0);
   p->add_flag("--json", a->json, "print JSON on stdout");
   p->callback([a] { run_bench(*a); });
+  setup_bench_accuracy(app);
 }
 
 const bool registered = cli::register_command({"bench", "benchmarks (protocols)", setup_bench});
