@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <limits>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include <Eigen/LU>
@@ -577,6 +579,10 @@ NetworkState state_from_packing(const Packing& p, const FamilyOptions& opt) {
   s.cell = p.jam_cell;
   s.x = p.x_jam;
   Disks d{p.diameter};
+  if (s.x.size() != 2 * d.n() || p.rattler.size() != p.diameter.size() || !s.x.allFinite() ||
+      !(s.cell.L > 0))
+    throw std::invalid_argument("state_from_packing: packing without a jamming point (x_jam size " +
+                                std::to_string(s.x.size()) + ", L " + std::to_string(s.cell.L) + ")");
   std::vector<Contact> cs;
   const int n = d.n();
   for (int i = 0; i < n; ++i) {
