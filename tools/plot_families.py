@@ -9,7 +9,9 @@ trajectories in the same strain range drawn over it), NAME_length.png (P(family 
 semilog, with the exponential of decay length xi), NAME_curvature.png (P(C), the mean
 d^2 phi_J/dgamma^2 per family), NAME_count.png (N_s^p(gamma)/<N_s^p> of the map, with the
 grid enumerations' counts), and NAME_grid_missed.png (fraction of exact families a grid
-of spacing dgamma never samples, against dgamma). Schema: data/schema/families.md.
+of spacing dgamma never samples, against dgamma). With --shear it also prints how far
+each MS shear step's phi_J lies from the nearest family arc at its strain (cubic Hermite
+interpolation of the samples with their tangents dphi/dgamma). Schema: data/schema/families.md.
 Uses Debian's python3 (numpy, h5py, matplotlib)."""
 import argparse
 import json
@@ -29,6 +31,7 @@ def load(path):
         d = {k: F[k][()] for k in ("gamma_begin", "gamma_end", "length", "mean_curvature", "valid", "sample_offset")}
         d["s_gamma"] = F["samples/gamma"][()]
         d["s_phi"] = F["samples/phi_j"][()]
+        d["s_dphi"] = F["samples/dphi_dgamma"][()]
         for side in ("lower", "upper"):
             d[side] = {k: F[side][k][()] for k in ("type", "gamma", "phi_end")}
         d["curve_gamma"] = f["curve/gamma"][()]
@@ -39,6 +42,35 @@ def load(path):
         d["xi"] = float(f.attrs.get("stat_xi", np.nan))
         d["n"] = int(d["params"]["n"])
     return d
+
+
+def hermite_phi(d, k, g):
+    """phi_J of family k at strain g (cubic Hermite on samples and tangents), None outside."""
+    off = d["sample_offset"]
+    gg = d["s_gamma"][off[k]:off[k + 1]]
+    if gg.size == 0 or g < gg[0] - 1e-12 or g > gg[-1] + 1e-12:
+        return None
+    i = min(max(int(np.searchsorted(gg, g)), 1), gg.size - 1) if gg.size > 1 else 0
+    if gg.size == 1:
+        return d["s_phi"][off[k]]
+    a = off[k] + i - 1
+    h = gg[i] - gg[i - 1]
+    if h <= 0:
+        return d["s_phi"][a + 1]
+    t = (g - gg[i - 1]) / h
+    p0, p1 = d["s_phi"][a], d["s_phi"][a + 1]
+    m0, m1 = d["s_dphi"][a] * h, d["s_dphi"][a + 1] * h
+    return ((2 * t**3 - 3 * t**2 + 1) * p0 + (t**3 - 2 * t**2 + t) * m0 + (-2 * t**3 + 3 * t**2) * p1
+            + (t**3 - t**2) * m1)
+
+
+def min_distance(d, real, g, phi):
+    best = np.inf
+    for k in np.flatnonzero(real):
+        v = hermite_phi(d, k, g)
+        if v is not None:
+            best = min(best, abs(v - phi))
+    return best
 
 
 def main():
@@ -73,6 +105,11 @@ def main():
         for t in np.unique(tr):
             sel = (tr == t) & (ms == 1) & (g >= g0) & (g <= g1)
             ax.plot(g[sel], phi[sel], color="k", lw=0.4, alpha=0.5)
+        sel = (ms == 1) & (g >= g0) & (g <= g1)
+        dist = np.array([min_distance(d, real, gi, pi) for gi, pi in zip(g[sel], phi[sel])])
+        if dist.size:
+            print(f"shear: {dist.size} MS steps, {(dist < 1e-9).sum()} within 1e-9 of a family arc, "
+                  f"{(dist < 1e-6).sum()} within 1e-6, largest distance {dist.max():.3g}")
     ax.set_xlabel("shear strain $\\gamma$")
     ax.set_ylabel("$\\phi_J$")
     ax.set_title(f"N = {d['n']}: {int(real.sum())} geometrical families")
