@@ -111,7 +111,9 @@ bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOpti
     po.fast_bracket = std::max(po.fast_bracket, po.fast_dphi_initial);
     po.max_minimizations = 4 * opt.rejam_budget;
   }
-  if (!jr.success && opt.protocol.name == "fast") {
+  // The same last resort when CG or FIRE fail to re-jam (FIRE stalls at some jumps, SPEC
+  // §10.2: before this, 9 of 68 N = 6 paths had one failed step at a jump).
+  if (!jr.success && (opt.protocol.name == "fast" || opt.protocol.minimizer != MinimizerKind::LM)) {
     ProtocolOptions ref = ProtocolOptions::named("reference");
     ref.minimizer = MinimizerKind::LM;
     ref.minimize = po.minimize;

@@ -100,7 +100,8 @@ struct LabeledContact {
 using Network = std::vector<LabeledContact>;  ///< sorted
 
 /// How a state was re-jammed: network continuation, the chosen protocol, or (when the
-/// fast protocol ran out of its budget) the reference protocol's φ bisection with LM.
+/// fast protocol ran out of its budget, or a CG/FIRE re-jam failed) the reference
+/// protocol's φ bisection with LM.
 enum class Rejam : std::int8_t { None = 0, Continuation = 1, Protocol = 2, Fallback = 3 };
 
 /// One configuration on a shear path.
