@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -433,10 +431,6 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
         tangent(d, end.state.cell, end.state.x, nb, tx, tL);
         const double h = target - end.state.cell.gamma;
         Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
-        if (std::getenv("MSFAM_FAMILY_DEBUG"))
-          std::fprintf(stderr, "end %.9f dir %d cause %s: candidate -%zu +%zu: %s %s f=%.3g g=%.3g\n",
-                       end.state.cell.gamma, dir, to_string(bad.cause), S.size(), A.size(),
-                       p.valid ? "valid" : "invalid", to_string(p.cause), p.min_force, p.min_gap);
         if (p.valid) {  // a removed contact must open (not stay at r = σ by redundancy)
           for (int k : S) {
             const Contact& c = b.contacts[static_cast<std::size_t>(k)];
