@@ -13,6 +13,9 @@
 // |x| = |m|L ≥ L (n = 0), and L > 1.52 > σ_l for any N ≥ 2 below φ = 1 (N = 2 has disk
 // area 2.325, so L² > 2.325). The pair loops therefore skip i == j.
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace msfam::sim {
 
@@ -24,6 +27,16 @@ inline int floor_int(double x) {
   return i - (x < static_cast<double>(i));
 }
 inline int round_int(double x) { return floor_int(x + 0.5); }
+/// Round to the nearest int, ties to even: one cvtsd2si instruction (SSE2, the x86-64
+/// baseline, in the default rounding mode). Differs from round_int only at exact ties
+/// x = k + 1/2, where both images are equally near. Used by the image loops.
+inline int round_nearest(double x) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_si32(_mm_set_sd(x));
+#else
+  return static_cast<int>(std::nearbyint(x));
+#endif
+}
 inline int ceil_int(double x) { return -floor_int(-x); }
 
 struct Cell {
@@ -51,10 +64,10 @@ struct Cell {
     void visit(double dx, double dy, double cutoff, F&& f) const {
       // Minimum image first (SPEC §1): k = round(dy/L), dy −= kL, dx −= kγL,
       // dx −= L round(dx/L).
-      const int k = round_int(dy * inv_L);
+      const int k = round_nearest(dy * inv_L);
       dy -= k * L;
       dx -= k * gL;
-      dx -= L * round_int(dx * inv_L);
+      dx -= L * round_nearest(dx * inv_L);
       const double c2 = cutoff * cutoff;
       if (single_image) {
         const double r2 = dx * dx + dy * dy;

@@ -67,6 +67,23 @@ struct Tally {
   }
 };
 
+/// SPEC §10.8: compression steps that create no overlap change nothing — the minimizer
+/// starts at V = 0 and returns the positions untouched — so they can be skipped. From a
+/// state with no overlap at φ, the first pair touches at φ·ρ² (Potential::
+/// closest_approach). Take every grid step φ + Δφ, φ + 2Δφ, … that stays below it
+/// (with a relative margin of 1e-9 for the rounding of the scaled separations) exactly
+/// as the protocol would — the same additions to φ and the same rescale() of the
+/// positions, so the trajectory is bit for bit the one of stepping — but without the
+/// minimizations; the caller then takes the first step that may overlap.
+void skip_free_steps(const Potential& pot, Cell& cell, Vec& x, double& phi, double dphi) {
+  const double rho = pot.closest_approach(cell, x, std::sqrt(1.0 / phi));
+  const double phi_touch = phi * rho * rho * (1.0 - 1e-9);
+  while (phi + dphi < phi_touch) {
+    phi += dphi;
+    rescale(pot.disks(), cell, x, phi);
+  }
+}
+
 JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
   JamResult r;
   Tally tally{r};
@@ -95,6 +112,7 @@ JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOp
       direction = want;
     }
     if (dphi < 1e-15 * phi) break;
+    if (direction > 0 && s.energy == 0) skip_free_steps(pot, cell, x, phi, dphi);
     phi += direction * dphi;
     rescale(disks, cell, x, phi);
   }

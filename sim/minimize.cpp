@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <fmt/core.h>
@@ -111,37 +112,71 @@ MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, Objective& f, co
   return s;
 }
 
-/// In-place Cholesky factorisation A = LLᵀ of a small dense symmetric matrix (lower
-/// triangle used and overwritten), then solve LLᵀ p = b. Returns false if A is not
-/// positive definite. Eigen's dynamic-size LLT spends ~10x more instructions on the
-/// 2N×2N (12×12 at N=6) systems of the Newton steps than this plain loop: blocking and
-/// dispatch overhead dominate at these sizes.
-bool cholesky_solve(Mat& A, const Vec& b, Vec& p) {
+/// Solve (A + μI) p = b by Cholesky factorisation LLᵀ of A + μI (A small, dense and
+/// symmetric bit for bit, as Potential::hessian assembles it). Returns false if A + μI
+/// is not positive definite.
+///
+/// L(i,j) = (A_ij − Σ_{k<j} L_ik L_jk)·(1/L_jj), then forward and back substitution with
+/// divisions. L is kept row-major (a copy of the column-major symmetric A is its own
+/// transpose), so each inner product runs over contiguous memory, and four rows i are
+/// updated together: four independent dependency chains instead of one, each summed in
+/// the same order as a plain loop (no reassociation, so the result does not change).
+/// Plain loops: Eigen's dynamic-size LLT costs ~10x more instructions at these sizes
+/// (blocking and dispatch overhead); the factorisation was 35% of a fast-protocol trial.
+struct CholeskyWork {
+  std::vector<double> L;
+};
+
+bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork& w) {
   const Eigen::Index n = A.rows();
-  double* a = A.data();  // column-major: a[i + j*n] = A(i, j)
+  w.L.assign(A.data(), A.data() + n * n);  // L[i*n + k] = A(k, i) = A(i, k)
+  double* L = w.L.data();
+  for (Eigen::Index i = 0; i < n; ++i) L[i * n + i] += mu;
   for (Eigen::Index j = 0; j < n; ++j) {
-    double d = a[j + j * n];
-    for (Eigen::Index k = 0; k < j; ++k) d -= a[j + k * n] * a[j + k * n];
+    const double* Lj = L + j * n;
+    double d = Lj[j];
+    for (Eigen::Index k = 0; k < j; ++k) d -= Lj[k] * Lj[k];
     if (!(d > 0)) return false;
     d = std::sqrt(d);
-    a[j + j * n] = d;
+    L[j * n + j] = d;
     const double inv = 1.0 / d;
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double v = a[i + j * n];
-      for (Eigen::Index k = 0; k < j; ++k) v -= a[i + k * n] * a[j + k * n];
-      a[i + j * n] = v * inv;
+    Eigen::Index i = j + 1;
+    for (; i + 3 < n; i += 4) {
+      double* L0 = L + i * n;
+      double* L1 = L0 + n;
+      double* L2 = L1 + n;
+      double* L3 = L2 + n;
+      double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
+      for (Eigen::Index k = 0; k < j; ++k) {
+        const double c = Lj[k];
+        v0 -= L0[k] * c;
+        v1 -= L1[k] * c;
+        v2 -= L2[k] * c;
+        v3 -= L3[k] * c;
+      }
+      L0[j] = v0 * inv;
+      L1[j] = v1 * inv;
+      L2[j] = v2 * inv;
+      L3[j] = v3 * inv;
+    }
+    for (; i < n; ++i) {
+      double* Li = L + i * n;
+      double v = Li[j];
+      for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * Lj[k];
+      Li[j] = v * inv;
     }
   }
   p = b;
   for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
+    const double* Li = L + i * n;
     double v = p[i];
-    for (Eigen::Index k = 0; k < i; ++k) v -= a[i + k * n] * p[k];
-    p[i] = v / a[i + i * n];
+    for (Eigen::Index k = 0; k < i; ++k) v -= Li[k] * p[k];
+    p[i] = v / Li[i];
   }
   for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ p = y
     double v = p[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) v -= a[k + i * n] * p[k];
-    p[i] = v / a[i + i * n];
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= L[k * n + i] * p[k];
+    p[i] = v / L[i * n + i];
   }
   return true;
 }
@@ -159,6 +194,12 @@ double step_cap(const Vec& d, double max_step) {
 // (bracketing, then safeguarded secant), which stays accurate where energy differences
 // are below rounding (SPEC §10.2). Strong-Wolfe-type acceptance: sufficient decrease
 // (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| with c2 = 0.1.
+// First trial step: the Newton step along d, a = −g·d / dᵀHd, with the curvature from
+// the objective's last evaluation (Objective::curvature_at_last: a loop over the
+// contacts). V is piecewise quadratic in the overlaps, so this point usually passes the
+// Wolfe test at once: one evaluation per iteration instead of ~2.7 for the scaled
+// previous step (SPEC §10 hint; bench/RESULTS.md). Without a curvature, the previous
+// step scaled by the ratio of directional derivatives.
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
@@ -168,6 +209,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   d = -g;
   double e_prev = std::numeric_limits<double>::infinity();
   double alpha_prev = 1.0, gd_prev = 0;
+  bool last_eval_at_x = true;  // f's most recent evaluation was at x (curvature valid)
   constexpr double c1 = 1e-4, c2 = 0.1;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
     if (converged(f, x, g, e, e_prev, opt, s)) return s;
@@ -178,6 +220,10 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     }
     const double cap = step_cap(d, opt.max_step);
     double a = s.iterations == 0 || gd_prev == 0 ? 1.0 : alpha_prev * gd_prev / gd;
+    if (last_eval_at_x) {
+      const double curv = f.curvature_at_last(d);
+      if (curv > 0 && std::isfinite(curv)) a = -gd / curv;
+    }
     a = std::min(std::max(a, 1e-12), cap);
     const double noise = energy_noise(e, n);
     double a_lo = 0, gd_lo = gd, a_hi = std::numeric_limits<double>::infinity(), gd_hi = 0;
@@ -224,6 +270,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
       } else if (d != -g) {
         d = -g;
         gd_prev = 0;
+        last_eval_at_x = false;
         continue;
       } else {
         return give_up(s, StopReason::Stalled, f, x, g, e);
@@ -238,6 +285,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     g.swap(gt);
     e_prev = e;
     e = e_t;
+    last_eval_at_x = true;  // the accepted point was the last one evaluated
     if (opt.observer) opt.observer(s.iterations, e);
     d = -g + beta * d;
     alpha_prev = a;
@@ -317,8 +365,20 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
   const Eigen::Index dim = x.size();
-  Vec g(dim), gt(dim), xt(dim), p(dim);
-  Mat A(dim, dim), At(dim, dim), M(dim, dim);
+  // Workspaces kept per thread across calls: a compression protocol runs hundreds of
+  // short minimizations per trial, and their allocations showed in the profile.
+  struct Work {
+    Vec g, gt, xt, p;
+    Mat A, At;
+    CholeskyWork chol;
+  };
+  thread_local Work w;
+  Vec &g = w.g, &gt = w.gt, &xt = w.xt, &p = w.p;
+  Mat &A = w.A, &At = w.At;
+  g.resize(dim);
+  gt.resize(dim);
+  xt.resize(dim);
+  p.resize(dim);
   double e = f.value_gradient_hessian(x, g, A);
   ++s.evaluations;
   ++s.hessian_evaluations;
@@ -327,11 +387,9 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
   int failures = 0;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
     if (converged(f, x, g, e, e_prev, opt, s)) return s;
-    M = A;
-    M.diagonal().array() += mu;
     // Cholesky of H + μI; if H + μI is not positive definite, raise μ (the step is then
     // closer to steepest descent) and try again.
-    if (!cholesky_solve(M, g, p)) {
+    if (!cholesky_solve(A, mu, g, p, w.chol)) {
       mu = std::max(mu * nu, 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12));
       nu *= 2.0;
       if (++failures > 60) {

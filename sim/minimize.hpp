@@ -19,6 +19,7 @@
 //                     by default because it stops minimizers that creep),
 //   * MaxIterations / Stalled (no further progress possible in double precision).
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "sim/disks.hpp"
@@ -37,6 +38,9 @@ class Objective {
   virtual double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) = 0;
   /// Typical contact force |dV2/dr| at x (scale for the force criterion); 0 if none.
   virtual double force_scale(const Vec& x) = 0;
+  /// Curvature dᵀ∇²V d at the point of the most recent value_gradient() call, or NaN if
+  /// the objective cannot give it cheaply (then CG guesses its first trial step).
+  virtual double curvature_at_last(const Vec& /*d*/) { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 enum class StopReason { ZeroEnergy, ForceConverged, EnergyChange, MaxIterations, Stalled };

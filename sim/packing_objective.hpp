@@ -11,17 +11,30 @@ class PackingObjective final : public Objective {
   PackingObjective(const Potential& pot, const Cell& cell) : pot_(pot), cell_(cell) {}
   [[nodiscard]] int dimension() const override { return 2 * pot_.n(); }
   [[nodiscard]] int particles() const override { return pot_.n(); }
-  double value_gradient(const Vec& x, Vec& g) override { return pot_.energy_gradient(cell_, x, g); }
+  double value_gradient(const Vec& x, Vec& g) override {
+    terms_valid_ = true;
+    return pot_.energy_gradient(cell_, x, g, terms_);
+  }
   double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) override {
+    terms_valid_ = false;
     return pot_.hessian(cell_, x, g, H);
   }
+  /// From the pair terms recorded by the last value_gradient(): a loop over contacts.
+  double curvature_at_last(const Vec& d) override {
+    return terms_valid_ ? curvature(terms_, d) : std::numeric_limits<double>::quiet_NaN();
+  }
   double force_scale(const Vec& x) override { return pot_.typical_force(cell_, x); }
-  void set_cell(const Cell& c) { cell_ = c; }
+  void set_cell(const Cell& c) {
+    cell_ = c;
+    terms_valid_ = false;
+  }
   [[nodiscard]] const Cell& cell() const { return cell_; }
 
  private:
   const Potential& pot_;
   Cell cell_;
+  std::vector<PairTerm> terms_;  ///< overlapping pair images at the last value_gradient()
+  bool terms_valid_ = false;
 };
 
 }  // namespace msfam::sim

@@ -1,5 +1,6 @@
 #include "sim/potential.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace msfam::sim {
@@ -28,6 +29,58 @@ double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const 
     gd[2 * i + 1] -= fy;
   });
   return e;
+}
+
+double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
+                                  std::vector<PairTerm>& terms) const {
+  terms.clear();
+  g.setZero(2 * n());
+  double* gd = g.data();
+  double e = 0;
+  for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
+    const double r = std::sqrt(r2);
+    const double delta = 1.0 - r / s;
+    e += law_.energy(delta);
+    const double t_over_r = law_.dvdr(delta, s) / r;
+    const double fx = t_over_r * vx, fy = t_over_r * vy;
+    gd[2 * j] += fx;
+    gd[2 * j + 1] += fy;
+    gd[2 * i] -= fx;
+    gd[2 * i + 1] -= fy;
+    const double inv_r = 1.0 / r;
+    terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t_over_r});
+  });
+  return e;
+}
+
+double curvature(const std::vector<PairTerm>& terms, const Vec& d) {
+  const double* pd = d.data();
+  double sum = 0;
+  for (const PairTerm& t : terms) {
+    const double ax = pd[2 * t.j] - pd[2 * t.i], ay = pd[2 * t.j + 1] - pd[2 * t.i + 1];
+    const double an = ax * t.nx + ay * t.ny;
+    // Δᵀ K Δ = c (n̂·Δ)² + (t/r)(|Δ|² − (n̂·Δ)²)
+    sum += t.c * an * an + t.t_over_r * (ax * ax + ay * ay - an * an);
+  }
+  return sum;
+}
+
+double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_max) const {
+  const int N = n();
+  const Cell::ImageLoop images = cell.image_loop(largest_ * rho_max);
+  const double* px = x.data();
+  const double* diam = disks_.diameter.data();
+  double best2 = rho_max * rho_max;  // min of (r/σ)²
+  for (int i = 0; i < N; ++i) {
+    const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
+    for (int j = i + 1; j < N; ++j) {
+      const double s = 0.5 * (si + diam[j]);
+      const double inv_s2 = 1.0 / (s * s);
+      images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * rho_max,
+                   [&](double, double, double r2, int, int) { best2 = std::min(best2, r2 * inv_s2); });
+    }
+  }
+  return std::sqrt(best2);
 }
 
 namespace {

@@ -29,6 +29,21 @@ struct Contact {
   [[nodiscard]] double delta() const { return 1.0 - r / sigma; }
 };
 
+/// One overlapping pair image as the Hessian sees it: the 2×2 block K = c n̂n̂ᵀ +
+/// (t/r)(I − n̂n̂ᵀ) of particles i, j (see the header comment). Recorded by
+/// energy_gradient() on request, so that the curvature dᵀHd along a search direction
+/// costs a loop over the few contacts instead of another pair scan (CG line search).
+struct PairTerm {
+  int i = 0, j = 0;
+  double nx = 0, ny = 0;   ///< unit vector from i to the image of j
+  double c = 0;            ///< d²V2/dr²
+  double t_over_r = 0;     ///< (dV2/dr)/r
+};
+
+/// dᵀHd = Σ_terms Δᵀ K Δ with Δ = d_j − d_i: the curvature of V along d at the point
+/// where the terms were recorded.
+double curvature(const std::vector<PairTerm>& terms, const Vec& d);
+
 class Potential {
  public:
   Potential(Disks disks, PairLaw law = {})
@@ -39,12 +54,57 @@ class Potential {
   [[nodiscard]] int n() const { return disks_.n(); }
 
   /// Visit every overlapping pair image: f(i, j, vx, vy, r2, sigma).
+  ///
+  /// When the cell is wide enough for one image per pair (Cell::ImageLoop::single_image,
+  /// N ≳ 6), two pairs (i, j), (i, j+1) go through the minimum-image reduction at once
+  /// in SSE2 registers: the same IEEE operations in the same order as the scalar
+  /// ImageLoop::visit (cvtpd2dq rounds like round_nearest), so the separations and r²
+  /// are bit for bit those of the scalar loop; only the few overlapping pairs leave the
+  /// registers. Most pairs are apart, so this is where an evaluation spends its time.
   template <class F>
   void for_each_contact(const Cell& cell, const Vec& x, F&& f) const {
     const int N = n();
     const Cell::ImageLoop images = cell.image_loop(largest_);
     const double* px = x.data();
     const double* diam = disks_.diameter.data();
+#if defined(__SSE2__)
+    if (images.single_image) {
+      const __m128d vL = _mm_set1_pd(images.L), vgL = _mm_set1_pd(images.gL),
+                    viL = _mm_set1_pd(images.inv_L), half = _mm_set1_pd(0.5);
+      for (int i = 0; i < N; ++i) {
+        const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
+        const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vsi = _mm_set1_pd(si);
+        int j = i + 1;
+        for (; j + 1 < N; j += 2) {
+          const __m128d a = _mm_loadu_pd(px + 2 * j), b = _mm_loadu_pd(px + 2 * j + 2);
+          __m128d dx = _mm_sub_pd(_mm_unpacklo_pd(a, b), vxi);
+          __m128d dy = _mm_sub_pd(_mm_unpackhi_pd(a, b), vyi);
+          const __m128d k = _mm_cvtepi32_pd(_mm_cvtpd_epi32(_mm_mul_pd(dy, viL)));
+          dy = _mm_sub_pd(dy, _mm_mul_pd(k, vL));
+          dx = _mm_sub_pd(dx, _mm_mul_pd(k, vgL));
+          const __m128d m = _mm_cvtepi32_pd(_mm_cvtpd_epi32(_mm_mul_pd(dx, viL)));
+          dx = _mm_sub_pd(dx, _mm_mul_pd(vL, m));
+          const __m128d r2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+          const __m128d s = _mm_mul_pd(half, _mm_add_pd(vsi, _mm_loadu_pd(diam + j)));
+          const int hit = _mm_movemask_pd(_mm_cmplt_pd(r2, _mm_mul_pd(s, s)));
+          if (hit == 0) continue;
+          alignas(16) double ax[2], ay[2], ar2[2], as[2];
+          _mm_store_pd(ax, dx);
+          _mm_store_pd(ay, dy);
+          _mm_store_pd(ar2, r2);
+          _mm_store_pd(as, s);
+          if (hit & 1) f(i, j, ax[0], ay[0], ar2[0], as[0]);
+          if (hit & 2) f(i, j + 1, ax[1], ay[1], ar2[1], as[1]);
+        }
+        for (; j < N; ++j) {
+          const double s = 0.5 * (si + diam[j]);
+          images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s,
+                       [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
+        }
+      }
+      return;
+    }
+#endif
     for (int i = 0; i < N; ++i) {
       const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
       for (int j = i + 1; j < N; ++j) {
@@ -58,11 +118,19 @@ class Potential {
   [[nodiscard]] double energy(const Cell& cell, const Vec& x) const;
   /// Energy; g (resized to 2N) receives ∂V/∂x.
   double energy_gradient(const Cell& cell, const Vec& x, Vec& g) const;
+  /// The same, and `terms` (cleared first) receives every overlapping pair image.
+  double energy_gradient(const Cell& cell, const Vec& x, Vec& g, std::vector<PairTerm>& terms) const;
   /// Energy, gradient g and full 2N×2N Hessian H in one pass (g, H resized).
   double hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const;
 
   /// Every overlapping pair image, with absolute image offsets.
   [[nodiscard]] std::vector<Contact> contacts(const Cell& cell, const Vec& x) const;
+
+  /// ρ = min over pairs i < j and all their images of r_ij/σ_ij, looking only at images
+  /// with r < rho_max·σ_ij (returns rho_max if there is none). Scaling the positions
+  /// with the cell (rescale) to φ' keeps every pair apart as long as φ' < φ·ρ²: the first
+  /// touch is at φ·ρ². Used to skip compression steps that create no overlap (SPEC §10.8).
+  [[nodiscard]] double closest_approach(const Cell& cell, const Vec& x, double rho_max) const;
 
   /// Mean |dV2/dr| over the overlapping pairs (the typical contact force); 0 if none.
   [[nodiscard]] double typical_force(const Cell& cell, const Vec& x) const;
