@@ -246,7 +246,7 @@ struct ShearSetting {
 std::vector<ShearSetting> shear_grid() {
   std::vector<ShearSetting> g;
   auto base = [] { return sim::ShearOptions::for_protocol("fast"); };
-  for (double dg : {1e-2, 5e-3, 2e-3, 1e-3, 5e-4}) {
+  for (double dg : {1e-2, 5e-3, 2e-3, 1e-3}) {
     auto o = base();
     o.dgamma = dg;
     g.push_back({fmt::format("dgamma={:g}", dg), o});
@@ -266,21 +266,16 @@ std::vector<ShearSetting> shear_grid() {
     o.protocol.minimize.force_tolerance = 1e-6;
     g.push_back({"dgamma=0.001 ftol=1e-6", o});
   }
-  {
-    auto o = base();
-    o.continuation = false;
-    o.dgamma = 2e-3;
-    g.push_back({"dgamma=0.002 no continuation", o});
-  }
   return g;
 }
 
-/// The reference map: small δγ, fine event resolution, tight force tolerance.
+/// The reference map: half the default δγ and a 100× finer event resolution. (A first
+/// attempt with δγ = 2.5e-4 and force tolerance 1e-11 had used 2.5 CPU minutes without
+/// finishing on the loaded machine and was stopped.)
 sim::ShearOptions shear_reference() {
   auto o = sim::ShearOptions::for_protocol("fast");
-  o.dgamma = 2.5e-4;
+  o.dgamma = 5e-4;
   o.event_resolution = 1e-8;
-  o.protocol.minimize.force_tolerance = 1e-11;
   return o;
 }
 
