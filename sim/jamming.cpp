@@ -216,7 +216,15 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   //    middle of the window; measure, and correct κ = φ/φ_J − 1 once or twice.
   const double target = std::sqrt(opt.window_lo * opt.window_hi);
   const double alpha = pot.law().alpha;
+  //    If V/N stays put while κ shrinks (N = 32: ~7% of trials), the solved network was
+  //    not the whole jammed structure — a disk counted as a rattler at φ_hi overlaps at
+  //    the solved φ_J and carries load — so the state at φ_J(1+κ) is jammed above the
+  //    window for any κ. Then re-solve the jamming point on the backbone of that relaxed
+  //    state (which has the missing contacts) and place again, at most twice. Trials
+  //    that reached the window before are not affected.
   double kappa = (phi_hi - jp.phi_j) / jp.phi_j * std::pow(target * n / energy_hi, 1.0 / alpha);
+  double e_last = -1;
+  int resolves = 0;
   for (int attempt = 0; attempt < 6; ++attempt) {
     Vec xw = jp.x;
     Cell cw = jp.cell;
@@ -233,8 +241,23 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     }
     if (!(e > 0)) {
       kappa *= 2.0;
+      e_last = -1;
       continue;
     }
+    if (e > opt.window_hi && e_last > 0 && std::abs(e - e_last) < 0.1 * e_last && resolves < 2) {
+      const Backbone b = find_backbone(pot.contacts(cw, xw), n);
+      JammingPoint again = solve_jamming_point(disks, cw, xw, b);
+      if (again.converged && again.forces_positive) {
+        ++resolves;
+        jp = std::move(again);
+        kappa = (disks.phi(cw.L) - jp.phi_j) / jp.phi_j * std::pow(target / e, 1.0 / alpha);
+        if (!(kappa > 0)) kappa = 1e-8;
+        e_last = -1;
+        attempt = -1;  // a fresh set of placements from the new jamming point
+        continue;
+      }
+    }
+    e_last = e;
     kappa *= std::pow(target / e, 1.0 / alpha);
   }
   r.failure = "could not place the packing in the target window";
