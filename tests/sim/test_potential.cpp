@@ -82,7 +82,7 @@ double brute_force_energy(const Potential& pot, const Cell& cell, const Vec& x) 
 }
 
 TEST(Potential, AllImagesMatchBruteForceSumIncludingSmallCells) {
-  for (int n : {2, 4, 6}) {
+  for (int n : {2, 4, 6, 10}) {  // 6 and 10: the two-pairs-per-register loop
     const Potential pot(Disks::bidisperse(n));
     for (double gamma : {0.0, 0.2, 0.5, 0.9})
       for (std::uint64_t seed = 1; seed <= 10; ++seed) {
@@ -91,6 +91,54 @@ TEST(Potential, AllImagesMatchBruteForceSumIncludingSmallCells) {
         EXPECT_NEAR(pot.energy(cell, x), brute_force_energy(pot, cell, x), 1e-13)
             << "n=" << n << " gamma=" << gamma << " seed=" << seed;
       }
+  }
+}
+
+TEST(Potential, CurvatureFromPairTermsEqualsTheHessianAlongD) {
+  // The CG line search takes dᵀHd from the pair terms of the last evaluation; it must be
+  // the full Hessian's, images included (N = 4: several images per pair).
+  for (int n : {4, 6, 10}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (double gamma : {0.0, 0.3}) {
+      const Cell cell{pot.disks().side_for_phi(0.9), gamma};
+      const Vec x = random_state(pot, cell, 7);
+      Vec g, g2;
+      Mat H;
+      std::vector<PairTerm> terms;
+      const double e = pot.energy_gradient(cell, x, g, terms);
+      EXPECT_EQ(e, pot.hessian(cell, x, g2, H));
+      EXPECT_EQ(g, g2);
+      Stream rng(11, static_cast<std::uint64_t>(n));
+      Vec d(2 * n);
+      for (Eigen::Index k = 0; k < d.size(); ++k) d[k] = rng.uniform() - 0.5;
+      const double expected = d.dot(H * d);
+      EXPECT_NEAR(curvature(terms, d), expected, 1e-12 * std::abs(expected)) << "n=" << n;
+    }
+  }
+}
+
+TEST(Potential, ClosestApproachGivesTheFirstTouchUnderRescaling) {
+  // From a state without overlap at φ, scaling positions with the cell keeps V = 0 up to
+  // φ·ρ² and overlaps just beyond (the reference protocol skips steps on this).
+  for (int n : {4, 6, 10}) {
+    const Potential pot(Disks::bidisperse(n));
+    const double phi = 0.04;  // dilute enough that random states often have no overlap
+    int checked = 0;
+    for (std::uint64_t seed = 1; seed <= 40 && checked < 3; ++seed) {
+      Cell cell{pot.disks().side_for_phi(phi), 0.37};
+      Vec x = random_state(pot, cell, seed);
+      if (pot.energy(cell, x) > 0) continue;
+      const double rho = pot.closest_approach(cell, x, std::sqrt(1.0 / phi));
+      ASSERT_GT(rho, 1.0);
+      Cell below = cell, above = cell;
+      Vec xb = x, xa = x;
+      rescale(pot.disks(), below, xb, phi * rho * rho * (1 - 1e-9));
+      rescale(pot.disks(), above, xa, phi * rho * rho * (1 + 1e-6));
+      EXPECT_EQ(pot.energy(below, xb), 0.0) << "n=" << n << " seed=" << seed;
+      EXPECT_GT(pot.energy(above, xa), 0.0) << "n=" << n << " seed=" << seed;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 3) << "n=" << n;
   }
 }
 
