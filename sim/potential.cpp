@@ -14,6 +14,17 @@ double Potential::energy(const Cell& cell, const Vec& x) const {
 }
 
 double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const {
+  return energy_gradient_terms(cell, x, g, nullptr);
+}
+
+double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
+                                  std::vector<PairTerm>& terms) const {
+  terms.clear();
+  return energy_gradient_terms(cell, x, g, &terms);
+}
+
+double Potential::energy_gradient_terms(const Cell& cell, const Vec& x, Vec& g,
+                                        std::vector<PairTerm>* terms) const {
   g.setZero(2 * n());
   double* gd = g.data();
   double e = 0;
@@ -27,28 +38,10 @@ double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const 
     gd[2 * j + 1] += fy;
     gd[2 * i] -= fx;
     gd[2 * i + 1] -= fy;
-  });
-  return e;
-}
-
-double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
-                                  std::vector<PairTerm>& terms) const {
-  terms.clear();
-  g.setZero(2 * n());
-  double* gd = g.data();
-  double e = 0;
-  for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
-    const double r = std::sqrt(r2);
-    const double delta = 1.0 - r / s;
-    e += law_.energy(delta);
-    const double t_over_r = law_.dvdr(delta, s) / r;
-    const double fx = t_over_r * vx, fy = t_over_r * vy;
-    gd[2 * j] += fx;
-    gd[2 * j + 1] += fy;
-    gd[2 * i] -= fx;
-    gd[2 * i + 1] -= fy;
-    const double inv_r = 1.0 / r;
-    terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t_over_r});
+    if (terms != nullptr) {
+      const double inv_r = 1.0 / r;
+      terms->push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t_over_r});
+    }
   });
   return e;
 }

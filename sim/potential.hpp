@@ -136,6 +136,10 @@ class Potential {
   [[nodiscard]] double typical_force(const Cell& cell, const Vec& x) const;
 
  private:
+  /// The one pair loop behind both energy_gradient overloads; terms == nullptr records none.
+  double energy_gradient_terms(const Cell& cell, const Vec& x, Vec& g,
+                               std::vector<PairTerm>* terms) const;
+
   Disks disks_;
   PairLaw law_;
   double largest_;  ///< largest diameter = largest pair cutoff
