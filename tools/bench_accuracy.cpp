@@ -29,7 +29,6 @@
 // Output: BENCH.h5 (data/schema/bench_accuracy.md) and a table or --json on stdout.
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <iostream>
 #include <limits>
 #include <optional>
@@ -48,12 +47,6 @@ namespace msfam {
 namespace {
 
 using cli::UsageError;
-
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct AccuracyArgs {
   int n = 6;
@@ -199,11 +192,11 @@ std::pair<JamRow, JamRow> run_method(const sim::Potential& pot, const JamMethod&
   for (std::int64_t b0 = 0; b0 < a.trials; b0 += block) {
     if (cli::now_seconds() - wall0 > a.row_seconds) break;
     const std::int64_t b1 = std::min(a.trials, b0 + block);
-    const double c0 = process_cpu_seconds();
+    const double c0 = cli::process_cpu_seconds();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
     for (std::int64_t t = b0; t < b1; ++t)
       packings[static_cast<std::size_t>(t - b0)] = sim::run_trial(pot, a.gamma, m.opt, a.seed, t);
-    cpu += process_cpu_seconds() - c0;
+    cpu += cli::process_cpu_seconds() - c0;
     for (std::int64_t t = b0; t < b1; ++t) {
       sim::Packing& p = packings[static_cast<std::size_t>(t - b0)];
       ++row.trials;
@@ -294,10 +287,10 @@ ShearRow run_shear(const sim::Potential& pot, const sim::Catalog& cat, const std
   to.shear = so;
   to.threads = threads;
   to.follow_new = false;
-  const double c0 = process_cpu_seconds();
+  const double c0 = cli::process_cpu_seconds();
   const sim::TransitionResult r = sim::transition_map(pot, cat, to);
   ShearRow row;
-  row.cpu = process_cpu_seconds() - c0;
+  row.cpu = cli::process_cpu_seconds() - c0;
   row.label = label;
   row.dgamma = so.dgamma;
   row.event_resolution = so.event_resolution;

@@ -1,7 +1,6 @@
 // msfam bench protocols — speed of the jamming protocols on one core: trials and MS
 // packings per second, energy/gradient and Hessian evaluations per MS packing, MS yield.
 // (Figures go into bench/RESULTS.md; speed is never asserted in tests.)
-#include <ctime>
 #include <iostream>
 #include <sstream>
 
@@ -15,14 +14,6 @@ void setup_bench_accuracy(CLI::App& bench);  // `bench accuracy`, tools/bench_ac
 namespace {
 
 using cli::UsageError;
-
-/// CPU seconds of the calling thread: rates per core that other processes on the
-/// machine do not inflate (wall time is reported beside it).
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct BenchArgs {
   std::string sizes = "6,10,16,32";
@@ -73,7 +64,7 @@ void run_bench(const BenchArgs& a) {
     const sim::Potential pot(sim::Disks::bidisperse(n));
     for (const auto& proto : protocols) {
       std::int64_t trials = 0, ms = 0, evals = 0, hess = 0;
-      const double t0 = cli::now_seconds(), c0 = thread_cpu_seconds();
+      const double t0 = cli::now_seconds(), c0 = cli::thread_cpu_seconds();
       double elapsed = 0;
       while (trials < a.max_trials && elapsed < a.seconds) {
         const sim::Packing p = sim::run_trial(pot, a.gamma, proto, a.seed, trials);
@@ -83,7 +74,7 @@ void run_bench(const BenchArgs& a) {
         hess += p.hessian_evaluations;
         elapsed = cli::now_seconds() - t0;
       }
-      const double cpu = thread_cpu_seconds() - c0;
+      const double cpu = cli::thread_cpu_seconds() - c0;
       const double per_ms = ms ? 1.0 / static_cast<double>(ms) : 0.0;
       nlohmann::json row = {{"n", n},
                             {"protocol", proto.name},

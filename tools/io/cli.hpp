@@ -80,5 +80,10 @@ class Progress {
 
 /// Wall-clock seconds since an arbitrary epoch (steady clock).
 double now_seconds();
+/// CPU seconds used by the calling thread (CLOCK_THREAD_CPUTIME_ID): a per-core rate that
+/// other processes on the machine do not inflate.
+double thread_cpu_seconds();
+/// CPU seconds used by the whole process, all threads summed (CLOCK_PROCESS_CPUTIME_ID).
+double process_cpu_seconds();
 
 }  // namespace msfam::cli
