@@ -31,8 +31,10 @@ ProtocolOptions ProtocolOptions::named(const std::string& name) {
     o.minimizer = MinimizerKind::CG;
   } else if (name == "fast") {
     o.minimizer = MinimizerKind::LM;
+    o.minimize.gauss_newton = true;
   } else if (name == "fast-coarse") {
     o.minimizer = MinimizerKind::LM;
+    o.minimize.gauss_newton = true;
     o.fast_dphi_initial = 5e-3;
   } else {
     throw std::invalid_argument(unknown_protocol(name));

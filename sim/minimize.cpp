@@ -379,7 +379,9 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
   gt.resize(dim);
   xt.resize(dim);
   p.resize(dim);
-  double e = f.value_gradient_hessian(x, g, A);
+  // Model matrix: the full Hessian, or its Gauss–Newton part (MinimizeOptions).
+  const bool use_gn = opt.gauss_newton;
+  double e = f.value_gradient_hessian(x, g, A, use_gn);
   ++s.evaluations;
   ++s.hessian_evaluations;
   double mu = 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12), nu = 2.0;
@@ -406,7 +408,7 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
     if (cap < 1.0) p *= cap;
     const double predicted = -(cap * gp + 0.5 * cap * cap * (-gp - mu * pp));
     xt = x + p;
-    const double e_t = f.value_gradient_hessian(xt, gt, At);
+    const double e_t = f.value_gradient_hessian(xt, gt, At, use_gn);
     ++s.evaluations;
     ++s.hessian_evaluations;
     const double actual = e - e_t;

@@ -34,8 +34,9 @@ class Objective {
   [[nodiscard]] virtual int particles() const = 0;
   /// Energy; g receives the gradient (never null).
   virtual double value_gradient(const Vec& x, Vec& g) = 0;
-  /// Energy, gradient and Hessian (for Newton-type minimizers).
-  virtual double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) = 0;
+  /// Energy, gradient and Hessian (for Newton-type minimizers). With gauss_newton, H is
+  /// only the positive semi-definite Gauss–Newton part of it (see Potential::hessian).
+  virtual double value_gradient_hessian(const Vec& x, Vec& g, Mat& H, bool gauss_newton) = 0;
   /// Typical contact force |dV2/dr| at x (scale for the force criterion); 0 if none.
   virtual double force_scale(const Vec& x) = 0;
   /// Curvature dᵀ∇²V d at the point of the most recent value_gradient() call, or NaN if
@@ -53,6 +54,17 @@ struct MinimizeOptions {
   double force_floor = 1e-15;               ///< absolute rounding floor of a force (ε/σ_s)
   double energy_change_per_particle = 0.0;  ///< published criterion; 0 = off
   double max_step = 0.25;                   ///< largest displacement of one disk per step (σ_s)
+  /// LM model matrix: the full Hessian (false) or its Gauss–Newton part JᵀJ of the
+  /// overlap residuals (true). The Hessian of a repulsive packing has negative tangential
+  /// terms (t/r < 0), so along the floppy modes of an unjammed packing it is indefinite
+  /// and the Cholesky of H + μI fails until μ has doubled past them: that was 65% of the
+  /// fast protocol's factorisations at N = 6. JᵀJ is positive semi-definite, so every
+  /// factorisation succeeds, and on the zero-residual problem of an unjammed packing
+  /// Gauss–Newton converges quadratically; near the jamming onset (V/N ≈ 1e-16) the
+  /// dropped terms are O(δ) ≈ 1e-8 of the kept ones. At large overlaps (a compressed
+  /// packing) it converges only linearly, so the fast protocols use it (their jammed
+  /// states are within ~1e-3 of φ_J) and the default stays the full Hessian.
+  bool gauss_newton = false;
   /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
   std::function<void(int, double)> observer;
   /// Empty when valid, else a one-line reason.

@@ -15,9 +15,9 @@ class PackingObjective final : public Objective {
     terms_valid_ = true;
     return pot_.energy_gradient(cell_, x, g, terms_);
   }
-  double value_gradient_hessian(const Vec& x, Vec& g, Mat& H) override {
+  double value_gradient_hessian(const Vec& x, Vec& g, Mat& H, bool gauss_newton) override {
     terms_valid_ = false;
-    return pot_.hessian(cell_, x, g, H);
+    return pot_.hessian(cell_, x, g, H, gauss_newton);
   }
   /// From the pair terms recorded by the last value_gradient(): a loop over contacts.
   double curvature_at_last(const Vec& d) override {

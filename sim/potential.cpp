@@ -101,7 +101,7 @@ inline void add_block(double* h, Eigen::Index ld, int i, int j, double kxx, doub
 }
 }  // namespace
 
-double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const {
+double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H, bool gauss_newton) const {
   g.setZero(2 * n());
   H.setZero(2 * n(), 2 * n());
   double* h = H.data();
@@ -114,6 +114,7 @@ double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const 
     e += law_.energy(delta);
     const double t_over_r = law_.dvdr(delta, s) / r;
     const double c = law_.d2vdr2(delta, s);
+    const double tangential = gauss_newton ? 0.0 : t_over_r;
     const double fx = t_over_r * vx, fy = t_over_r * vy;
     gd[2 * j] += fx;
     gd[2 * j + 1] += fy;
@@ -121,9 +122,9 @@ double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const 
     gd[2 * i + 1] -= fy;
     const double nx = vx / r, ny = vy / r;
     // K = c n nᵀ + (t/r)(I − n nᵀ)
-    const double kxx = c * nx * nx + t_over_r * (1.0 - nx * nx);
-    const double kxy = (c - t_over_r) * nx * ny;
-    const double kyy = c * ny * ny + t_over_r * (1.0 - ny * ny);
+    const double kxx = c * nx * nx + tangential * (1.0 - nx * nx);
+    const double kxy = (c - tangential) * nx * ny;
+    const double kyy = c * ny * ny + tangential * (1.0 - ny * ny);
     add_block(h, ld, i, j, kxx, kxy, kyy);
   });
   return e;

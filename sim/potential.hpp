@@ -120,8 +120,11 @@ class Potential {
   double energy_gradient(const Cell& cell, const Vec& x, Vec& g) const;
   /// The same, and `terms` (cleared first) receives every overlapping pair image.
   double energy_gradient(const Cell& cell, const Vec& x, Vec& g, std::vector<PairTerm>& terms) const;
-  /// Energy, gradient g and full 2N×2N Hessian H in one pass (g, H resized).
-  double hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H) const;
+  /// Energy, gradient g and full 2N×2N Hessian H in one pass (g, H resized). With
+  /// gauss_newton the blocks are K = c n̂n̂ᵀ only: for α = 2 this is JᵀJ of the overlap
+  /// residuals δ (V = ½Σδ²), for any α the positive semi-definite part of K (the dropped
+  /// (t/r)(I − n̂n̂ᵀ) is negative for repulsion). For minimizers, not for the MS test.
+  double hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H, bool gauss_newton = false) const;
 
   /// Every overlapping pair image, with absolute image offsets.
   [[nodiscard]] std::vector<Contact> contacts(const Cell& cell, const Vec& x) const;

@@ -57,13 +57,13 @@ void run_bench(const BenchArgs& a) {
   }
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
-    std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12}\n", "N",
+    std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12} {:>10}\n", "N",
                              "protocol", "trials", "MS yield", "trials/cpu-s", "MS/cpu-s", "evals/MS",
-                             "hessians/MS");
+                             "hessians/MS", "mins/MS");
   for (int n : sizes) {
     const sim::Potential pot(sim::Disks::bidisperse(n));
     for (const auto& proto : protocols) {
-      std::int64_t trials = 0, ms = 0, evals = 0, hess = 0;
+      std::int64_t trials = 0, ms = 0, evals = 0, hess = 0, mins = 0;
       const double t0 = cli::now_seconds(), c0 = cli::thread_cpu_seconds();
       double elapsed = 0;
       while (trials < a.max_trials && elapsed < a.seconds) {
@@ -72,6 +72,7 @@ void run_bench(const BenchArgs& a) {
         ms += p.mechanically_stable ? 1 : 0;
         evals += p.evaluations;
         hess += p.hessian_evaluations;
+        mins += p.minimizations;
         elapsed = cli::now_seconds() - t0;
       }
       const double cpu = cli::thread_cpu_seconds() - c0;
@@ -86,15 +87,17 @@ void run_bench(const BenchArgs& a) {
                             {"trials_per_cpu_second", static_cast<double>(trials) / cpu},
                             {"ms_per_cpu_second", static_cast<double>(ms) / cpu},
                             {"evaluations_per_ms", static_cast<double>(evals) * per_ms},
-                            {"hessians_per_ms", static_cast<double>(hess) * per_ms}};
+                            {"hessians_per_ms", static_cast<double>(hess) * per_ms},
+                            {"minimizations_per_ms", static_cast<double>(mins) * per_ms}};
       rows.push_back(row);
       if (!a.json)
-        std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f}\n",
+        std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f} {:>10.0f}\n",
                                  n, proto.name, trials, row["ms_yield"].get<double>(),
                                  row["trials_per_cpu_second"].get<double>(),
                                  row["ms_per_cpu_second"].get<double>(),
                                  row["evaluations_per_ms"].get<double>(),
-                                 row["hessians_per_ms"].get<double>());
+                                 row["hessians_per_ms"].get<double>(),
+                                 row["minimizations_per_ms"].get<double>());
     }
   }
   if (a.json) cli::print_json({{"benchmark", "protocols"}, {"threads", 1}, {"gamma", a.gamma}, {"rows", rows}});
