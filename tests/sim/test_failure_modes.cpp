@@ -5,9 +5,14 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "sim/enumerate.hpp"
 #include "sim/packing.hpp"
+#include "sim/packing_objective.hpp"
+#include "sim/shear.hpp"
 #include "sim/stability.hpp"
+#include "sim/symmetry.hpp"
 
 namespace msfam::sim {
 namespace {
@@ -216,6 +221,237 @@ TEST(FailureModes, EnergyChangeCriterionStallsTheReferenceProtocol) {
   EXPECT_LE(ms_published, trials / 2);
   // Default: convergence judged on the force residual; every trial is an MS packing.
   EXPECT_EQ(ms_default, trials);
+}
+
+// ---------------------------------------------------------------------------------------
+// A bifurcation met on an N = 6 shear path (found, then written out so that the case does
+// not depend on the jamming protocol's trials): trial 11 of seed 7 of the fast protocol at
+// γ = 0, sheared in steps of δγ = 1e-3 with FIRE re-jams (reference protocol, no
+// continuation); this is its MS state at γ = 0.034, φ_J = 0.7631351488, 11 contacts on 6
+// disks. The three large disks (3, 4, 5) are about to close a straight chain along the
+// lattice vector (1, −1): 3–5 and 4–5 touch with forces ~1% of the others, 3–4 not yet.
+// (Trial 28 of the same seed reaches the same chain at the same strain.)
+const Cell kBeforeCell{3.0230872959668771, 0.034000000000000023};
+Vec before_positions() {
+  Vec x(12);
+  x << 0.38988108686515049, 0.99054715967823503, 2.4382219643390912, 1.9984812114211745,
+      1.4645983735203942, 3.0074911677221152, 1.2505764671114978, 1.8267309939084411,
+      2.2255135381075215, 0.81748371370696693, 0.2773360102282878, 2.8331121406914397;
+  return x;
+}
+// Where one FIRE re-jam of the step to γ = 0.035 stops (written out from that run): the
+// straight chain 3–4–5 of large disks spanning the cell, V/N = 1.83e-16 (in the target
+// window), the small disks free.
+const Cell kChainCell{3.0222670842816499, 0.035000000000000024};
+Vec chain_positions() {
+  Vec x(12);
+  x << 0.38992312901725484, 0.99094280062545315, 2.4400276345217193, 1.9983651620526031,
+      1.4678650557444557, 3.0057875234797922, 1.2525331039460421, 1.8252126212932238,
+      2.2246956827232895, 0.81779025986599196, 0.28037052516880318, 2.8326349827204664;
+  return x;
+}
+
+/// Re-jams with FIRE (reference protocol, protocol every step): the FIRE shear of SPEC §10.9.
+ShearOptions fire_shear(int max_recoveries) {
+  ShearOptions o = ShearOptions::for_protocol("reference");
+  o.protocol.minimizer = MinimizerKind::FIRE;
+  o.continuation = false;
+  o.max_recoveries = max_recoveries;
+  return o;
+}
+
+/// The CLI's default shear (tools/cmd_shear.cpp): reference protocol with LM, network
+/// continuation, refined events, MS check and nudges.
+ShearOptions default_shear() {
+  ShearOptions o = ShearOptions::for_protocol("reference");
+  o.protocol.minimizer = MinimizerKind::LM;
+  return o;
+}
+
+/// Largest angle (rad) between the contact normals of the pairs among the large disks
+/// (i, j ≥ 3) and the first of them, as lines (sign ignored); and how many there are.
+std::pair<double, int> chain_straightness(const std::vector<Contact>& contacts) {
+  double nx0 = 0, ny0 = 0, worst = 0;
+  int count = 0;
+  for (const Contact& c : contacts) {
+    if (c.i < 3 || c.j < 3) continue;
+    const double nx = c.vx / c.r, ny = c.vy / c.r;
+    if (count++ == 0) {
+      nx0 = nx;
+      ny0 = ny;
+      continue;
+    }
+    worst = std::max(worst, std::asin(std::min(1.0, std::abs(nx0 * ny - ny0 * nx))));
+  }
+  return {worst, count};
+}
+
+TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
+  // SPEC §10.9: after a strain step the protocol (it only looks at V/N) can stop where
+  // the forces balance but the Hessian is not positive: here a straight chain of the
+  // three large disks, each held by two exactly collinear contacts, compressed by
+  // δ = 2.7e-8. Its transverse (buckling) stiffness is the prestress term t/r = −δ/σ²:
+  // a saddle with eigenvalues ≈ −δ·λ_max. A force criterion cannot tell a saddle from a
+  // minimum, so FIRE — and CG, and LM — stop on it at once.
+  const Potential pot(Disks::bidisperse(6));
+  const Vec xc = chain_positions();
+  const std::vector<Contact> cc = pot.contacts(kChainCell, xc);
+  ASSERT_EQ(cc.size(), 3u);
+  const auto [bend, chain_contacts] = chain_straightness(cc);
+  EXPECT_EQ(chain_contacts, 3);
+  EXPECT_LT(bend, 1e-9);
+  const double delta = cc[0].delta();
+  EXPECT_NEAR(pot.energy(kChainCell, xc) / 6, 1.5 * delta * delta / 6, 1e-3 * delta * delta);
+  EXPECT_GT(pot.energy(kChainCell, xc) / 6, 1e-16);  // in the target window
+  EXPECT_LT(pot.energy(kChainCell, xc) / 6, 2e-16);
+  {
+    Vec g;
+    Mat H;
+    pot.hessian(kChainCell, xc, g, H);
+    Eigen::SelfAdjointEigenSolver<Mat> es(H, Eigen::EigenvaluesOnly);
+    const double lmax = es.eigenvalues().maxCoeff();
+    int negative = 0;
+    for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) negative += es.eigenvalues()[k] < -1e-10 * lmax;
+    EXPECT_EQ(negative, 2);  // three transverse chain modes, one of them a translation
+    EXPECT_NEAR(es.eigenvalues()[0] / lmax, -delta, 0.05 * delta);
+  }
+  // (a) every minimizer stops on the saddle without a step, "converged"
+  PackingObjective f(pot, kChainCell);
+  for (const MinimizerKind k : {MinimizerKind::FIRE, MinimizerKind::CG, MinimizerKind::LM}) {
+    Vec x = xc;
+    const MinimizeSummary s = minimize(k, f, x, MinimizeOptions{});
+    EXPECT_EQ(s.reason, StopReason::ForceConverged) << to_string(k);
+    EXPECT_EQ(s.iterations, 0) << to_string(k);
+    EXPECT_EQ(x, xc) << to_string(k);
+  }
+  // ... and the MS test rejects it: every disk has < 3 contacts, the backbone is empty.
+  const ShearOptions bare = fire_shear(0);
+  const ShearState chain = initial_state(pot, kChainCell, xc, bare);
+  EXPECT_FALSE(chain.ms());
+  EXPECT_EQ(chain.packing.backbone_size, 0);
+  EXPECT_EQ(chain.packing.failure, "not mechanically stable");
+
+  // (b) The step that leads there: FIRE re-jams of the MS state at γ = 0.034, without the
+  // nudge (max_recoveries = 0), stop on the chain; so does the published CG.
+  const Vec xb = before_positions();
+  const ShearState before = initial_state(pot, kBeforeCell, xb, bare);
+  ASSERT_TRUE(before.ms());
+  ASSERT_EQ(before.network.size(), 11u);
+  for (const MinimizerKind k : {MinimizerKind::FIRE, MinimizerKind::CG}) {
+    ShearOptions o = bare;
+    o.protocol.minimizer = k;
+    const ShearState stalled = strain_step(pot, before, 1e-3, o);
+    EXPECT_FALSE(stalled.ms()) << to_string(k);
+    EXPECT_EQ(stalled.packing.backbone_size, 0) << to_string(k);
+    EXPECT_EQ(pot.contacts(stalled.cell, stalled.x).size(), 3u) << to_string(k);
+    EXPECT_FALSE(make_record(stalled).ms) << to_string(k);  // flagged in the output at least
+  }
+  // Default: the MS check after every re-jam and the nudge along the softest mode. With
+  // FIRE re-jams, one nudge bends the chain into an MS packing (the chain held by two
+  // small disks: 5 backbone disks, 9 contacts) …
+  const ShearState fixed = strain_step(pot, before, 1e-3, fire_shear(ShearOptions{}.max_recoveries));
+  EXPECT_TRUE(fixed.ms());
+  EXPECT_GE(fixed.recoveries, 1);
+  EXPECT_EQ(fixed.packing.backbone_size, 5);
+  EXPECT_EQ(fixed.network.size(), 9u);
+  // … and the same from the chain itself (a re-jam in place, h = 0).
+  const ShearState off = strain_step(pot, chain, 0.0, fire_shear(ShearOptions{}.max_recoveries));
+  EXPECT_TRUE(off.ms());
+  EXPECT_GE(off.recoveries, 1);
+  // The CLI default (LM, continuation, refined events) does not stop on the chain at all:
+  // the network changes inside the step (a refined event) and the step ends MS, no nudge.
+  const ShearOptions def = default_shear();
+  ShearPath path = start_path(initial_state(pot, kBeforeCell, xb, def), 0.035, 0, def);
+  advance_path(pot, path, -1, def);
+  ASSERT_EQ(path.records.size(), 2u);
+  EXPECT_TRUE(path.records[1].ms);
+  EXPECT_EQ(path.records[1].recoveries, 0);
+  EXPECT_FALSE(path.events.empty());
+  // Started on the chain, its LM re-jams stall there too; the nudge is what gets it off.
+  ShearOptions def0 = def;
+  def0.max_recoveries = 0;
+  EXPECT_FALSE(strain_step(pot, chain, 1e-3, def0).ms());
+  const ShearState def_off = strain_step(pot, chain, 1e-3, def);
+  EXPECT_TRUE(def_off.ms());
+  EXPECT_GE(def_off.recoveries, 1);
+}
+
+TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
+  // The trajectory-splitting case (SPEC §5, §9): at γ ≈ 0.03495 the three large disks of
+  // the state above close a chain whose contacts are (nearly) collinear around each of
+  // them. It then carries nearly all the load, and of the small disks that hold it
+  // straight (three equivalent places along the chain) two keep three contacts each and
+  // one becomes a rattler. Which one is decided by where the straight chain is pushed
+  // first — by an infinitesimal displacement, by the minimizer. (Harmonic contacts: the
+  // stiffness c = 1/σ² does not depend on the force, so the nearly collinear contacts do
+  // not make the MS test's smallest mode small here, 3e-2 λ_max; what is small is the
+  // load on the contacts that keep the chain straight.)
+  const Potential pot(Disks::bidisperse(6));
+  const ShearOptions bare = fire_shear(0);
+  // 1. At the bifurcation itself (the straight chain, a saddle): push the middle large
+  //    disk sideways by ±1e-5 σ_s and re-jam with FIRE. The two signs end in packings
+  //    with different rattlers.
+  const Vec xc = chain_positions();
+  const std::vector<Contact> cc = pot.contacts(kChainCell, xc);
+  ASSERT_EQ(cc.size(), 3u);
+  const double tx = -cc[0].vy / cc[0].r, ty = cc[0].vx / cc[0].r;  // ⟂ to the chain
+  std::vector<ShearState> ends;
+  for (const double side : {+1e-5, -1e-5}) {
+    Vec x = xc;
+    x[8] += side * tx;
+    x[9] += side * ty;
+    ends.push_back(strain_step(pot, initial_state(pot, kChainCell, x, bare), 0.0, bare));
+    ASSERT_TRUE(ends.back().ms()) << side;
+  }
+  // 2. One strain step (γ = 0.034 → 0.035) through the bifurcation by two methods: the
+  //    CLI default (LM, continuation, refined events) and FIRE re-jams with the nudge.
+  const ShearOptions def = default_shear();
+  const ShearState before = initial_state(pot, kBeforeCell, before_positions(), def);
+  ASSERT_TRUE(before.ms());
+  ASSERT_EQ(before.packing.backbone_size, 6);
+  ShearPath path = start_path(before, 0.035, 0, def);
+  advance_path(pot, path, -1, def);
+  ends.push_back(path.current);
+  ends.push_back(strain_step(pot, before, 1e-3, fire_shear(ShearOptions{}.max_recoveries)));
+  ASSERT_TRUE(ends[2].ms());
+  ASSERT_TRUE(ends[3].ms());
+  for (const ShearState& s : ends) {
+    const Packing& p = s.packing;
+    EXPECT_EQ(p.backbone_size, 5);
+    EXPECT_EQ(p.rattler[3] + p.rattler[4] + p.rattler[5], 0);
+    const auto [bend, chain_contacts] = chain_straightness(p.contacts);
+    EXPECT_EQ(chain_contacts, 3);
+    EXPECT_LT(bend, 1e-3);  // nearly collinear: within 0.06°
+    double chain_force = std::numeric_limits<double>::infinity(), other_force = 0;
+    for (std::size_t k = 0; k < p.contacts.size(); ++k) {
+      if (p.contacts[k].i >= 3 && p.contacts[k].j >= 3)
+        chain_force = std::min(chain_force, p.forces[k]);
+      else
+        other_force = std::max(other_force, p.forces[k]);
+    }
+    EXPECT_GT(other_force, 0);
+    EXPECT_GT(chain_force, 1000 * other_force);
+  }
+  // Failure: compared by labels, each pair of routes has split — a different small disk
+  // is the rattler, the labeled contact networks differ.
+  EXPECT_NE(ends[0].packing.rattler, ends[1].packing.rattler);
+  EXPECT_NE(ends[0].network, ends[1].network);
+  EXPECT_NE(ends[2].packing.rattler, ends[3].packing.rattler);
+  EXPECT_NE(ends[2].network, ends[3].network);
+  // Default: states are identified up to translation, relabeling of same-size disks and
+  // rotation by π (SPEC §10.11), and the three places are related by a translation along
+  // the chain: every route reaches one state — same φ_J, same canonical network key, one
+  // catalog state, not flagged — so the transition map does not split here.
+  Catalog cat;
+  for (std::size_t k = 0; k < ends.size(); ++k) {
+    EXPECT_NEAR(ends[k].packing.phi_j, ends[0].packing.phi_j, 1e-12) << k;
+    EXPECT_TRUE(same_state(state_geometry(ends[0].packing), state_geometry(ends[k].packing))) << k;
+    EXPECT_EQ(make_record(ends[k]).network_key, make_record(ends[0]).network_key) << k;
+    cat.add(ends[k].packing, static_cast<std::int64_t>(k));
+  }
+  cat.finalize();
+  EXPECT_EQ(cat.distinct_polarized(), 1);
+  EXPECT_EQ(cat.uncertain(), 0);
 }
 
 }  // namespace
