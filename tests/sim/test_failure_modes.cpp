@@ -367,7 +367,15 @@ TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
   EXPECT_TRUE(path.records[1].ms);
   EXPECT_EQ(path.records[1].recoveries, 0);
   EXPECT_FALSE(path.events.empty());
-  // Started on the chain, its LM re-jams stall there too; the nudge is what gets it off.
+  // Started on the chain itself, a re-jam in place (h = 0) either gets off it or keeps it
+  // flagged: not MS in the record, every nudge tried (today the LM re-jams return to the
+  // chain from all six nudges, up to 4e-4 σ_s, so it is the flag).
+  {
+    const ShearState in_place = strain_step(pot, chain, 0.0, def);
+    const ShearRecord rec = make_record(in_place);
+    EXPECT_TRUE(rec.ms || (!in_place.ms() && rec.recoveries == def.max_recoveries));
+  }
+  // One step on, its LM re-jams stall on the chain too; the nudge is what gets it off.
   ShearOptions def0 = def;
   def0.max_recoveries = 0;
   EXPECT_FALSE(strain_step(pot, chain, 1e-3, def0).ms());
