@@ -383,6 +383,26 @@ bool rattlers_fit(const Disks& d, const Cell& cell, const Vec& x, const Backbone
 
 NetworkEdge edge_of(const Contact& c) { return {c.i, c.j, c.m, c.n}; }
 
+// Contacts of `before` missing from `after` (lost, in the gauge of before) and of `after`
+// missing from `before` (gained, in the gauge of after), for two states less than
+// `tolerance` apart: a contact is the same if it joins the same particles (i < j in both)
+// with separation vectors closer than tolerance (σ_s) — distinct images of one pair differ
+// by a lattice vector, of length ≥ L.
+void network_change(const Backbone& before, const Backbone& after, double tolerance,
+                    std::vector<NetworkEdge>& lost, std::vector<NetworkEdge>& gained) {
+  auto same = [&](const Contact& a, const Contact& b) {
+    return a.i == b.i && a.j == b.j && std::hypot(a.vx - b.vx, a.vy - b.vy) < tolerance;
+  };
+  lost.clear();
+  gained.clear();
+  for (const Contact& a : before.contacts)
+    if (std::none_of(after.contacts.begin(), after.contacts.end(), [&](const Contact& b) { return same(a, b); }))
+      lost.push_back(edge_of(a));
+  for (const Contact& b : after.contacts)
+    if (std::none_of(before.contacts.begin(), before.contacts.end(), [&](const Contact& a) { return same(a, b); }))
+      gained.push_back(edge_of(b));
+}
+
 // Classify the end at `end` (valid) with the invalid probe's cause; dir = ±1.
 void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
               const FamilyOptions& opt, FamilyEnd& e) {
@@ -397,7 +417,6 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
     const NetworkEdge& g = bad.gap_pair;
     if (std::find(near.begin(), near.end(), g) == near.end()) near.push_back(g);
   }
-  const double target = end.state.cell.gamma + dir * opt.past;
   const int nc = static_cast<int>(b.contacts.size());
   bool found = false;
   // Candidate changes: remove a set S of contacts (|S| ≤ 2) and add a set A of near
@@ -411,47 +430,57 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   for (int k = 0; k < nn; ++k) subsets_a.push_back({k});
   for (int k = 0; k < nn; ++k)
     for (int l = k + 1; l < nn; ++l) subsets_a.push_back({k, l});
-  for (std::size_t size = 1; size <= 4 && !found; ++size) {
-    for (const auto& S : subsets_s) {
-      for (const auto& A : subsets_a) {
-        if (S.size() + A.size() != size) continue;
-        std::vector<Contact> cs;
-        for (int k = 0; k < nc; ++k)
-          if (std::find(S.begin(), S.end(), k) == S.end()) cs.push_back(b.contacts[static_cast<std::size_t>(k)]);
-        for (int a : A) {
-          const NetworkEdge& g = near[static_cast<std::size_t>(a)];
-          cs.push_back(make_contact(d, end.state.cell, end.state.x, g.i, g.j, g.m, g.n));
-        }
-        Backbone nb = backbone_from(d, end.state.cell, end.state.x, cs);
-        // A change that makes a rattler is accepted only if the new rattler overlaps
-        // nothing at the end (its cage is not tracked further, header comment).
-        if (nb.size != b.size && !rattlers_fit(d, end.state.cell, end.state.x, nb)) continue;
-        Vec tx;
-        double tL;
-        tangent(d, end.state.cell, end.state.x, nb, tx, tL);
-        const double h = target - end.state.cell.gamma;
-        Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
-        if (p.valid) {  // a removed contact must open (not stay at r = σ by redundancy)
-          for (int k : S) {
-            const Contact& c = b.contacts[static_cast<std::size_t>(k)];
-            double vx, vy;
-            contact_vector(p.state.cell, p.state.x, c.i, c.j, c.m, c.n, vx, vy);
-            if (std::hypot(vx, vy) - c.sigma < 1e-12) p.valid = false;
+  // Continuations are tried just past the end first (4 locate_tolerance: beyond the first
+  // invalid strain of the bracket), then `past` beyond it. Only the first is sure to reach
+  // the adjacent family: a neighbour shorter than `past` is skipped by the second (at N = 4
+  // a 5.6e-9-long hyperstatic family between two others was), which then links to the
+  // family after it. The second is kept for ends where the first finds nothing valid.
+  for (const double distance : {4 * opt.locate_tolerance, opt.past}) {
+    if (found) break;
+    e.candidates_valid = 0;
+    const double target = end.state.cell.gamma + dir * distance;
+    for (std::size_t size = 1; size <= 4 && !found; ++size) {
+      for (const auto& S : subsets_s) {
+        for (const auto& A : subsets_a) {
+          if (S.size() + A.size() != size) continue;
+          std::vector<Contact> cs;
+          for (int k = 0; k < nc; ++k)
+            if (std::find(S.begin(), S.end(), k) == S.end()) cs.push_back(b.contacts[static_cast<std::size_t>(k)]);
+          for (int a : A) {
+            const NetworkEdge& g = near[static_cast<std::size_t>(a)];
+            cs.push_back(make_contact(d, end.state.cell, end.state.x, g.i, g.j, g.m, g.n));
           }
+          Backbone nb = backbone_from(d, end.state.cell, end.state.x, cs);
+          // A change that makes a rattler is accepted only if the new rattler overlaps
+          // nothing at the end (its cage is not tracked further, header comment).
+          if (nb.size != b.size && !rattlers_fit(d, end.state.cell, end.state.x, nb)) continue;
+          Vec tx;
+          double tL;
+          tangent(d, end.state.cell, end.state.x, nb, tx, tL);
+          const double h = target - end.state.cell.gamma;
+          Probe p = probe(d, end.state.x + h * tx, end.state.cell.L + h * tL, target, nb, opt, 1e-5);
+          if (p.valid) {  // a removed contact must open (not stay at r = σ by redundancy)
+            for (int k : S) {
+              const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+              double vx, vy;
+              contact_vector(p.state.cell, p.state.x, c.i, c.j, c.m, c.n, vx, vy);
+              if (std::hypot(vx, vy) - c.sigma < 1e-12) p.valid = false;
+            }
+          }
+          if (!p.valid) continue;
+          ++e.candidates_valid;
+          if (found) continue;
+          found = true;
+          e.has_next = true;
+          e.next = p.state;
+          e.next_ms = true;
+          e.phi_next = p.phi;
+          e.lost.clear();
+          e.gained.clear();
+          for (int k : S) e.lost.push_back(edge_of(b.contacts[static_cast<std::size_t>(k)]));
+          for (int a : A) e.gained.push_back(near[static_cast<std::size_t>(a)]);
+          e.type = (!S.empty() && !A.empty()) ? EndType::Kink : EndType::Continuous;
         }
-        if (!p.valid) continue;
-        ++e.candidates_valid;
-        if (found) continue;
-        found = true;
-        e.has_next = true;
-        e.next = p.state;
-        e.next_ms = true;
-        e.phi_next = p.phi;
-        e.lost.clear();
-        e.gained.clear();
-        for (int k : S) e.lost.push_back(edge_of(b.contacts[static_cast<std::size_t>(k)]));
-        for (int a : A) e.gained.push_back(near[static_cast<std::size_t>(a)]);
-        e.type = (!S.empty() && !A.empty()) ? EndType::Kink : EndType::Continuous;
       }
     }
   }
@@ -487,9 +516,13 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   e.phi_next = pk.phi_j;
   e.displacement = nonaffine(cell, x, e.next.cell, e.next.x, b.rattler, e.next.backbone.rattler);
   // A landing without finite displacement is a continuous change the candidate search
-  // missed (typically a rattler joining the backbone): a kink. Jumps move 0.01 … 1 σ_s,
-  // continuous changes over `past` ~1e-7 (SPEC §10.10).
-  if (e.displacement < 1e-5) e.type = EndType::Kink;
+  // missed (typically a rattler joining the backbone, which adds three contacts at once):
+  // a kink. Jumps move 0.01 … 1 σ_s, continuous changes over `past` ~1e-7 (SPEC §10.10).
+  // Its contacts lost and gained are read off by comparing the two networks.
+  if (e.displacement < 1e-5) {
+    e.type = EndType::Kink;
+    network_change(b, e.next.backbone, 1e-4, e.lost, e.gained);
+  }
 }
 
 // March from the valid probe `start` in direction dir, appending points (not `start`).

@@ -94,7 +94,9 @@ struct FamilyEnd {
   double bracket = 0;              ///< width of the final bracket
   EndType type = EndType::Range;
   EndCause cause = EndCause::Range;
-  std::vector<NetworkEdge> lost, gained;  ///< contacts (original labels, family gauge)
+  /// Contacts (original labels) lost and gained across the end, in the family gauge; for a
+  /// kink found by a protocol landing, gained ones are in the gauge of `next`.
+  std::vector<NetworkEdge> lost, gained;
   double phi_end = 0;              ///< φ_J at the end
   double phi_next = 0;             ///< φ_J of the neighbour at its start (jump: after)
   double displacement = 0;         ///< largest non-affine move of a backbone particle (jump)

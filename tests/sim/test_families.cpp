@@ -131,13 +131,6 @@ const FamilyMap& n4_map() {
     o.dgamma = 0.05;
     o.trials = 150;
     o.threads = 2;
-    // Seeds from the fast protocol with the full-Hessian LM it used before Gauss–Newton
-    // (MinimizeOptions::gauss_newton). The Gauss–Newton seeds of the same trials reach
-    // two family ends this test rejects — a Force end at γ = 0.3924 between a 3-disk and
-    // a 4-disk backbone with no contact listed as lost or gained, and two families
-    // overlapping by 5.6e-9 at γ = 0.2275503 — open defects of the family tracing
-    // recorded in bench/RESULTS.md (families), not of the seeds.
-    o.enumeration_protocol.minimize.gauss_newton = false;
     return build_family_map(o, enumerate_grid(o));
   }();
   return map;
