@@ -44,6 +44,7 @@ def parse_args(argv):
     p.add_argument("--n", type=int, required=True, help="number of disks (even)")
     p.add_argument("--trials", type=int, default=1)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--first-trial", type=int, default=0)
     p.add_argument("--cpu-cap", type=float, default=120.0,
                    help="CPU seconds per trial before it is abandoned (counted as failed)")
     p.add_argument("--total-cap", type=float, default=1e9,
@@ -65,7 +66,8 @@ def parse_args(argv):
                         "forcezero line search's endless loop at E = 0, see README)")
     p.add_argument("--zero-halt", action="store_true",
                    help="fix halt ends a minimization once V/N < 1e-16 (msfam's ZeroEnergy stop)")
-    p.add_argument("--no-skip", action="store_true", help="minimize after every compression step")
+    p.add_argument("--skip-free-steps", action="store_true",
+                   help="skip compression steps that create no overlap (numpy closest approach)")
     p.add_argument("--max-minimizations", type=int, default=200000)
     p.add_argument("--lammps-log", default="none", help="LAMMPS log file (debugging)")
     p.add_argument("--verbose", action="store_true", help="one line per minimization on stderr")
@@ -118,6 +120,58 @@ def harmonic_energy(x, sig, L):
     # i<j pairs over all 9 images are each counted once (the image set of j relative to
     # i covers every periodic copy within reach exactly once).
     return float(np.sum(w * 0.5 * d * d))
+
+
+def mechanically_stable(x, sig, L, rel_tol=1e-6):
+    """MS test of a packing under the harmonic law (SPEC §1-2): drop rattlers (fewer
+    than 3 contacts, repeatedly), then the backbone Hessian must have exactly the two
+    zero modes of translation and every other eigenvalue > rel_tol × the largest.
+    Pair block K = V'' n nᵀ + (V'/r)(I − n nᵀ), V' = −(1 − r/σ)/σ, V'' = 1/σ²."""
+    n = len(sig)
+    iu, ju = np.triu_indices(n, 1)
+    d0 = x[iu] - x[ju]
+    d0 -= L * np.round(d0 / L)
+    s0 = 0.5 * (sig[iu] + sig[ju])
+    contacts = []  # (i, j, separation vector, sigma)
+    for kx in (-1, 0, 1):
+        for ky in (-1, 0, 1):
+            dd = d0 + np.array([kx * L, ky * L])
+            r = np.hypot(dd[:, 0], dd[:, 1])
+            for m in np.nonzero(r < s0)[0]:
+                contacts.append((int(iu[m]), int(ju[m]), dd[m], float(s0[m])))
+    alive = np.ones(n, dtype=bool)
+    while True:
+        z = np.zeros(n, dtype=int)
+        for i, j, _, _ in contacts:
+            if alive[i] and alive[j]:
+                z[i] += 1
+                z[j] += 1
+        drop = alive & (z < 3)
+        if not drop.any():
+            break
+        alive &= ~drop
+    back = np.nonzero(alive)[0]
+    if len(back) < 2:
+        return False, 0, 0
+    pos = {int(p): k for k, p in enumerate(back)}
+    H = np.zeros((2 * len(back), 2 * len(back)))
+    nc = 0
+    for i, j, dd, s in contacts:
+        if not (alive[i] and alive[j]):
+            continue
+        nc += 1
+        r = math.hypot(dd[0], dd[1])
+        u = dd / r
+        v1, v2 = -(1.0 - r / s) / s, 1.0 / (s * s)
+        K = v2 * np.outer(u, u) + (v1 / r) * (np.eye(2) - np.outer(u, u))
+        a, b = 2 * pos[i], 2 * pos[j]
+        H[a:a + 2, a:a + 2] += K
+        H[b:b + 2, b:b + 2] += K
+        H[a:a + 2, b:b + 2] -= K
+        H[b:b + 2, a:a + 2] -= K
+    ev = np.linalg.eigvalsh(H)
+    ok = bool(np.sum(ev > rel_tol * ev[-1]) == 2 * len(back) - 2)
+    return ok, len(back), nc
 
 
 def write_table(path, npoints, rlo, rhi_rel):
@@ -261,7 +315,7 @@ class Driver:
             if dphi < 1e-15 * phi:
                 res["failure"] = "dphi underflow"
                 break
-            if direction > 0 and not a.no_skip:
+            if direction > 0 and a.skip_free_steps:
                 rho = closest_approach(self.positions(), self.sig, L)
                 phi_touch = phi * rho * rho * (1.0 - 1e-9)
                 while phi + dphi < phi_touch:
@@ -271,12 +325,16 @@ class Driver:
             L = self.set_phi(phi)
         else:
             res["failure"] = "max minimizations"
+        cpu = time.thread_time() - t0  # the protocol only, not the checks below
         e = self.energy() / n
-        eh = harmonic_energy(self.positions(), self.sig, L) / n
+        xs = self.positions()
+        eh = harmonic_energy(xs, self.sig, L) / n
+        ms, nback, ncont = mechanically_stable(xs, self.sig, L)
+        res.update(mechanically_stable=ms, backbone=nback, contacts=ncont)
         res.update(phi=phi, e_per_particle=e, max_force=self.max_force(), harmonic_e_per_particle=eh,
                    harmonic_in_window=bool(lo < eh < hi), minimizations=mins,
                    iterations=iters, skipped_steps=skipped,
-                   cpu_seconds=time.thread_time() - t0)
+                   cpu_seconds=cpu)
         return res
 
 
@@ -286,7 +344,7 @@ def main(argv):
     drv = Driver(a)
     c_init = time.thread_time() - c0
     rows = []
-    for t in range(a.trials):
+    for t in range(a.first_trial, a.first_trial + a.trials):
         if time.thread_time() - c0 > a.total_cap:
             break
         r = drv.trial(t)
@@ -297,11 +355,14 @@ def main(argv):
     summary = {
         "code": "lammps", "n": a.n, "pair": a.pair, "min_style": a.min_style,
         "line": a.line, "norm": a.norm, "etol": a.etol, "ftol": a.ftol, "maxiter": a.maxiter,
-        "skip_free_steps": not a.no_skip, "zero_halt": a.zero_halt,
+        "skip_free_steps": a.skip_free_steps, "zero_halt": a.zero_halt,
         "trials_done": len(rows), "in_window": len(ok),
         "harmonic_in_window": sum(r["harmonic_in_window"] for r in ok),
+        "mechanically_stable": sum(r["mechanically_stable"] for r in ok),
         "cpu_seconds_trials": cpu, "cpu_seconds_init": c_init,
         "cpu_seconds_per_packing": cpu / len(ok) if ok else None,
+        "cpu_seconds_per_ms_packing": (cpu / sum(r["mechanically_stable"] for r in ok)
+                                       if any(r["mechanically_stable"] for r in ok) else None),
         "minimizations_per_packing": sum(r["minimizations"] for r in rows) / len(ok) if ok else None,
         "iterations_per_packing": sum(r["iterations"] for r in rows) / len(ok) if ok else None,
         "phi_mean": float(np.mean([r["phi"] for r in ok])) if ok else None,

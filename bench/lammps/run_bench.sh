@@ -1,36 +1,89 @@
 #!/bin/bash
-# Side-by-side: msfam against LAMMPS's own minimizer on the same machine in the same run
-# (issue 7; not in CI). Needs the Debian package `lammps` (lmp), a bench-only tool, so not
-# in tools/install-deps.sh: apt-get install -y lammps.
+# Side by side: msfam against LAMMPS's own minimizers driving the same reference jamming
+# protocol (SPEC §2), on the same machine in the same run (issue 7 item 6; not in CI).
+# Needs the Debian packages `lammps` and `python3-lammps` (bench-only, so not in
+# tools/install-deps.sh): apt-get install -y lammps python3-lammps.
 #
-# usage: bench/lammps/run_bench.sh MSFAM [LAMMPS_TRIALS_N6] [LAMMPS_TRIALS_N32] [CPU_CAP_S]
-# Prints one JSON object per line: LAMMPS rows (CPU seconds per packing that reached the
-# window, user+sys of the lmp process), msfam rows (`msfam bench protocols`, thread CPU per
-# MS packing), and the ratios.
+# usage: bench/lammps/run_bench.sh MSFAM [TRIALS_N6] [TRIALS_N32] [CPU_CAP_S] > out.jsonl
+# Prints one JSON object per line: a header (date, load, LAMMPS version), msfam's
+# `bench protocols` (thread CPU per MS packing), per LAMMPS setting and N one summary of
+# lammps_jam.py (thread CPU per packing that reached 1e-16 < V/N < 2e-16 at a
+# force-converged minimum, and per one of those that is mechanically stable), msfam
+# again (to bracket the load), and the ratios. Every LAMMPS trial is capped at CPU_CAP_S
+# CPU seconds and every LAMMPS run by `timeout`; one process at a time. MSFAM_TRIALS and
+# MSFAM_SECONDS (default 200, 60) bound each msfam row.
 set -euo pipefail
 MSFAM=${1:?usage: run_bench.sh MSFAM [trials6] [trials32] [cap_s]}
-T6=${2:-3}
-T32=${3:-1}
-CAP=${4:-600}
+T6=${2:-10}
+T32=${3:-3}
+CAP=${4:-60}
 HERE=$(cd "$(dirname "$0")" && pwd)
-command -v lmp >/dev/null || { echo "run_bench.sh: lmp not found (apt-get install -y lammps)" >&2; exit 2; }
+PY=/usr/bin/python3
+LIB=/usr/lib/x86_64-linux-gnu/liblammps.so.0
+[ -e "$LIB" ] || { echo "run_bench.sh: $LIB not found (apt-get install -y lammps python3-lammps)" >&2; exit 2; }
+"$PY" -c 'import lammps' 2>/dev/null || { echo "run_bench.sh: python3-lammps missing" >&2; exit 2; }
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-cp "$HERE/in.reference" "$WORK/"
-cd "$WORK"
-echo "{\"date\": \"$(date -u +%FT%TZ)\", \"load_average\": \"$(cut -d' ' -f1-3 /proc/loadavg)\", \"lammps\": \"$(lmp -h | head -2 | tail -1 | tr -d '\"')\"}"
-for spec in "6 $T6" "32 $T32"; do
-  set -- $spec
-  n=$1 t=$2
-  start=$(date +%s.%N)
-  rc=0
-  /usr/bin/time -o time.txt -f "%U %S" timeout "$CAP" lmp -in in.reference -var N "$n" -var seed 1 \
-      -var trials "$t" -log none -echo none -nocite > screen.txt 2>&1 || rc=$?
-  cpu=$(awk '{print $1 + $2}' time.txt | tail -1)
-  done_n=$(grep -c '^RESULT' screen.txt || true)
-  inwin=$(awk '/^RESULT/ && $4 > 1e-16 && $4 < 2e-16' screen.txt | wc -l)
-  mins=$(awk '/^RESULT/ {s += $5} END {print s + 0}' screen.txt)
-  per=$(python3 -c "print(($cpu) / max($inwin, 1))")
-  echo "{\"code\": \"lammps\", \"n\": $n, \"trials_asked\": $t, \"trials_done\": $done_n, \"in_window\": $inwin, \"minimizations\": $mins, \"cpu_seconds\": $cpu, \"cpu_seconds_per_packing\": $per, \"timed_out\": $([ $rc = 124 ] && echo true || echo false)}"
+# Debian ships liblammps.so.0 only (the unversioned name is in liblammps-dev), and the
+# Python module dlopens "liblammps.so".
+ln -s "$LIB" "$WORK/liblammps.so"
+export LD_LIBRARY_PATH="$WORK${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+OUT="$WORK/rows.jsonl"
+
+emit() { echo "$1" | tee -a "$OUT"; }
+msfam_rows() {
+  local tag=$1
+  "$MSFAM" bench protocols --n 6,32 --protocols reference,fast --trials "${MSFAM_TRIALS:-200}" --seconds "${MSFAM_SECONDS:-60}" --json \
+    | "$PY" -c "import json,sys; d=json.load(sys.stdin)
+for r in d['rows']:
+    r['code']='msfam'; r['pass']='$tag'
+    r['cpu_seconds_per_ms_packing']=r['cpu_seconds']/r['ms_packings'] if r['ms_packings'] else None
+    print(json.dumps(r))" | tee -a "$OUT"
+}
+
+emit "{\"date\": \"$(date -u +%FT%TZ)\", \"load_average\": \"$(cut -d' ' -f1-3 /proc/loadavg)\", \"host_cpus\": $(nproc), \"lammps\": \"$("$PY" -c 'import lammps; l=lammps.lammps(cmdargs=["-log","none","-screen","none"]); print(l.version())')\"}"
+msfam_rows before
+
+# LAMMPS settings (README.md): FIRE (tuned, the fastest found) and CG with the forcezero
+# line search (the published method; needs the tiny energy offset, README).
+declare -A SETTING=(
+  [fire]="--min-style fire --dt 0.05 --min-modify 'initialdelay no delaystep 2 dtgrow 1.2'"
+  [cg]="--min-style cg --line forcezero --energy-offset 1e-20"
+)
+for n in 6 32; do
+  t=$T6; [ "$n" = 32 ] && t=$T32
+  for s in fire cg; do
+    rc=0
+    eval timeout $(( t * CAP + 120 )) "$PY" "$HERE/lammps_jam.py" --n "$n" --trials "$t" --seed 1 \
+      --cpu-cap "$CAP" ${SETTING[$s]} > "$WORK/lmp_${s}_$n.jsonl" 2> "$WORK/lmp_${s}_$n.err" || rc=$?
+    if [ $rc -ne 0 ]; then
+      emit "{\"code\": \"lammps\", \"setting\": \"$s\", \"n\": $n, \"error\": \"exit $rc\", \"trials_done\": $(grep -c '\"trial\"' "$WORK/lmp_${s}_$n.jsonl" || true)}"
+    else
+      tail -1 "$WORK/lmp_${s}_$n.jsonl" | "$PY" -c "import json,sys; d=json.load(sys.stdin); d['setting']='$s'; print(json.dumps(d))" | tee -a "$OUT"
+    fi
+  done
 done
-"$MSFAM" bench protocols --n 6,32 --protocols reference,fast --trials 200 --seconds 60 --json
+msfam_rows after
+emit "{\"date_end\": \"$(date -u +%FT%TZ)\", \"load_average\": \"$(cut -d' ' -f1-3 /proc/loadavg)\"}"
+
+# ratios: LAMMPS CPU s per MS packing over msfam's (mean of the two msfam passes)
+"$PY" - "$OUT" <<'EOF'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+ms = {}
+for r in rows:
+    if r.get("code") == "msfam" and r.get("cpu_seconds_per_ms_packing"):
+        ms.setdefault((r["n"], r["protocol"]), []).append(r["cpu_seconds_per_ms_packing"])
+for r in rows:
+    if r.get("code") != "lammps" or not r.get("cpu_seconds_per_ms_packing"):
+        continue
+    for proto in ("reference", "fast"):
+        v = ms.get((r["n"], proto))
+        if v:
+            m = sum(v) / len(v)
+            print(json.dumps({"ratio": f"lammps {r['setting']} / msfam {proto}", "n": r["n"],
+                              "lammps_cpu_s_per_ms": r["cpu_seconds_per_ms_packing"],
+                              "msfam_cpu_s_per_ms": m,
+                              "msfam_passes": v,
+                              "ratio_value": r["cpu_seconds_per_ms_packing"] / m}))
+EOF
