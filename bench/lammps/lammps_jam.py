@@ -198,6 +198,7 @@ class Driver:
         self.a = a
         self.lmp = lammps(cmdargs=["-log", a.lammps_log, "-screen", "none", "-nocite"])
         self.sig = diameters(a.n)
+        self.disk_area = float(np.sum(np.pi * self.sig * self.sig / 4.0))
         self.tabdir = tempfile.mkdtemp(prefix="lammps_jam_")
         self.table = os.path.join(self.tabdir, "harmonic.table")
         if a.pair == "table":
@@ -269,12 +270,11 @@ class Driver:
         return float(np.max(np.hypot(f[:, 0], f[:, 1])))
 
     def energy(self):
-        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
-        return float(self.lmp.extract_compute("vpair", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR))
+        return self.lmp.extract_compute("vpair", 0, 0)  # LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
 
     def set_phi(self, phi):
-        L = side_for_phi(self.sig, phi)
-        self.cmd(f"change_box all x final 0 {L!r} y final 0 {L!r} remap units box")
+        L = math.sqrt(self.disk_area / phi)
+        self.lmp.command(f"change_box all x final 0 {L!r} y final 0 {L!r} remap units box")
         return L
 
     def trial(self, t):
@@ -285,15 +285,21 @@ class Driver:
         L = side_for_phi(self.sig, phi)
         self.setup(rng.uniform(0.0, L, size=(n, 2)), L)
         mins = iters = skipped = 0
+        # CPU inside LAMMPS's minimize and change_box commands (the rest: driver, setup)
+        in_minimize = in_change_box = 0.0
+        minimize = f"minimize {a.etol!r} {a.ftol!r} {a.maxiter} {10 * a.maxiter}"
+        step0 = self.lmp.extract_global("ntimestep")
         res = {"trial": t, "success": False}
         lo, hi = 1e-16, 2e-16
         while mins < a.max_minimizations:
-            if time.thread_time() - t0 > a.cpu_cap:
+            c1 = time.thread_time()
+            if c1 - t0 > a.cpu_cap:
                 res["failure"] = "cpu cap"
                 break
-            step0 = self.lmp.extract_global("ntimestep")
-            self.cmd(f"minimize {a.etol!r} {a.ftol!r} {a.maxiter} {10 * a.maxiter}")
-            it = self.lmp.extract_global("ntimestep") - step0
+            self.lmp.command(minimize)
+            in_minimize += time.thread_time() - c1
+            step1 = self.lmp.extract_global("ntimestep")
+            it, step0 = step1 - step0, step1
             mins += 1
             iters += it
             e = self.energy() / n
@@ -322,7 +328,9 @@ class Driver:
                     phi += dphi
                     skipped += 1
             phi += direction * dphi
+            c1 = time.thread_time()
             L = self.set_phi(phi)
+            in_change_box += time.thread_time() - c1
         else:
             res["failure"] = "max minimizations"
         cpu = time.thread_time() - t0  # the protocol only, not the checks below
@@ -334,7 +342,8 @@ class Driver:
         res.update(phi=phi, e_per_particle=e, max_force=self.max_force(), harmonic_e_per_particle=eh,
                    harmonic_in_window=bool(lo < eh < hi), minimizations=mins,
                    iterations=iters, skipped_steps=skipped,
-                   cpu_seconds=cpu)
+                   cpu_seconds=cpu, cpu_seconds_in_minimize=in_minimize,
+                   cpu_seconds_in_change_box=in_change_box)
         return res
 
 
@@ -360,6 +369,8 @@ def main(argv):
         "harmonic_in_window": sum(r["harmonic_in_window"] for r in ok),
         "mechanically_stable": sum(r["mechanically_stable"] for r in ok),
         "cpu_seconds_trials": cpu, "cpu_seconds_init": c_init,
+        "cpu_share_in_minimize": sum(r["cpu_seconds_in_minimize"] for r in rows) / cpu if cpu else None,
+        "cpu_share_in_change_box": sum(r["cpu_seconds_in_change_box"] for r in rows) / cpu if cpu else None,
         "cpu_seconds_per_packing": cpu / len(ok) if ok else None,
         "cpu_seconds_per_ms_packing": (cpu / sum(r["mechanically_stable"] for r in ok)
                                        if any(r["mechanically_stable"] for r in ok) else None),
