@@ -10,14 +10,17 @@
 //      §10.14): try φ_lo + Δφ; if that jams, return to the unjammed state at φ_lo and
 //      halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact network
 //      for the exact φ_J and place the packing in the target window by one small
-//      compression from the exact jamming point. Levenberg–Marquardt minimizations.
+//      compression from the exact jamming point. Levenberg–Marquardt minimizations on
+//      the Gauss–Newton matrix (MinimizeOptions::gauss_newton: the full Hessian of the
+//      floppy states of a compression is indefinite and made 65% of the factorisations
+//      fail).
 //      Step size and coverage (SPEC §10.14): which packing a compression ends in
 //      depends on the step all the way up, not only near the onset. At N = 6 steps of
 //      Δφ = 2e-2 from φ0 = 0.5 never reach 5 of the 26 classes at γ = 0.23 in 3e4
 //      trials (the reference protocol finds them in 2e3); 5e-3 finds those 26 but
 //      misses 3 of 29 at γ = 0.5; 1e-3 finds 29 at γ = 0.5 like the reference
-//      protocol. "fast" uses 1e-3 (≈1000 evaluations per trial at N = 6),
-//      "fast-coarse" 5e-3 (≈370; complete at γ = 0 and 0.23 only). bench/RESULTS.md.
+//      protocol. "fast" uses 1e-3 (≈640 evaluations per trial at N = 6),
+//      "fast-coarse" 5e-3 (≈280; complete at γ = 0 and 0.23 only). bench/RESULTS.md.
 #include <cstdint>
 #include <string>
 #include <vector>
