@@ -4,7 +4,9 @@
 # Needs the Debian packages `lammps` and `python3-lammps` (bench-only, so not in
 # tools/install-deps.sh): apt-get install -y lammps python3-lammps.
 #
-# usage: bench/lammps/run_bench.sh MSFAM [TRIALS_N6] [TRIALS_N32] [CPU_CAP_S] > out.jsonl
+# usage: bench/lammps/run_bench.sh MSFAM [TRIALS_N6] [TRIALS_N32] [CPU_CAP_S]
+#            [CG_TRIALS_N6] [CG_TRIALS_N32] [CG_CPU_CAP_S] > out.jsonl
+# (the cg setting has its own, smaller counts and cap: some of its trials creep, README)
 # Prints one JSON object per line: a header (date, load, LAMMPS version), msfam's
 # `bench protocols` (thread CPU per MS packing), per LAMMPS setting and N one summary of
 # lammps_jam.py (thread CPU per packing that reached 1e-16 < V/N < 2e-16 at a
@@ -17,6 +19,9 @@ MSFAM=${1:?usage: run_bench.sh MSFAM [trials6] [trials32] [cap_s]}
 T6=${2:-10}
 T32=${3:-3}
 CAP=${4:-60}
+CG6=${5:-10}
+CG32=${6:-3}
+CGCAP=${7:-10}
 HERE=$(cd "$(dirname "$0")" && pwd)
 PY=/usr/bin/python3
 LIB=/usr/lib/x86_64-linux-gnu/liblammps.so.0
@@ -51,11 +56,12 @@ declare -A SETTING=(
   [cg]="--min-style cg --line forcezero --energy-offset 1e-20"
 )
 for n in 6 32; do
-  t=$T6; [ "$n" = 32 ] && t=$T32
   for s in fire cg; do
+    if [ $s = fire ]; then t=$T6; [ "$n" = 32 ] && t=$T32; cap=$CAP
+    else t=$CG6; [ "$n" = 32 ] && t=$CG32; cap=$CGCAP; fi
     rc=0
-    eval timeout $(( t * CAP + 120 )) "$PY" "$HERE/lammps_jam.py" --n "$n" --trials "$t" --seed 1 \
-      --cpu-cap "$CAP" ${SETTING[$s]} > "$WORK/lmp_${s}_$n.jsonl" 2> "$WORK/lmp_${s}_$n.err" || rc=$?
+    eval timeout $(( t * cap + 120 )) "$PY" "$HERE/lammps_jam.py" --n "$n" --trials "$t" --seed 1 \
+      --cpu-cap "$cap" ${SETTING[$s]} > "$WORK/lmp_${s}_$n.jsonl" 2> "$WORK/lmp_${s}_$n.err" || rc=$?
     if [ $rc -ne 0 ]; then
       emit "{\"code\": \"lammps\", \"setting\": \"$s\", \"n\": $n, \"error\": \"exit $rc\", \"trials_done\": $(grep -c '\"trial\"' "$WORK/lmp_${s}_$n.jsonl" || true)}"
     else
