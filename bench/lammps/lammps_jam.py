@@ -249,6 +249,12 @@ class Driver:
             self.cmd("fix eoff all external pf/array 1")
             self.cmd("fix_modify eoff energy yes")
             self.lmp.fix_external_set_energy_global("eoff", a.energy_offset)
+            # pf/array adds its per-atom force array every step; it is not zeroed on
+            # creation (uninitialised memory pushed the disks around: runs differed)
+            fext = self.lmp.fix_external_get_force("eoff")
+            for i in range(n):
+                for k in range(3):
+                    fext[i][k] = 0.0
         # V = the pair energy alone (compute pair), without the offset
         self.cmd(f"compute vpair all pair {a.pair}")
         self.cmd("thermo_style custom step pe c_vpair")

@@ -6,7 +6,7 @@
 #
 # usage: bench/lammps/run_bench.sh MSFAM [TRIALS_N6] [TRIALS_N32] [CPU_CAP_S]
 #            [CG_TRIALS_N6] [CG_TRIALS_N32] [CG_CPU_CAP_S] > out.jsonl
-# (the cg setting has its own, smaller counts and cap: some of its trials creep, README)
+# (the cg setting can have its own counts and cap; by default the same as fire)
 # Prints one JSON object per line: a header (date, load, LAMMPS version), msfam's
 # `bench protocols` (thread CPU per MS packing), per LAMMPS setting and N one summary of
 # lammps_jam.py (thread CPU per packing that reached 1e-16 < V/N < 2e-16 at a
@@ -19,9 +19,9 @@ MSFAM=${1:?usage: run_bench.sh MSFAM [trials6] [trials32] [cap_s]}
 T6=${2:-10}
 T32=${3:-3}
 CAP=${4:-60}
-CG6=${5:-10}
-CG32=${6:-3}
-CGCAP=${7:-10}
+CG6=${5:-$T6}
+CG32=${6:-$T32}
+CGCAP=${7:-$CAP}
 HERE=$(cd "$(dirname "$0")" && pwd)
 PY=/usr/bin/python3
 LIB=/usr/lib/x86_64-linux-gnu/liblammps.so.0
