@@ -100,6 +100,8 @@ std::vector<int> Catalog::finalize() {
   for (auto& st : states_) {
     st.nearest_class = std::numeric_limits<double>::infinity();
     st.uncertain = st.fingerprint_spread > opt_.fingerprint_tolerance / f;
+    const Eigen::VectorXd& fp = st.packing.fingerprint;
+    if (fp.size() > 2 && fp[2] < f * opt_.ms_threshold * fp.maxCoeff()) st.uncertain = true;
   }
   for (std::size_t a = 0; a < classes_.size(); ++a) {
     const Packing& pa = states_[static_cast<std::size_t>(classes_[a].states.front())].packing;

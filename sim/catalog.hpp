@@ -26,7 +26,11 @@
 //  * the packings merged into it spread by more than fingerprint_tolerance /
 //    uncertain_factor (fingerprint_spread: the largest max_k |Δλ_k|/λ_max of a merged
 //    packing from the stored one, over the packings added in this run — a class about to
-//    split at a tighter tolerance).
+//    split at a tighter tolerance), or
+//  * its softest mode is within uncertain_factor of the MS threshold: fingerprint[2] /
+//    fingerprint.max() < uncertain_factor · ms_threshold (the stiffness eigenvalues at
+//    the jamming point, ascending, the two translation modes first) — whether it is MS
+//    at all hangs on that threshold (SPEC §10.3).
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +44,7 @@ struct CatalogOptions {
   double fingerprint_tolerance = 1e-8;  ///< max |Δλ_k| / λ_max for the same class
   double position_tolerance = 1e-7;     ///< per-disk distance for the same state (σ_s)
   double uncertain_factor = 10;         ///< margin below which a classification is flagged
+  double ms_threshold = AnalysisOptions{}.ms_threshold;  ///< of the MS test the packings passed
 };
 
 struct CatalogState {

@@ -11,7 +11,9 @@ namespace msfam::sim {
 
 EnumerationResult enumerate(const EnumerationOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  EnumerationResult out{Catalog(opt.catalog), {}, 0, 0, false};
+  CatalogOptions catalog_options = opt.catalog;
+  catalog_options.ms_threshold = opt.analysis.ms_threshold;  // flag packings near it
+  EnumerationResult out{Catalog(catalog_options), {}, 0, 0, false};
   const Potential pot(Disks::bidisperse(opt.n), PairLaw{opt.alpha});
   const std::int64_t total = std::max<std::int64_t>(0, opt.trial_end - opt.trial_begin);
   out.trials.reserve(static_cast<std::size_t>(total));

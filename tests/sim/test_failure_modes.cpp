@@ -464,3 +464,46 @@ TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
 
 }  // namespace
 }  // namespace msfam::sim
+
+// A packing whose softest mode lies within uncertain_factor (10) of the MS threshold is MS
+// only by a margin the threshold decides (SPEC §10.3): the catalog flags it `uncertain`
+// rather than counting it silently. With the default threshold 1e-10 no N = 6 packing at
+// γ = 1/2 is near it (softest ratio ≥ ~1e-6); raising the threshold to a third of the
+// softest ratio found keeps every packing MS but must flag exactly those whose softest
+// mode is below 10× the new threshold.
+namespace msfam::sim {
+
+TEST(FailureModes, SoftestModeNearTheMSThresholdIsFlaggedUncertain) {
+  EnumerationOptions o;
+  o.n = 6;
+  o.gamma = 0.5;
+  o.trial_end = 300;
+  o.seed = 3;
+  o.threads = 2;
+  o.protocol = ProtocolOptions::named("fast");
+  const EnumerationResult base = enumerate(o);
+  ASSERT_GT(base.catalog.states().size(), 5u);
+  auto softest = [](const CatalogState& s) {
+    const Eigen::VectorXd& fp = s.packing.fingerprint;
+    return fp[2] / fp.maxCoeff();
+  };
+  double r_min = 1;
+  for (const CatalogState& s : base.catalog.states()) {
+    EXPECT_FALSE(s.uncertain) << "softest " << softest(s) << ", nearest class " << s.nearest_class;
+    r_min = std::min(r_min, softest(s));
+  }
+  ASSERT_GT(r_min, 1e-8);
+  o.analysis.ms_threshold = r_min / 3;
+  const EnumerationResult raised = enumerate(o);
+  ASSERT_EQ(raised.catalog.states().size(), base.catalog.states().size());  // all still MS
+  int flagged = 0;
+  for (const CatalogState& s : raised.catalog.states()) {
+    const bool near = softest(s) < 10 * o.analysis.ms_threshold;
+    EXPECT_EQ(s.uncertain, near) << "softest " << softest(s) << " threshold " << o.analysis.ms_threshold;
+    flagged += s.uncertain ? 1 : 0;
+  }
+  EXPECT_GE(flagged, 1);
+  EXPECT_EQ(raised.catalog.uncertain(), flagged);
+}
+
+}  // namespace msfam::sim

@@ -187,6 +187,7 @@ CatalogRun read_catalog(const std::string& path) {
   copt.phi_tolerance = run.parameters.at("phi_tolerance").get<double>();
   copt.fingerprint_tolerance = run.parameters.at("fingerprint_tolerance").get<double>();
   copt.position_tolerance = run.parameters.at("position_tolerance").get<double>();
+  copt.ms_threshold = run.parameters.value("ms_threshold", copt.ms_threshold);
   const int n = run.n;
   const auto pos = in.read_double("/packings/positions");
   const auto pos_j = in.read_double("/packings/positions_jamming");
