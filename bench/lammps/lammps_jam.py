@@ -12,13 +12,15 @@ One LAMMPS instance (serial, one process) runs every trial:
   2. `minimize` with LAMMPS's minimizer (min_style, line search, stop tolerances below);
   3. V/N > 2e-16: decompress, V/N < 1e-16: compress by Δφ (cell and positions scaled,
      `change_box ... remap`), Δφ = 1e-4 halved at each change of direction;
-  4. stop when 1e-16 < V/N < 2e-16 after a minimization that did not hit maxiter.
-Compression steps that create no overlap are skipped exactly as msfam's reference
-protocol skips them (SPEC §10.8, sim/jamming.cpp skip_free_steps): from a state with
-V = 0 the first pair touches at φ ρ², ρ = min r_ij/σ_ij; every grid step below that is
-taken without a minimization (`--no-skip` minimizes at every step).
+  4. stop when 1e-16 < V/N < 2e-16 after a minimization that met the force criterion
+     (max per-atom |F| <= ftol) and did not hit maxiter.
+With --skip-free-steps, compression steps that create no overlap are skipped as msfam's
+reference protocol skips them (SPEC §10.8, sim/jamming.cpp skip_free_steps): from a state
+with V = 0 the first pair touches at φ ρ², ρ = min r_ij/σ_ij, and every grid step below
+that is taken without a minimization. Off by default: the numpy check costs more than
+it saves, because the minimizers leave relieved contacts just touching (README).
 
-V/N is LAMMPS's own potential energy (compute pe) per particle; every stop is checked
+V/N is LAMMPS's own pair energy (compute pair) per particle; every stop is checked
 again with the exact harmonic energy V = Σ ½(1 − r/σ_ij)² recomputed from LAMMPS's
 positions in numpy (`harmonic_e_per_particle`, over all periodic images), and only
 trials whose LAMMPS energy reached the window count as packings.
