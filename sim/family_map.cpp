@@ -51,6 +51,7 @@ std::vector<GridStrain> enumerate_grid(const FamilyMapOptions& opt) {
     eo.seed = opt.seed + 1000003ULL * static_cast<std::uint64_t>(s);
     eo.trial_begin = 0;
     eo.trial_end = opt.trials;
+    eo.until_complete = opt.until_complete;
     eo.threads = opt.threads;
     eo.protocol = opt.enumeration_protocol;
     eo.catalog = opt.catalog;
@@ -66,7 +67,8 @@ std::vector<GridStrain> enumerate_grid(const FamilyMapOptions& opt) {
     }
     if (opt.log)
       opt.log("enumerated gamma = " + std::to_string(g.gamma) + ": " + std::to_string(g.classes) +
-              " classes, " + std::to_string(g.states.size()) + " states");
+              " classes, " + std::to_string(g.states.size()) + " states in " +
+              std::to_string(r.trials.size()) + " trials" + (r.complete ? " (complete)" : ""));
     grid.push_back(std::move(g));
   }
   return grid;

@@ -47,7 +47,11 @@ struct FamilyMapOptions {
   double alpha = 2.0;
   double gamma_min = 0.0, gamma_max = 0.5;
   double dgamma = 0.01;            ///< seed grid spacing Δγ
-  std::int64_t trials = 2000;      ///< enumeration trials per grid strain
+  std::int64_t trials = 2000;      ///< enumeration trials per grid strain (the cap with until_complete)
+  /// > 0: each grid enumeration stops once the Good–Turing unseen mass of its states is
+  /// below this (EnumerationOptions::until_complete). The map's completeness rests on the
+  /// grid enumerations: a family entered by no traced family's end is found only by a seed.
+  double until_complete = 0;
   std::uint64_t seed = 1;
   int threads = 1;
   ProtocolOptions enumeration_protocol = ProtocolOptions::named("fast");

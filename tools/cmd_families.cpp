@@ -22,6 +22,7 @@ struct FamiliesArgs {
   std::string gamma_range = "0:0.5";
   double dgamma = 0.01;
   std::int64_t trials = 2000;
+  double until_complete = 0;
   std::uint64_t seed = 1;
   int threads = 0;
   std::string method = "exact";
@@ -88,6 +89,7 @@ void run_families(const FamiliesArgs& a) {
   const auto [g0, g1] = parse_range(a.gamma_range);
   if (!(a.dgamma > 0) || a.dgamma > g1 - g0) throw UsageError("--dgamma must be in (0, range length]");
   if (a.trials < 1) throw UsageError("--trials must be >= 1");
+  if (!(a.until_complete >= 0 && a.until_complete < 1)) throw UsageError("--until-complete must be in [0, 1)");
   if (!(a.step > 0 && a.step <= 0.1)) throw UsageError("--step must be in (0, 0.1]");
   if (a.method != "exact" && a.method != "grid" && a.method != "both")
     throw UsageError("--method must be exact, grid or both, got '" + a.method + "'");
@@ -105,6 +107,7 @@ void run_families(const FamiliesArgs& a) {
   opt.gamma_max = g1;
   opt.dgamma = a.dgamma;
   opt.trials = a.trials;
+  opt.until_complete = a.until_complete;
   opt.seed = a.seed;
   opt.threads = cli::resolve_threads(a.threads);
   opt.family.step = a.step;
@@ -169,7 +172,7 @@ void run_families(const FamiliesArgs& a) {
 
   io::H5Writer out(a.output);
   nlohmann::json params = {{"n", a.n},         {"gamma_min", g0},      {"gamma_max", g1},
-                           {"dgamma", a.dgamma}, {"trials", a.trials},   {"seed", a.seed},
+                           {"dgamma", a.dgamma}, {"trials", a.trials}, {"until_complete", a.until_complete}, {"seed", a.seed},
                            {"method", a.method}, {"step", a.step},       {"locate_tolerance", opt.family.locate_tolerance},
                            {"past", opt.family.past}, {"near_gap", opt.family.near_gap},
                            {"contact_tolerance", opt.family.contact_tolerance},
@@ -377,7 +380,10 @@ void setup_families(CLI::App& app) {
   app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
   app.add_option("--gamma-range", a->gamma_range, "strain range A:B")->default_val("0:0.5");
   app.add_option("--dgamma", a->dgamma, "seed grid spacing")->default_val(0.01);
-  app.add_option("--trials", a->trials, "enumeration trials per grid strain")->default_val(2000);
+  app.add_option("--trials", a->trials, "enumeration trials per grid strain (with --until-complete: the cap)")->default_val(2000);
+  app.add_option("--until-complete", a->until_complete,
+                 "stop each grid enumeration when its Good-Turing unseen mass over states is below EPS (0: off)")
+      ->default_val(0.0);
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   cli::add_threads_option(app, a->threads);
   app.add_option("--method", a->method, "exact | grid | both (grid: also the published construction)")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Command-line behaviour of `msfam enumerate`/`merge`: usage errors exit 2 with one line
+# Command-line behaviour of `msfam enumerate`/`merge` (and `families`' input checks): usage errors exit 2 with one line
 # on stderr and leave no output file; a killed run leaves no half-written file.
 set -u
 msfam="$1"
@@ -15,6 +15,9 @@ expect_usage_error "unknown option"   enumerate --n 6 --bogus 1 -o "$dir/a.h5"
 expect_usage_error "unwritable dir"   enumerate --n 6 --trials 10 -o /nonexistent/dir/a.h5
 expect_usage_error "bad trial range"  enumerate --n 6 --trials 10 --trial-range 5-3 -o "$dir/a.h5"
 expect_usage_error "merge non-catalog" merge "$dir/missing.h5" -o "$dir/m.h5"
+expect_usage_error "families odd N"   families --n 5 -o "$dir/a.h5"
+expect_usage_error "families bad EPS" families --n 4 --until-complete 2 -o "$dir/a.h5"
+expect_usage_error "families unwritable" families --n 4 -o /nonexistent/dir/a.h5
 if ls "$dir"/a.h5* >/dev/null 2>&1; then echo "FAIL: usage errors left files"; fail=1; fi
 
 # A killed run leaves nothing under the output name (and no temporary file).
