@@ -13,6 +13,7 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"force_tolerance", p.minimize.force_tolerance},
           {"force_floor", p.minimize.force_floor},
           {"max_step", p.minimize.max_step},
+          {"lm_gauss_newton", p.minimize.gauss_newton},
           {"max_iterations", p.minimize.max_iterations}};
 }
 
