@@ -23,6 +23,7 @@ set(MSFAM_COMMAND_SOURCES
   cmd_transitions.cpp
   cmd_shear.cpp
   cmd_families.cpp
+  cmd_family_graph.cpp
 
 )
 add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})
