@@ -8,14 +8,15 @@
 // interpolant of its samples (φ_J and dφ_J/dγ every ≤ 1e-3 in γ, so the interpolation error
 // is ~1e-12, far below the ≥ 1e-5 that separates distinct families at one strain away
 // from the symmetric strains). Events outside the map's strain range, and events matched
-// by no family or by several (mirror images share φ_J at γ = 0 and 1/2), are counted and
-// left out. graph::FamilyGraph then gives the edges with their counts and, per family,
+// by no family or by several that the states' canonical network keys (/steps/network_key,
+// the same hash as /families/key_hash) do not tell apart, are counted and left out. graph::FamilyGraph then gives the edges with their counts and, per family,
 // the distinct trajectories that jump onto it per unit family length, set against its
 // mean φ_J (SPEC §6), with their Pearson correlation. Serial and deterministic.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <map>
 
 #include <fmt/core.h>
 #include <unistd.h>
@@ -39,6 +40,7 @@ struct FamilyCurves {
   std::vector<std::int64_t> offset;   // samples of family k: [offset[k], offset[k+1])
   std::vector<double> gamma, phi, dphi;
   std::vector<double> begin, end;
+  std::vector<std::int64_t> key;      // canonical network key hash (bits), as in /steps/network_key
 };
 
 /// φ_J of family k at strain g by cubic Hermite interpolation; NaN outside its interval.
@@ -58,16 +60,24 @@ double phi_at(const FamilyCurves& c, std::size_t k, double g) {
 }
 
 /// The one family whose φ_J at g is within tol of phi: its index, −1 if none, −2 if several.
-std::int64_t match(const FamilyCurves& c, double g, double phi, double tol) {
-  std::int64_t found = -1;
+/// Several (mirror images share φ_J at γ = 0 and 1/2) are told apart by the canonical
+/// network key of the state, when it is known (has_key) and leaves exactly one.
+std::int64_t match(const FamilyCurves& c, double g, double phi, double tol, bool has_key, std::int64_t key) {
+  std::vector<std::int64_t> found;
   for (std::size_t k = 0; k + 1 < c.offset.size(); ++k) {
     if (g < c.begin[k] - 1e-12 || g > c.end[k] + 1e-12) continue;
-    if (std::abs(phi_at(c, k, g) - phi) <= tol) {
-      if (found >= 0) return -2;
-      found = static_cast<std::int64_t>(k);
-    }
+    if (std::abs(phi_at(c, k, g) - phi) <= tol) found.push_back(static_cast<std::int64_t>(k));
   }
-  return found;
+  if (found.empty()) return -1;
+  if (found.size() == 1) return found.front();
+  if (!has_key) return -2;
+  std::int64_t by_key = -1;
+  for (const std::int64_t k : found)
+    if (c.key[static_cast<std::size_t>(k)] == key) {
+      if (by_key >= 0) return -2;
+      by_key = k;
+    }
+  return by_key >= 0 ? by_key : -2;
 }
 
 void note(const std::string& what) {
@@ -97,6 +107,7 @@ void run(const Options& opt) {
     c.dphi = in.read_double("/families/samples/dphi_dgamma").data;
     c.begin = in.read_double("/families/gamma_begin").data;
     c.end = in.read_double("/families/gamma_end").data;
+    c.key = in.read_int("/families/key_hash").data;
     const auto mean_phi = in.read_double("/families/mean_phi_j").data;
     for (std::size_t k = 0; k < c.begin.size(); ++k) families.push_back({c.begin[k], c.end[k], mean_phi[k]});
     map_lo = in.attr_double("/", "stat_gamma_min");
@@ -111,6 +122,23 @@ void run(const Options& opt) {
                msb = in.read_int("/events/ms_before").data, msa = in.read_int("/events/ms_after").data;
     const auto lo = in.read_double("/events/gamma_lo").data, hi = in.read_double("/events/gamma_hi").data,
                pb = in.read_double("/events/phi_before").data, pa = in.read_double("/events/phi_after").data;
+    const auto ev_step = in.read_int("/events/step").data;
+    // Network key at the end of each step of each trajectory: the key before an event is
+    // that of the step before, the key after it that of its own step — unless the step
+    // holds several events, whose intermediate networks are not stored (then unknown).
+    std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> step_key, events_in_step;
+    {
+      const auto s_tr = in.read_int("/steps/trajectory").data, s_step = in.read_int("/steps/step").data,
+                 s_key = in.read_int("/steps/network_key").data;
+      for (std::size_t k = 0; k < s_tr.size(); ++k) step_key[{s_tr[k], s_step[k]}] = s_key[k];
+      for (std::size_t k = 0; k < tr.size(); ++k) ++events_in_step[{tr[k], ev_step[k]}];
+    }
+    auto key_at = [&](std::int64_t t, std::int64_t step, std::int64_t& key) {
+      const auto it = step_key.find({t, step});
+      if (it == step_key.end()) return false;
+      key = it->second;
+      return true;
+    };
     for (std::size_t k = 0; k < tr.size(); ++k) {
       ++events;
       if (lo[k] < map_lo - 1e-12 || hi[k] > map_hi + 1e-12) {
@@ -121,7 +149,12 @@ void run(const Options& opt) {
         ++not_ms;
         continue;
       }
-      const std::int64_t from = match(c, lo[k], pb[k], opt.tolerance), to = match(c, hi[k], pa[k], opt.tolerance);
+      const bool single = events_in_step[{tr[k], ev_step[k]}] == 1;
+      std::int64_t key_before = 0, key_after = 0;
+      const bool has_before = single && key_at(tr[k], ev_step[k] - 1, key_before);
+      const bool has_after = single && key_at(tr[k], ev_step[k], key_after);
+      const std::int64_t from = match(c, lo[k], pb[k], opt.tolerance, has_before, key_before),
+                         to = match(c, hi[k], pa[k], opt.tolerance, has_after, key_after);
       if (from == -2 || to == -2) {
         ++ambiguous;
         continue;
