@@ -147,21 +147,19 @@ bool continue_backbone(const Potential& pot, const Backbone& b, const Cell& cell
   const JammingPoint jp = solve_jamming_point(pot.disks(), cell, x, b);
   if (phi_j) *phi_j = jp.phi_j;
   if (!jp.converged || !jp.forces_positive) return false;
-  // The solve moves the backbone; rattlers kept their affinely shifted positions, where
-  // at N = 20 they overlap a neighbour in 83% of the placements that failed (0.3 strain
-  // units from an N = 20 packing: 376 of 1,715 continuations failed to place, 289 of the
-  // first 350 with a rattler overlapping at φ_J), and each such failure sent the step to
-  // the protocol, which found the old network again (an unrefined event). Move them
-  // inside their cages first; a closed cage is a real change (the rattler joins).
-  Vec x_jam = jp.x;
-  if (!relax_rattlers(pot.disks(), jp.cell, x_jam, b)) return false;
+  // Not done here (tried and reverted, bench/RESULTS.md "## shear", N = 20): relaxing the
+  // rattlers into their cages before the window placement. At N = 20, 83% of the failed
+  // placements had a rattler overlapping at φ_J, and relaxing them made 0.3 strain units
+  // 2× cheaper with more refined events; but on the N = 10 map it changed 18 of 5,288
+  // destinations and produced 216 jumps that lower φ_J (0 without it), so it hides
+  // events instead of resolving them.
   const int n = pot.n();
   PackingObjective f(pot, jp.cell);
   const double target = std::sqrt(opt.protocol.window_lo * opt.protocol.window_hi);
   const double alpha = pot.law().alpha;
   double kappa = 2.0 * std::pow(target * alpha, 1.0 / alpha);
   for (int attempt = 0; attempt < 4; ++attempt) {
-    Vec xw = x_jam;
+    Vec xw = jp.x;
     Cell cw = jp.cell;
     rescale(pot.disks(), cw, xw, jp.phi_j * (1.0 + kappa));
     f.set_cell(cw);
