@@ -1,8 +1,5 @@
 #include "sim/stability.hpp"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Eigenvalues>
 
 namespace msfam::sim {
@@ -107,32 +104,5 @@ StabilityReport check_stability(const Mat& dynamical, int backbone_size, double 
                           most_negative > -cut;
   return r;
 }
-
-bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
-  const int n = d.n();
-  for (int it = 0; it < 2000; ++it) {
-    double worst = 0;
-    for (int i = 0; i < n; ++i) {
-      if (!b.rattler[static_cast<std::size_t>(i)]) continue;
-      double gx = 0, gy = 0;
-      for (int j = 0; j < n; ++j) {
-        if (j == i) continue;
-        const double s = d.sigma(i, j);
-        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
-                            [&](double vx, double vy, double r2, int, int) {
-                              const double r = std::max(std::sqrt(r2), 1e-12), ov = s - r;
-                              worst = std::max(worst, ov);
-                              gx += ov * vx / r;
-                              gy += ov * vy / r;
-                            });
-      }
-      x[2 * i] -= 0.5 * gx;
-      x[2 * i + 1] -= 0.5 * gy;
-    }
-    if (worst < 1e-12) return true;
-  }
-  return false;
-}
-
 
 }  // namespace msfam::sim

@@ -21,13 +21,6 @@ struct Backbone {
 
 Backbone find_backbone(const std::vector<Contact>& contacts, int n);
 
-/// Rattlers ride along affinely when a backbone is continued (family tracing, shear
-/// continuation); where that makes one overlap, move it inside its cage with the
-/// backbone frozen: x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij, the gradient step of the
-/// harmonic overlap energy, until no overlap is left (1e-12 σ_s). False if its cage has
-/// closed (overlap remains after 2000 steps).
-bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b);
-
 /// Dynamical matrix (Hessian) of the backbone, 2N'×2N', at positions x (SPEC §3):
 /// off-diagonal blocks M_ij = −(t/r)(I − n̂n̂ᵀ) − c n̂n̂ᵀ, diagonal M_ii = −Σ_j M_ij.
 Mat dynamical_matrix(const Potential& pot, const Backbone& b);

@@ -80,11 +80,6 @@ std::int64_t match(const FamilyCurves& c, double g, double phi, double tol, bool
   return by_key >= 0 ? by_key : -2;
 }
 
-void note(const std::string& what) {
-  static const bool tty = ::isatty(STDERR_FILENO) != 0;
-  if (tty) std::cerr << "family-graph: " << what << "\n";
-}
-
 void run(const Options& opt) {
   namespace g = msfam::graph;
   using msfam::cli::UsageError;
@@ -215,7 +210,7 @@ void run(const Options& opt) {
     out.write("/edges/kinks", e_kinks);
     out.attr("/", "pearson_inflow_phi", r);
     out.commit();
-    note("wrote " + opt.output);
+    msfam::cli::note("family-graph", "wrote " + opt.output);
   }
   nlohmann::json j = {{"families", graph.families()},  {"events", events},          {"placed", placed},
                       {"out_of_range", out_of_range},  {"not_ms", not_ms},          {"unmatched", unmatched},

@@ -9,8 +9,6 @@
 // --threads is accepted for uniformity with the other stages.
 #include <iostream>
 
-#include <unistd.h>
-
 #include "graph/orbit_report.hpp"
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
@@ -26,13 +24,6 @@ struct Options {
   std::int64_t contraction_strain = -1;
   int threads = 0;
 };
-
-// Progress notes go to stderr, and only when it is a terminal (like cli::Progress), so a
-// failing run prints exactly its one-line error.
-void note(const std::string& what) {
-  static const bool tty = ::isatty(STDERR_FILENO) != 0;
-  if (tty) std::cerr << "orbits: " << what << "\n";
-}
 
 void run(const Options& opt) {
   namespace g = msfam::graph;
@@ -51,9 +42,9 @@ void run(const Options& opt) {
   ro.contraction_max_strain = opt.contraction_strain;
 
   const double t0 = msfam::cli::now_seconds();
-  note("reading " + opt.map);
+  msfam::cli::note("orbits", "reading " + opt.map);
   const g::TransitionMap map = g::read_transition_map(opt.map);
-  note("analysing " + std::to_string(map.states()) + " states");
+  msfam::cli::note("orbits", "analysing " + std::to_string(map.states()) + " states");
   const g::OrbitReport report = g::make_orbit_report(map, ro);
 
   if (!opt.output.empty()) {
@@ -64,13 +55,13 @@ void run(const Options& opt) {
                                   {"contraction_strain", opt.contraction_strain}});
     g::write_report(out, report);
     out.commit();
-    note("wrote " + opt.output);
+    msfam::cli::note("orbits", "wrote " + opt.output);
   }
   if (opt.json)
     msfam::cli::print_json(g::report_json(report));
   else
     std::cout << g::report_table(report);
-  note("done in " + std::to_string(msfam::cli::now_seconds() - t0) + " s");
+  msfam::cli::note("orbits", "done in " + std::to_string(msfam::cli::now_seconds() - t0) + " s");
 }
 
 void setup(CLI::App& sub) {

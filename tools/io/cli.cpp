@@ -127,4 +127,9 @@ void Progress::finish() {
   std::fprintf(stderr, "\n");
 }
 
+void note(const std::string& stage, const std::string& what) {
+  static const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (tty) std::cerr << stage << ": " << what << "\n";
+}
+
 }  // namespace msfam::cli

@@ -86,4 +86,8 @@ double thread_cpu_seconds();
 /// CPU seconds used by the whole process, all threads summed (CLOCK_PROCESS_CPUTIME_ID).
 double process_cpu_seconds();
 
+/// A progress note "STAGE: WHAT" on stderr, only when stderr is a terminal (like Progress),
+/// so that a failing run prints exactly its one-line error.
+void note(const std::string& stage, const std::string& what);
+
 }  // namespace msfam::cli
