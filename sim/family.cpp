@@ -165,6 +165,8 @@ Vec most_positive_forces(const Mat& J, const Vec& f0) {
   return best_s > f0.minCoeff() ? best : f0;
 }
 
+bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b);
+
 struct Probe {
   bool valid = false;
   EndCause cause = EndCause::NoSolution;
@@ -330,6 +332,36 @@ double nonaffine(const Cell& ca, const Vec& xa, const Cell& cb, const Vec& xb,
     best = std::max(best, std::hypot(cb.L * (u + cb.gamma * v), cb.L * v));
   }
   return best;
+}
+
+// Rattlers ride along affinely; where that makes one overlap, move it inside its cage
+// (backbone frozen): x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij, the gradient step of the
+// harmonic overlap energy, until no overlap is left (1e-12 σ_s). False if its cage has
+// closed (overlap remains after 2000 steps).
+bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
+  const int n = d.n();
+  for (int it = 0; it < 2000; ++it) {
+    double worst = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!b.rattler[static_cast<std::size_t>(i)]) continue;
+      double gx = 0, gy = 0;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double s = d.sigma(i, j);
+        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                            [&](double vx, double vy, double r2, int, int) {
+                              const double r = std::max(std::sqrt(r2), 1e-12), ov = s - r;
+                              worst = std::max(worst, ov);
+                              gx += ov * vx / r;
+                              gy += ov * vy / r;
+                            });
+      }
+      x[2 * i] -= 0.5 * gx;
+      x[2 * i + 1] -= 0.5 * gy;
+    }
+    if (worst < 1e-12) return true;
+  }
+  return false;
 }
 
 // True iff no rattler of b overlaps any other particle (r ≥ σ − 1e-9).
