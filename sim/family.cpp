@@ -334,10 +334,91 @@ double nonaffine(const Cell& ca, const Vec& xa, const Cell& cb, const Vec& xb,
   return best;
 }
 
+// Largest clearance of rattler i anywhere in the cell, the other particles held fixed:
+//   s* = max_p c(p),   c(p) = min over particles j ≠ i and images of |p − c_j| − σ_ij,
+// c_j = x_j + m·a1 + n·a2. c has no interior maximum along one or two active circles, so
+// s* is attained where three exclusion circles |p − c_k| = σ_k + s meet (a vertex of the
+// additively weighted Voronoi diagram): subtracting the equation of circle 1 from those of
+// circles 2, 3 gives p = u + w·s (linear), then |p − c_1| = σ_1 + s is a quadratic in s.
+// Every triple of circles within reach of the cell around x_i is tried, and a vertex
+// counts only if no circle is nearer than s. Returns s* (−∞ if no vertex) and its p.
+double largest_clearance(const Disks& d, const Cell& cell, const Vec& x, int i, double& px, double& py) {
+  const int n = d.n();
+  const auto ii = static_cast<Eigen::Index>(i);
+  const double x0 = x[2 * ii], y0 = x[2 * ii + 1];
+  // points of the cell centred on x_i are within ρ = |a1 + a2|/2 ≤ ~0.81 L of it (γ ≤ 1/2);
+  // a vertex with clearance s uses circles within ρ + σ + s
+  const double rho = 0.5 * cell.L * std::hypot(1.0 + std::abs(cell.gamma), 1.0);
+  double smax = 0;
+  for (double v : d.diameter) smax = std::max(smax, v);
+  const double reach = rho + smax + 0.5;
+  struct Circle {
+    double cx, cy, r;
+  };
+  std::vector<Circle> cs;
+  for (int j = 0; j < n; ++j) {
+    if (j == i) continue;
+    const double s = d.sigma(i, j);
+    const auto jj = static_cast<Eigen::Index>(j);
+    cell.for_each_image(x[2 * jj] - x0, x[2 * jj + 1] - y0, reach,
+                        [&](double vx, double vy, double, int, int) { cs.push_back({vx, vy, s}); });
+  }
+  double best = -std::numeric_limits<double>::infinity();
+  const std::size_t m = cs.size();
+  auto clearance = [&](double qx, double qy) {
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& k : cs) c = std::min(c, std::hypot(qx - k.cx, qy - k.cy) - k.r);
+    return c;
+  };
+  for (std::size_t a = 0; a < m; ++a)
+    for (std::size_t b = a + 1; b < m; ++b)
+      for (std::size_t c = b + 1; c < m; ++c) {
+        const Circle& c1 = cs[a];
+        // relative to c1: 2 (c_k − c_1)·q = |c_k − c_1|² − σ_k² + σ_1² − 2 (σ_k − σ_1) s
+        const double ax = cs[b].cx - c1.cx, ay = cs[b].cy - c1.cy, bx = cs[c].cx - c1.cx, by = cs[c].cy - c1.cy;
+        const double det = 2 * (ax * by - ay * bx);
+        if (std::abs(det) < 1e-12) continue;
+        const double r1 = ax * ax + ay * ay - cs[b].r * cs[b].r + c1.r * c1.r, k1 = -2 * (cs[b].r - c1.r);
+        const double r2 = bx * bx + by * by - cs[c].r * cs[c].r + c1.r * c1.r, k2 = -2 * (cs[c].r - c1.r);
+        // q = u + w s with [2a; 2b] q = (r + k s)
+        const double ux = (r1 * by - r2 * ay) / det, uy = (ax * r2 - bx * r1) / det;
+        const double wx = (k1 * by - k2 * ay) / det, wy = (ax * k2 - bx * k1) / det;
+        // |u + w s|² = (σ_1 + s)²
+        const double A = wx * wx + wy * wy - 1, B = 2 * (ux * wx + uy * wy - c1.r), C = ux * ux + uy * uy - c1.r * c1.r;
+        double roots[2];
+        int nr = 0;
+        if (std::abs(A) < 1e-14) {
+          if (std::abs(B) > 1e-14) roots[nr++] = -C / B;
+        } else {
+          const double disc = B * B - 4 * A * C;
+          if (disc < 0) continue;
+          const double sq = std::sqrt(disc), qq = -0.5 * (B + (B >= 0 ? sq : -sq));
+          roots[nr++] = qq / A;
+          if (qq != 0) roots[nr++] = C / qq;
+        }
+        for (int t = 0; t < nr; ++t) {
+          const double sv = roots[t];
+          if (!(sv > best) || sv + c1.r <= 0) continue;
+          const double qx = c1.cx + ux + wx * sv, qy = c1.cy + uy + wy * sv;
+          if (std::hypot(qx, qy) > rho + 1e-9) continue;  // outside the cell around x_i (an image of another vertex)
+          if (clearance(qx, qy) < sv - 1e-10) continue;  // a nearer circle: not a vertex of the diagram
+          best = sv;
+          px = x0 + qx;
+          py = y0 + qy;
+        }
+      }
+  return best;
+}
+
 // Rattlers ride along affinely; where that makes one overlap, move it inside its cage
 // (backbone frozen): x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij, the gradient step of the
-// harmonic overlap energy, until no overlap is left (1e-12 σ_s). False if its cage has
-// closed (overlap remains after 2000 steps).
+// harmonic overlap energy, until no overlap is left (1e-12 σ_s). Where that does not
+// converge in 2000 steps (a narrow pocket, or a cage that has closed), the rattler is put
+// at its largest-clearance point in the whole cell (largest_clearance); false if that
+// clearance is negative: there is no room for it anywhere. So whether a family ends on a
+// rattler depends on the backbone alone, not on where the rattler happened to ride
+// (issue 5: three traces of one N = 6 family ended at γ = 0.0876, 0.0900, 0.0904 by where
+// their rattler sat).
 bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
   const int n = d.n();
   for (int it = 0; it < 2000; ++it) {
@@ -361,7 +442,16 @@ bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b)
     }
     if (worst < 1e-12) return true;
   }
-  return false;
+  // each rattler in turn at its largest clearance (the others held where they are)
+  for (int i = 0; i < n; ++i) {
+    if (!b.rattler[static_cast<std::size_t>(i)]) continue;
+    double px = 0, py = 0;
+    const double s = largest_clearance(d, cell, x, i, px, py);
+    if (!(s >= -1e-12)) return false;
+    x[2 * i] = px;
+    x[2 * i + 1] = py;
+  }
+  return true;
 }
 
 // True iff no rattler of b overlaps any other particle (r ≥ σ − 1e-9).

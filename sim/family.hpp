@@ -35,10 +35,13 @@
 // backbone particle more than 1e-5 σ_s non-affinely (a continuation the candidate search
 // missed, e.g. a rattler joining the backbone) is recorded as a kink with empty lost/gained.
 //
-// Rattlers are not part of a family: they move affinely with the cell along a trace and
-// are only used to start the protocol at a jump. A rattler's cage closing is not detected
-// (a particle caged exactly in one packing and rattling in another gives two networks
-// with different keys: "twins" of SPEC §10.13 are two families).
+// Rattlers are not part of a family: they move affinely with the cell along a trace, are
+// pushed back into their cage where that makes them overlap (gradient steps on the overlap,
+// then, if those stall, placed at the point of largest clearance in the whole cell), and
+// are used to start the protocol at a jump. A family ends on a rattler (cause contact) only
+// where no point of the cell has room for it, so its ends depend on the backbone alone,
+// not on where the rattler rode. A particle caged exactly in one packing and rattling in
+// another gives two networks with different keys: "twins" of SPEC §10.13 are two families.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -39,38 +39,42 @@ std::vector<Family> trace_all(const Potential& pot, const std::vector<NetworkSta
 
 }  // namespace
 
+GridStrain enumerate_strain(const FamilyMapOptions& opt, double gamma, std::uint64_t seed) {
+  const FamilyOptions fo = family_options(opt);
+  EnumerationOptions eo;
+  eo.n = opt.n;
+  eo.alpha = opt.alpha;
+  eo.gamma = gamma;
+  eo.seed = seed;
+  eo.trial_begin = 0;
+  eo.trial_end = opt.trials;
+  eo.until_complete = opt.until_complete;
+  eo.threads = opt.threads;
+  eo.protocol = opt.enumeration_protocol;
+  eo.catalog = opt.catalog;
+  const EnumerationResult r = enumerate(eo);
+  GridStrain g;
+  g.gamma = eo.gamma;
+  g.classes = r.catalog.distinct();
+  for (const auto& st : r.catalog.states()) {
+    g.phi.push_back(st.packing.phi_j);
+    g.states.push_back(state_from_packing(st.packing, fo));
+    g.keys.push_back(network_key_of(st.packing.diameter, g.states.back().backbone));
+    g.family.push_back(-1);
+  }
+  if (opt.log)
+    opt.log("enumerated gamma = " + std::to_string(g.gamma) + ": " + std::to_string(g.classes) + " classes, " +
+            std::to_string(g.states.size()) + " states in " + std::to_string(r.trials.size()) + " trials" +
+            (r.complete ? " (complete)" : ""));
+  return g;
+}
+
 std::vector<GridStrain> enumerate_grid(const FamilyMapOptions& opt) {
   const int S = grid_size(opt);
   std::vector<GridStrain> grid;
-  const FamilyOptions fo = family_options(opt);
-  for (int s = 0; s <= S; ++s) {
-    EnumerationOptions eo;
-    eo.n = opt.n;
-    eo.alpha = opt.alpha;
-    eo.gamma = s == S ? opt.gamma_max : opt.gamma_min + s * opt.dgamma;
-    eo.seed = opt.seed + 1000003ULL * static_cast<std::uint64_t>(s);
-    eo.trial_begin = 0;
-    eo.trial_end = opt.trials;
-    eo.until_complete = opt.until_complete;
-    eo.threads = opt.threads;
-    eo.protocol = opt.enumeration_protocol;
-    eo.catalog = opt.catalog;
-    const EnumerationResult r = enumerate(eo);
-    GridStrain g;
-    g.gamma = eo.gamma;
-    g.classes = r.catalog.distinct();
-    for (const auto& st : r.catalog.states()) {
-      g.phi.push_back(st.packing.phi_j);
-      g.states.push_back(state_from_packing(st.packing, fo));
-      g.keys.push_back(network_key_of(st.packing.diameter, g.states.back().backbone));
-      g.family.push_back(-1);
-    }
-    if (opt.log)
-      opt.log("enumerated gamma = " + std::to_string(g.gamma) + ": " + std::to_string(g.classes) +
-              " classes, " + std::to_string(g.states.size()) + " states in " +
-              std::to_string(r.trials.size()) + " trials" + (r.complete ? " (complete)" : ""));
-    grid.push_back(std::move(g));
-  }
+  for (int s = 0; s <= S; ++s)
+    grid.push_back(enumerate_strain(opt, s == S ? opt.gamma_max : opt.gamma_min + s * opt.dgamma,
+                                    opt.seed + 1000003ULL * static_cast<std::uint64_t>(s)));
   return grid;
 }
 
@@ -107,8 +111,9 @@ FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> 
     return idx;
   };
 
-  // Step 2: grid states.
-  for (auto& g : grid) {
+  // Step 2: the states of one enumerated strain; returns (states on no family before,
+  // new valid families traced from them).
+  auto assign = [&](GridStrain& g) {
     std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < g.states.size(); ++k) {
       g.family[k] = find_family(pot, fam, g.keys[k], g.states[k]);
@@ -120,6 +125,7 @@ FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> 
       seeds.push_back(g.states[k]);
       keys.push_back(g.keys[k]);
     }
+    const std::size_t before = fam.size();
     auto traced = trace_all(pot, seeds, fo, opt.threads);
     // an invalid seed still becomes a (flagged) family record so that the state maps to it
     const auto idx = merge(std::move(traced), seeds, keys);
@@ -128,13 +134,17 @@ FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> 
       if (f >= 0 && !fam[static_cast<std::size_t>(f)].valid_seed) f = -1;
       g.family[todo[t]] = f;
     }
+    std::int64_t added = 0;
+    for (std::size_t f = before; f < fam.size(); ++f) added += fam[f].valid_seed;
     if (opt.log)
       opt.log("gamma = " + std::to_string(g.gamma) + ": traced " + std::to_string(todo.size()) +
               ", families so far " + std::to_string(fam.size()));
-  }
+    return std::pair<std::int64_t, std::int64_t>{static_cast<std::int64_t>(todo.size()), added};
+  };
 
-  // Step 3: neighbours across family ends.
-  if (opt.follow_neighbours) {
+  // Step 3: neighbours across family ends, in rounds until no end leads to an untraced family.
+  auto flood = [&]() {
+    if (!opt.follow_neighbours) return;
     for (;;) {
       std::vector<NetworkState> seeds;
       std::vector<NetworkKey> keys;
@@ -169,6 +179,51 @@ FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> 
         opt.log("neighbour round " + std::to_string(map.neighbour_rounds) + ": traced " +
                 std::to_string(seeds.size()) + ", families " + std::to_string(fam.size()));
     }
+  };
+  auto valid_families = [&]() {
+    std::int64_t v = 0;
+    for (const auto& f : fam) v += f.valid_seed;
+    return v;
+  };
+
+  for (auto& g : grid) assign(g);
+  flood();
+
+  // Step 5: adaptive refinement of the sampled strains.
+  std::vector<std::pair<double, double>> active;
+  for (std::size_t s = 0; s + 1 < grid.size(); ++s) active.push_back({grid[s].gamma, grid[s + 1].gamma});
+  const std::uint64_t seed_base = opt.seed + 1000003ULL * (static_cast<std::uint64_t>(grid_size(opt)) + 1);
+  for (int round = 1; round <= opt.refine_rounds && !active.empty(); ++round) {
+    RefineRound rr;
+    const std::int64_t before = valid_families();
+    std::vector<std::pair<double, double>> next;
+    for (const auto& [a, b] : active) {
+      const double m = 0.5 * (a + b);
+      GridStrain g = enumerate_strain(opt, m, seed_base + 1000003ULL * map.refined.size());
+      const auto [fresh, added] = assign(g);
+      rr.gamma.push_back(m);
+      rr.new_states.push_back(fresh);
+      rr.new_families.push_back(added);
+      if (added > 0) {
+        next.push_back({a, m});
+        next.push_back({m, b});
+      }
+      map.refined.push_back(std::move(g));
+      map.refined_round.push_back(round);
+    }
+    flood();
+    rr.families_added = valid_families() - before;
+    if (opt.log)
+      opt.log("refinement round " + std::to_string(round) + ": " + std::to_string(rr.gamma.size()) +
+              " strains, " + std::to_string(rr.families_added) + " new families, " + std::to_string(next.size()) +
+              " intervals active next");
+    const bool none = rr.families_added == 0;
+    map.rounds.push_back(std::move(rr));
+    if (none) {
+      map.refine_converged = true;
+      break;
+    }
+    active = std::move(next);
   }
   map.grid = std::move(grid);
   map.seconds_trace = seconds_since(t0);

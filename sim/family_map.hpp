@@ -13,7 +13,19 @@
 //   3. every family end with a neighbour state (kink continuation or jump landing) is
 //      looked up or traced in rounds, until no end leads to an untraced family;
 //   4. each grid state records its family: the map is complete for the grid when every
-//      state has one.
+//      state has one;
+//   5. adaptive refinement (refine_rounds > 0): a family shorter than Δγ that lies between
+//      two grid strains and is entered by no traced family's end (both its ends are jumps
+//      out of it and no jump lands on it) is found by no step above. Each refinement round
+//      enumerates (same trials / until_complete as the grid) at the midpoint of every
+//      active strain interval, traces the states that lie on no traced family, and floods
+//      their ends (step 3). An interval whose midpoint gave a new family is split in two,
+//      both halves active in the next round; the others are closed. Round 1 has every grid
+//      interval active. The refinement stops when a round adds no family (converged) or
+//      after refine_rounds rounds. Every round and strain is recorded. What it can still
+//      miss: a family that lies strictly inside an interval whose midpoint showed nothing
+//      new and that no end leads onto (the map is complete for families that span a
+//      sampled strain, and for families reachable across an end from those).
 // The result does not depend on the thread count (tracing is deterministic per seed and
 // merging is sequential in a fixed order).
 //
@@ -58,6 +70,7 @@ struct FamilyMapOptions {
   CatalogOptions catalog;
   FamilyOptions family;            ///< gamma_min/max are set from the range
   bool follow_neighbours = true;
+  int refine_rounds = 0;           ///< step 5: at most this many refinement rounds (0: off)
   double concavity_tolerance = 1e-6;
   std::function<void(const std::string&)> log;  ///< progress messages (stderr)
 };
@@ -72,10 +85,22 @@ struct GridStrain {
   std::vector<NetworkKey> keys;
 };
 
+/// One refinement round (step 5): the midpoints it enumerated and what they gave.
+struct RefineRound {
+  std::vector<double> gamma;             ///< strains enumerated (midpoints of active intervals)
+  std::vector<std::int64_t> new_states;  ///< per strain: states on no family before this round
+  std::vector<std::int64_t> new_families;///< per strain: new (valid) families traced from its states
+  std::int64_t families_added = 0;       ///< new families in this round, neighbour flood included
+};
+
 struct FamilyMap {
   FamilyMapOptions options;
   std::vector<Family> families;
   std::vector<GridStrain> grid;
+  std::vector<GridStrain> refined;       ///< refinement enumerations, in round order
+  std::vector<int> refined_round;        ///< round (1, 2, …) of each refined strain
+  std::vector<RefineRound> rounds;
+  bool refine_converged = false;         ///< the last round added no family
   std::int64_t traces = 0;           ///< trace_family calls (duplicates included)
   std::int64_t duplicates = 0;       ///< traced families dropped as already known
   std::int64_t neighbour_rounds = 0;
@@ -85,7 +110,11 @@ struct FamilyMap {
 /// Enumerate the grid (step 1).
 std::vector<GridStrain> enumerate_grid(const FamilyMapOptions& opt);
 
-/// Steps 2–4 on an enumerated grid.
+/// Enumerate one strain with the grid's options (trials, until_complete, protocol) and
+/// the given seed.
+GridStrain enumerate_strain(const FamilyMapOptions& opt, double gamma, std::uint64_t seed);
+
+/// Steps 2–5 on an enumerated grid (step 5 enumerates the refinement strains itself).
 FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> grid);
 
 /// Index of the family that state s (key k) lies on, or −1.

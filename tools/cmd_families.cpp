@@ -23,6 +23,7 @@ struct FamiliesArgs {
   double dgamma = 0.01;
   std::int64_t trials = 2000;
   double until_complete = 0;
+  int refine_rounds = 0;
   std::uint64_t seed = 1;
   int threads = 0;
   std::string method = "exact";
@@ -91,6 +92,7 @@ void run_families(const FamiliesArgs& a) {
   if (a.trials < 1) throw UsageError("--trials must be >= 1");
   if (!(a.until_complete >= 0 && a.until_complete < 1)) throw UsageError("--until-complete must be in [0, 1)");
   if (!(a.step > 0 && a.step <= 0.1)) throw UsageError("--step must be in (0, 0.1]");
+  if (a.refine_rounds < 0 || a.refine_rounds > 30) throw UsageError("--refine-rounds must be in [0, 30]");
   if (a.method != "exact" && a.method != "grid" && a.method != "both")
     throw UsageError("--method must be exact, grid or both, got '" + a.method + "'");
   if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
@@ -108,6 +110,7 @@ void run_families(const FamiliesArgs& a) {
   opt.dgamma = a.dgamma;
   opt.trials = a.trials;
   opt.until_complete = a.until_complete;
+  opt.refine_rounds = a.refine_rounds;
   opt.seed = a.seed;
   opt.threads = cli::resolve_threads(a.threads);
   opt.family.step = a.step;
@@ -121,13 +124,28 @@ void run_families(const FamiliesArgs& a) {
   const sim::FamilyStatistics st = sim::family_statistics(map);
   const sim::Potential pot(sim::Disks::bidisperse(a.n), sim::PairLaw{opt.alpha});
 
-  // completeness on the grid
-  std::int64_t grid_states = 0, grid_on = 0;
+  // completeness on the grid and on the refinement strains
+  std::int64_t grid_states = 0, grid_on = 0, refined_states = 0, refined_on = 0;
   for (const auto& g : map.grid)
     for (auto f : g.family) {
       ++grid_states;
       grid_on += f >= 0;
     }
+  for (const auto& g : map.refined)
+    for (auto f : g.family) {
+      ++refined_states;
+      refined_on += f >= 0;
+    }
+  std::vector<double> sampled;  // every strain an enumeration seeded the map from
+  for (const auto& g : map.grid) sampled.push_back(g.gamma);
+  for (const auto& g : map.refined) sampled.push_back(g.gamma);
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const auto& r : map.rounds)
+    rounds.push_back({{"strains", r.gamma.size()},
+                      {"gamma", r.gamma},
+                      {"new_states", r.new_states},
+                      {"new_families", r.new_families},
+                      {"families_added", r.families_added}});
   // packings at the range's lower end against its enumeration
   const int at_begin = sim::states_at(pot, map.families, g0);
   const int enum_begin = map.grid.empty() ? 0 : static_cast<int>(map.grid.front().states.size());
@@ -142,7 +160,11 @@ void run_families(const FamiliesArgs& a) {
     co.dgamma = 1;
     co.seed = a.seed + 7777777;
     co.trials = a.check_trials > 0 ? a.check_trials : a.trials;
+    co.until_complete = 0;  // a check runs all its trials (an adaptive stop would shorten it)
     auto cg = sim::enumerate_grid(co);
+    // independent only if the map was not seeded at this strain
+    bool sampled_here = false;
+    for (double gs : sampled) sampled_here = sampled_here || std::abs(gs - gc) < 1e-12;
     std::int64_t on = 0, total = 0;
     for (std::size_t k = 0; k < cg.front().states.size(); ++k) {
       ++total;
@@ -153,13 +175,15 @@ void run_families(const FamiliesArgs& a) {
       if (f.valid_seed && f.length() >= 1e-7 && f.gamma_begin() <= gc && gc <= f.gamma_end()) ++traced_here;
     const int map_states = sim::states_at(pot, map.families, gc);  // distinct states of the map at gc
     checks.push_back({{"gamma", gc}, {"enumerated_states", total}, {"on_family", on},
-                      {"families_at_gamma", traced_here}, {"map_states", map_states}});
+                      {"families_at_gamma", traced_here}, {"map_states", map_states},
+                      {"trials", co.trials}, {"strain_sampled_by_map", sampled_here}});
     check_map.push_back(map_states);
     check_gamma.push_back(gc);
     check_states.push_back(total);
     check_on.push_back(on);
-    std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it, {} distinct map states)\n",
-                             gc, on, total, traced_here, map_states);
+    std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it, {} distinct map states){}\n",
+                             gc, on, total, traced_here, map_states,
+                             sampled_here ? " [the map was seeded at this strain: not independent]" : "");
   }
 
   // grid (published) construction
@@ -179,7 +203,8 @@ void run_families(const FamiliesArgs& a) {
                            {"ms_threshold", opt.family.ms_threshold},
                            {"enumeration_protocol", io::protocol_parameters(opt.enumeration_protocol)},
                            {"jump_protocol", io::protocol_parameters(opt.family.protocol)},
-                           {"check", a.check}};
+                           {"refine_rounds", a.refine_rounds},
+                           {"check", a.check}, {"check_trials", a.check_trials > 0 ? a.check_trials : a.trials}};
   cli::write_provenance(out, "families", params);
   const auto& fam = map.families;
   std::vector<double> gb, ge, mphi, mc, minc, sg, len;
@@ -285,6 +310,38 @@ void run_families(const FamiliesArgs& a) {
   out.write("/grid/state_offset", grid_off);
   out.write("/grid/state_phi_j", grid_phi);
   out.write("/grid/state_family", grid_family);
+  // refinement strains (step 5 of sim/family_map.hpp)
+  {
+    std::vector<double> r_gamma, r_phi;
+    std::vector<std::int64_t> r_round, r_n, r_new, r_newfam, r_family, r_off{0};
+    std::size_t k = 0;
+    for (std::size_t ri = 0; ri < map.rounds.size(); ++ri)
+      for (std::size_t j = 0; j < map.rounds[ri].gamma.size(); ++j, ++k) {
+        const auto& g = map.refined[k];
+        r_gamma.push_back(g.gamma);
+        r_round.push_back(map.refined_round[k]);
+        r_n.push_back(static_cast<std::int64_t>(g.states.size()));
+        r_new.push_back(map.rounds[ri].new_states[j]);
+        r_newfam.push_back(map.rounds[ri].new_families[j]);
+        for (std::size_t q = 0; q < g.states.size(); ++q) {
+          r_phi.push_back(g.phi[q]);
+          r_family.push_back(g.family[q]);
+        }
+        r_off.push_back(static_cast<std::int64_t>(r_phi.size()));
+      }
+    out.write("/refine/gamma", r_gamma);
+    out.write("/refine/round", r_round);
+    out.write("/refine/n_states", r_n);
+    out.write("/refine/new_states", r_new);
+    out.write("/refine/new_families", r_newfam);
+    out.write("/refine/state_offset", r_off);
+    out.write("/refine/state_phi_j", r_phi);
+    out.write("/refine/state_family", r_family);
+    std::vector<std::int64_t> added;
+    for (const auto& r : map.rounds) added.push_back(r.families_added);
+    out.write("/refine/families_added", added);
+    out.attr("/refine/gamma", "converged", static_cast<std::int64_t>(map.refine_converged ? 1 : 0));
+  }
   out.write("/curve/gamma", st.curve_gamma);
   out.write("/curve/n_states", st.curve_count);
   out.write("/curve/mean_phi_j", st.curve_phi);
@@ -334,6 +391,12 @@ void run_families(const FamiliesArgs& a) {
                                       {"ambiguous", st.ambiguous_ends}, {"jumps_lowering_phi", st.jumps_down}}},
                             {"grid_states", grid_states},
                             {"grid_states_on_family", grid_on},
+                            {"refine_rounds", map.rounds.size()},
+                            {"refine_converged", map.refine_converged},
+                            {"refined_strains", map.refined.size()},
+                            {"refined_states", refined_states},
+                            {"refined_states_on_family", refined_on},
+                            {"rounds", rounds},
                             {"states_at_gamma_min", at_begin},
                             {"enumerated_states_at_gamma_min", enum_begin},
                             {"traces", map.traces},
@@ -384,6 +447,10 @@ void setup_families(CLI::App& app) {
   app.add_option("--until-complete", a->until_complete,
                  "stop each grid enumeration when its Good-Turing unseen mass over states is below EPS (0: off)")
       ->default_val(0.0);
+  app.add_option("--refine-rounds", a->refine_rounds,
+                 "adaptive refinement: at most R rounds of enumerating the midpoints of the strain intervals "
+                 "whose last midpoint gave a new family (0: off)")
+      ->default_val(0);
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   cli::add_threads_option(app, a->threads);
   app.add_option("--method", a->method, "exact | grid | both (grid: also the published construction)")

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sim/family.hpp"
+#include "sim/enumerate.hpp"
 #include "sim/family_map.hpp"
 
 using namespace msfam::sim;
@@ -161,9 +162,12 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
       // continuous: φ_J of the new network `past` beyond the end
       EXPECT_NEAR(e.phi_next, e.phi_end, 1e-6);
       EXPECT_EQ(e.lost.size() + e.gained.size() >= 2, true);
-      // the neighbour family begins (ends) where this one ends
+      // the neighbour family begins (ends) where this one ends: each end is its network's
+      // last valid strain to 1e-9, and where the two validity windows meet only to the
+      // solver's accuracy (a force crossing zero slowly) a sliver of ~1e-9 where neither
+      // network is valid can lie between them (3.05e-9 at one N = 4 kink): 5e-9
       const Family& g = map.families[static_cast<std::size_t>(e.neighbour)];
-      EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 3e-9);
+      EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 5e-9);
       // independently: the reference protocol re-jamming across the end (affine step of
       // 2e-7 from 1e-7 before the end) moves no particle a finite distance
       NetworkState before;
@@ -217,4 +221,115 @@ TEST(Families, TracedPhiAgreesWithProtocolRejamming) {
     }
   }
   EXPECT_GE(checked, 20);
+}
+
+TEST(Families, RattlerEndDoesNotDependOnWhereTheRattlerRides) {
+  // Families are backbone networks (rattlers are not part of the identity), so where a
+  // family ends must not depend on where its rattler happens to sit in the cage. At N = 6,
+  // γ = 0 two states have a rattler (φ_J = 0.6996587, two polarizations). Re-seed every
+  // rattler family at interior strains with the rattler displaced inside its cage and
+  // compare the ends. (Before relax_rattlers fell back on the largest-clearance placement,
+  // one of them ended at γ = 0.08763 or 0.08794 by where its rattler rode, on a "cage
+  // closed" that was a stalled gradient relaxation; its true end is a jump at 0.09057.)
+  EnumerationOptions o;
+  o.n = 6;
+  o.gamma = 0.0;
+  o.trial_end = 400;
+  o.seed = 1;
+  o.threads = 2;
+  o.protocol = ProtocolOptions::named("fast");
+  const auto r = enumerate(o);
+  const Potential pot(Disks::bidisperse(6));
+  const FamilyOptions fo;
+  int checked = 0;
+  for (const auto& st : r.catalog.states()) {
+    const NetworkState s = state_from_packing(st.packing, fo);
+    if (s.backbone.size == 6) continue;
+    const Family f = trace_family(pot, s, fo);
+    ASSERT_TRUE(f.valid_seed) << f.failure;
+    for (double t : {0.3, 0.7})
+      for (auto [dx, dy] : {std::pair{0.01, 0.007}, std::pair{-0.02, 0.012}}) {
+        NetworkState q;
+        ASSERT_TRUE(family_state_at(pot, f, f.gamma_begin() + t * f.length(), q));
+        for (std::size_t i = 0; i < q.backbone.rattler.size(); ++i)
+          if (q.backbone.rattler[i]) {
+            q.x[2 * static_cast<Eigen::Index>(i)] += dx;
+            q.x[2 * static_cast<Eigen::Index>(i) + 1] += dy;
+          }
+        const Family g = trace_family(pot, q, fo);
+        ASSERT_TRUE(g.valid_seed) << g.failure;
+        EXPECT_NEAR(g.gamma_begin(), f.gamma_begin(), 1e-8) << "phi_J " << st.packing.phi_j << " t " << t;
+        EXPECT_NEAR(g.gamma_end(), f.gamma_end(), 1e-8) << "phi_J " << st.packing.phi_j << " t " << t;
+        EXPECT_EQ(g.upper.type, f.upper.type);
+        ++checked;
+      }
+  }
+  EXPECT_GE(checked, 8);  // both rattler states found
+}
+
+TEST(Families, AdaptiveRefinementFindsFamiliesBetweenGridStrains) {
+  // Without the neighbour flood a family is found only if an enumerated strain falls on
+  // it, so on a coarse grid the refinement (step 5 of sim/family_map.hpp) must add
+  // families. Its record: round 1 enumerates the midpoint of every grid interval; round
+  // r + 1 the midpoints of the two halves of every interval whose midpoint gave a new
+  // family in round r; it stops at the first round that adds none.
+  FamilyMapOptions o;
+  o.n = 4;
+  o.dgamma = 0.125;
+  o.trials = 150;
+  o.threads = 2;
+  o.follow_neighbours = false;
+  const auto grid = enumerate_grid(o);
+  const FamilyMap plain = build_family_map(o, grid);
+  EXPECT_TRUE(plain.refined.empty());
+  o.refine_rounds = 4;
+  const FamilyMap map = build_family_map(o, grid);
+  auto valid = [](const FamilyMap& m) {
+    int v = 0;
+    for (const auto& f : m.families) v += f.valid_seed;
+    return v;
+  };
+  ASSERT_FALSE(map.rounds.empty());
+  EXPECT_GT(valid(map), valid(plain));
+  // round structure
+  std::vector<std::pair<double, double>> active;
+  for (std::size_t s = 0; s + 1 < map.grid.size(); ++s) active.push_back({map.grid[s].gamma, map.grid[s + 1].gamma});
+  std::size_t k = 0;
+  std::int64_t total_added = 0;
+  for (std::size_t r = 0; r < map.rounds.size(); ++r) {
+    const RefineRound& rr = map.rounds[r];
+    ASSERT_EQ(rr.gamma.size(), active.size()) << "round " << r + 1;
+    std::vector<std::pair<double, double>> next;
+    std::int64_t from_seeds = 0;
+    for (std::size_t j = 0; j < active.size(); ++j, ++k) {
+      const double m = 0.5 * (active[j].first + active[j].second);
+      EXPECT_DOUBLE_EQ(rr.gamma[j], m);
+      ASSERT_LT(k, map.refined.size());
+      EXPECT_DOUBLE_EQ(map.refined[k].gamma, m);
+      EXPECT_EQ(map.refined_round[k], static_cast<int>(r + 1));
+      EXPECT_LE(rr.new_families[j], rr.new_states[j]);
+      from_seeds += rr.new_families[j];
+      if (rr.new_families[j] > 0) {
+        next.push_back({active[j].first, m});
+        next.push_back({m, active[j].second});
+      }
+      // every state of a refinement enumeration lies on a traced family
+      for (auto fi : map.refined[k].family) EXPECT_GE(fi, 0) << "gamma " << m;
+    }
+    EXPECT_EQ(rr.families_added, from_seeds);  // (no flood: families come from seeds only)
+    total_added += rr.families_added;
+    active = std::move(next);
+  }
+  EXPECT_EQ(k, map.refined.size());
+  EXPECT_EQ(valid(map) - valid(plain), total_added);
+  if (map.refine_converged) EXPECT_EQ(map.rounds.back().families_added, 0);
+  else EXPECT_EQ(map.rounds.size(), 4u);
+  // the map without refinement is a prefix of the refined one, and every family after it
+  // was seeded at a refined strain
+  for (std::size_t f = 0; f < plain.families.size(); ++f) EXPECT_TRUE(plain.families[f].key == map.families[f].key);
+  for (std::size_t f = plain.families.size(); f < map.families.size(); ++f) {
+    bool at_refined = false;
+    for (const auto& g : map.refined) at_refined = at_refined || g.gamma == map.families[f].seed_gamma;
+    EXPECT_TRUE(at_refined) << "family " << f << " seeded at " << map.families[f].seed_gamma;
+  }
 }
