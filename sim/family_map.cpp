@@ -230,6 +230,34 @@ FamilyMap build_family_map(const FamilyMapOptions& opt, std::vector<GridStrain> 
   return map;
 }
 
+std::vector<std::pair<std::int64_t, std::int64_t>> overlapping_records(const Potential& pot,
+                                                                      const std::vector<Family>& families) {
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < families.size(); ++k)
+    if (families[k].valid_seed) order.push_back(k);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (families[a].key.hash != families[b].key.hash) return families[a].key.hash < families[b].key.hash;
+    return a < b;
+  });
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  for (std::size_t u = 0; u < order.size(); ++u)
+    for (std::size_t v = u + 1; v < order.size() && families[order[v]].key.hash == families[order[u]].key.hash; ++v) {
+      const Family& A = families[order[u]];
+      const Family& B = families[order[v]];
+      if (!(A.key == B.key)) continue;
+      const double lo = std::max(A.gamma_begin(), B.gamma_begin()), hi = std::min(A.gamma_end(), B.gamma_end());
+      if (lo > hi) continue;
+      NetworkState sa, sb;
+      const double g = 0.5 * (lo + hi);
+      if (!family_state_at(pot, A, g, sa) || !family_state_at(pot, B, g, sb)) continue;
+      if (same_state(geometry_of(A.diameter, sa), geometry_of(B.diameter, sb), 1e-6))
+        out.push_back({static_cast<std::int64_t>(std::min(order[u], order[v])),
+                       static_cast<std::int64_t>(std::max(order[u], order[v]))});
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 int states_at(const Potential& pot, const std::vector<Family>& families, double gamma) {
   std::vector<StateGeometry> seen;
   for (const auto& f : families) {

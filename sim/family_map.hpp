@@ -143,6 +143,13 @@ struct FamilyStatistics {
 
 FamilyStatistics family_statistics(const FamilyMap& map, int curve_points = 2001);
 
+/// Pairs (a, b), a < b, of valid family records that are one family traced twice: same
+/// network key, overlapping strain intervals, and the same state (same_state, 1e-6) at the
+/// middle of the overlap. Each such pair is a defect of the map (an end that depended on
+/// something outside the network, e.g. where a rattler rode); the map should have none.
+std::vector<std::pair<std::int64_t, std::int64_t>> overlapping_records(const Potential& pot,
+                                                                      const std::vector<Family>& families);
+
 /// Distinct states (same_state) at strain γ over the families that contain it.
 int states_at(const Potential& pot, const std::vector<Family>& families, double gamma);
 

@@ -146,6 +146,14 @@ void run_families(const FamiliesArgs& a) {
                       {"new_states", r.new_states},
                       {"new_families", r.new_families},
                       {"families_added", r.families_added}});
+  // one family recorded twice (should not happen)
+  const auto overlapping = sim::overlapping_records(pot, map.families);
+  for (const auto& [a2, b2] : overlapping)
+    std::cerr << fmt::format("families: records {} and {} are one family traced twice ([{}, {}] and [{}, {}])\n", a2, b2,
+                             map.families[static_cast<std::size_t>(a2)].gamma_begin(),
+                             map.families[static_cast<std::size_t>(a2)].gamma_end(),
+                             map.families[static_cast<std::size_t>(b2)].gamma_begin(),
+                             map.families[static_cast<std::size_t>(b2)].gamma_end());
   // packings at the range's lower end against its enumeration
   const int at_begin = sim::states_at(pot, map.families, g0);
   const int enum_begin = map.grid.empty() ? 0 : static_cast<int>(map.grid.front().states.size());
@@ -391,6 +399,7 @@ void run_families(const FamiliesArgs& a) {
                                       {"ambiguous", st.ambiguous_ends}, {"jumps_lowering_phi", st.jumps_down}}},
                             {"grid_states", grid_states},
                             {"grid_states_on_family", grid_on},
+                            {"overlapping_records", overlapping.size()},
                             {"refine_rounds", map.rounds.size()},
                             {"refine_converged", map.refine_converged},
                             {"refined_strains", map.refined.size()},

@@ -191,6 +191,17 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
   for (const auto& g : map.grid)
     for (auto fi : g.family) EXPECT_GE(fi, 0) << "gamma " << g.gamma;
   EXPECT_EQ(states_at(pot, map.families, 0.0), 6);
+  // no family is recorded twice
+  EXPECT_TRUE(overlapping_records(pot, map.families).empty());
+  // (and the check sees a copy: the map with its first family appended again)
+  std::vector<Family> twice = map.families;
+  std::size_t first = 0;
+  while (!twice[first].valid_seed || twice[first].length() < 1e-3) ++first;
+  twice.push_back(twice[first]);
+  const auto pairs = overlapping_records(pot, twice);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0].first, static_cast<std::int64_t>(first));
+  EXPECT_EQ(pairs[0].second, static_cast<std::int64_t>(twice.size() - 1));
 }
 
 TEST(Families, TracedPhiAgreesWithProtocolRejamming) {
