@@ -8,7 +8,7 @@ red triangles at the end they leave from; with --shear the phi_J(gamma) of `msfa
 trajectories in the same strain range drawn over it), NAME_length.png (P(family length),
 semilog, with the exponential of decay length xi), NAME_curvature.png (P(C), the mean
 d^2 phi_J/dgamma^2 per family), NAME_count.png (N_s^p(gamma)/<N_s^p> of the map, with the
-grid enumerations' counts), and NAME_grid_missed.png (fraction of exact families a grid
+grid and refinement enumerations' counts), and NAME_grid_missed.png (fraction of exact families a grid
 of spacing dgamma never samples, against dgamma). With --shear it also prints how far
 each MS shear step's phi_J lies from the nearest family arc at its strain (cubic Hermite
 interpolation of the samples with their tangents dphi/dgamma). Schema: data/schema/families.md.
@@ -38,6 +38,8 @@ def load(path):
         d["curve_n"] = f["curve/n_states"][()]
         d["grid_gamma"] = f["grid/gamma"][()]
         d["grid_n"] = f["grid/n_states"][()]
+        d["refine_gamma"] = f["refine/gamma"][()] if "refine" in f else np.zeros(0)
+        d["refine_n"] = f["refine/n_states"][()] if "refine" in f else np.zeros(0)
         d["params"] = json.loads(f.attrs["parameters"])
         d["xi"] = float(f.attrs.get("stat_xi", np.nan))
         d["n"] = int(d["params"]["n"])
@@ -153,6 +155,8 @@ def main():
     mean_n = d["curve_n"].mean() if d["curve_n"].size else 1
     ax.plot(d["curve_gamma"], d["curve_n"] / mean_n, "-", label="family map")
     ax.plot(d["grid_gamma"], d["grid_n"] / mean_n, "o", ms=3, label="grid enumerations")
+    if d["refine_gamma"].size:
+        ax.plot(d["refine_gamma"], d["refine_n"] / mean_n, "x", ms=4, label="refinement enumerations")
     ax.set_xlabel("$\\gamma$")
     ax.set_ylabel("$N_s^p(\\gamma) / \\langle N_s^p \\rangle$")
     ax.set_title(f"N = {d['n']}: $\\langle N_s^p\\rangle$ = {mean_n:.2f}")
