@@ -5,6 +5,7 @@
 #include "sim/packing_objective.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -52,30 +53,132 @@ double ShearState::phi() const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+bool replace_rattlers(const Disks& d, const Cell& cell, Vec& x, const std::vector<std::uint8_t>& rattler,
+                      double max_move_factor, double cage_margin) {
+  const int n = d.n();
+  // Overlap of particle i with everything else: max_j (σ_ij − r_ij) over images (σ_s).
+  auto overlap = [&](int i) {
+    double w = 0;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double s = d.sigma(i, j);
+      cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                          [&](double, double, double r2, int, int) { w = std::max(w, s - std::sqrt(r2)); });
+    }
+    return w;
+  };
+  // The cage: every image (j, m, n) within gap cage_margin of i.
+  auto cage = [&](int i) {
+    std::vector<std::array<int, 3>> c;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double s = d.sigma(i, j);
+      const double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
+      cell.for_each_image(dx, dy, s + cage_margin, [&](double vx, double vy, double, int, int) {
+        int m = 0, nn = 0;
+        cell.image_offsets(dx, dy, vx, vy, m, nn);
+        c.push_back({j, m, nn});
+      });
+    }
+    std::sort(c.begin(), c.end());
+    return c;
+  };
+  std::vector<int> moved;
+  std::vector<double> ov;
+  for (int i = 0; i < n; ++i) {
+    if (!rattler[static_cast<std::size_t>(i)]) continue;
+    const double w = overlap(i);
+    if (w > 0) {
+      moved.push_back(i);
+      ov.push_back(w);
+    }
+  }
+  if (moved.empty()) return false;
+  std::vector<std::vector<std::array<int, 3>>> cages;
+  std::vector<double> x0, y0;
+  for (int i : moved) {
+    cages.push_back(cage(i));
+    x0.push_back(x[2 * i]);
+    y0.push_back(x[2 * i + 1]);
+  }
+  // Gradient steps of the harmonic overlap energy of the moved rattlers alone, everything
+  // else fixed: x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij (against one wall the overlap halves
+  // per step), until no overlap is left (1e-12 σ_s).
+  bool done = false;
+  for (int it = 0; it < 2000 && !done; ++it) {
+    double worst = 0;
+    for (int i : moved) {
+      double gx = 0, gy = 0;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double s = d.sigma(i, j);
+        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                            [&](double vx, double vy, double r2, int, int) {
+                              const double r = std::max(std::sqrt(r2), 1e-12), o = s - r;
+                              worst = std::max(worst, o);
+                              gx += o * vx / r;
+                              gy += o * vy / r;
+                            });
+      }
+      x[2 * i] -= 0.5 * gx;
+      x[2 * i + 1] -= 0.5 * gy;
+    }
+    done = worst < 1e-12;
+  }
+  if (!done) return false;  // the cage has closed on it: a real change
+  for (std::size_t k = 0; k < moved.size(); ++k) {
+    const int i = moved[k];
+    // Pushed off one wall, a rattler moves by its overlap; in a wedge of opening θ by
+    // overlap / sin(θ/2). Farther means it is squeezed, i.e. its cage is closing.
+    if (std::hypot(x[2 * i] - x0[k], x[2 * i + 1] - y0[k]) > max_move_factor * ov[k] + 1e-12) return false;
+    if (cage(i) != cages[k]) return false;
+  }
+  return true;
+}
+
 namespace {
 
-/// Wrap positions into the cell (fractional coordinates in [0, 1)), adding the lattice
-/// vectors removed to the counters: X = x + w_m a1 + w_n a2 stays the same.
+/// Lattice shift of the working cell: every computation on a state at strain γ is done in
+/// the cell of the same lattice with strain γ − g, g = trunc(γ) (a2(γ) = a2(γ − g) + g·a1),
+/// and positions are wrapped into that cell. Wrapped into the cell of strain γ itself, x
+/// would reach (1 + |γ|)·L, and so would the x-offset γL of an image across the y
+/// boundary: at N = 20 from γ ≈ 5 on, the rounding of those separations (ulp(γL)) was
+/// above the force floor of the window placement's LM (1e-15), every continuation failed
+/// to converge and every step fell to the protocol (bench/RESULTS.md "## shear"). For
+/// |γ| < 1 g = 0: nothing changes there. Offsets and wrap counters stay in the basis
+/// (a1, a2(γ)) of the true strain: an image offset (m, n) in the working basis is
+/// (m − g·n, n) in it.
+int lattice_shift(double gamma) { return static_cast<int>(std::trunc(gamma)); }
+Cell working_cell(const Cell& c, int g) { return {c.L, c.gamma - g}; }
+
+/// Wrap positions into the working cell (fractional coordinates in [0, 1) of the basis
+/// (a1, a2(γ − g))), adding the lattice vectors removed to the counters, which are in the
+/// basis (a1, a2(γ)): X = x + w_m a1 + w_n a2(γ) stays the same.
 void wrap_tracked(const Cell& cell, Vec& x, std::vector<std::int64_t>& wrap) {
+  const int g = lattice_shift(cell.gamma);
+  const double f = cell.gamma - g;
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
     const double v = x[i + 1] / cell.L;
     const double fv = std::floor(v);
-    const double u = x[i] / cell.L - cell.gamma * v;
+    const double u = x[i] / cell.L - f * v;
     const double fu = std::floor(u);
     if (fu == 0 && fv == 0) continue;
-    x[i] -= (fu + fv * cell.gamma) * cell.L;
+    x[i] -= (fu + fv * f) * cell.L;
     x[i + 1] -= fv * cell.L;
-    wrap[static_cast<std::size_t>(i)] += static_cast<std::int64_t>(fu);
+    // removed fu·a1 + fv·a2(f) = (fu − g·fv)·a1 + fv·a2(γ)
+    wrap[static_cast<std::size_t>(i)] += static_cast<std::int64_t>(fu) - static_cast<std::int64_t>(g) * static_cast<std::int64_t>(fv);
     wrap[static_cast<std::size_t>(i + 1)] += static_cast<std::int64_t>(fv);
   }
 }
 
-Network labeled_network(const Backbone& b, const std::vector<std::int64_t>& wrap) {
+/// Network of a backbone found in the working cell of shift g (offsets (m, n) in the basis
+/// (a1, a2(γ − g))), in the unwrapped gauge of the basis (a1, a2(γ)).
+Network labeled_network(const Backbone& b, const std::vector<std::int64_t>& wrap, int g) {
   Network net;
   net.reserve(b.contacts.size());
   for (const Contact& c : b.contacts) {
     const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
-    net.push_back({c.i, c.j, static_cast<int>(c.m + wrap[2 * i] - wrap[2 * j]),
+    net.push_back({c.i, c.j, static_cast<int>(c.m - g * c.n + wrap[2 * i] - wrap[2 * j]),
                    static_cast<int>(c.n + wrap[2 * i + 1] - wrap[2 * j + 1])});
   }
   std::sort(net.begin(), net.end());
@@ -84,8 +187,9 @@ Network labeled_network(const Backbone& b, const std::vector<std::int64_t>& wrap
 
 
 /// Jam and analyze from (cell, x); returns false if the protocol failed.
-bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOptions& opt,
+bool rejam(const Potential& pot, const Cell& true_cell, const Vec& x, const ShearOptions& opt,
            ShearState& out) {
+  const Cell cell = working_cell(true_cell, lattice_shift(true_cell.gamma));
   // The fast protocol's small first step suits smooth evolution; at an instability or a
   // marginal network (a force just reaching zero) it can creep (compressing by ever
   // smaller steps when the network it finds has no positive-force jamming point). Cap
@@ -123,13 +227,13 @@ bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOpti
     out.rejam = Rejam::Fallback;
   }
   if (!jr.success) {
-    out.cell = cell;
+    out.cell = true_cell;
     out.x = x;
     out.packing = Packing{};
     out.packing.failure = jr.failure;
     return false;
   }
-  out.cell = jr.cell;
+  out.cell = {jr.cell.L, true_cell.gamma};
   out.x = std::move(jr.x);
   return true;
 }
@@ -141,56 +245,70 @@ bool rejam(const Potential& pot, const Cell& cell, const Vec& x, const ShearOpti
 /// backbone network: then it is the packing any protocol reaches (same network, same
 /// φ_J), found with one Newton solve instead of a bracket search. Otherwise the caller
 /// falls back to the full protocol (an event happened in this step).
-bool continue_backbone(const Potential& pot, const Backbone& b, const Cell& cell, const Vec& x,
+/// b: found in the working cell of shift g (lattice_shift of the state it comes from);
+/// cell: the target cell (true strain), worked on with the same shift g.
+bool continue_backbone(const Potential& pot, const Backbone& b, const Cell& true_cell, const Vec& x, int g,
                        const ShearOptions& opt, ShearState& out, double* phi_j = nullptr) {
   if (b.size < 2) return false;
+  const Cell cell = working_cell(true_cell, g);
   const JammingPoint jp = solve_jamming_point(pot.disks(), cell, x, b);
   if (phi_j) *phi_j = jp.phi_j;
   if (!jp.converged || !jp.forces_positive) return false;
-  // Not done here (tried and reverted, bench/RESULTS.md "## shear", N = 20): relaxing the
-  // rattlers into their cages before the window placement. At N = 20, 83% of the failed
-  // placements had a rattler overlapping at φ_J, and relaxing them made 0.3 strain units
-  // 2× cheaper with more refined events; but on the N = 10 map it changed 18 of 5,288
-  // destinations and produced 216 jumps that lower φ_J (0 without it), so it hides
-  // events instead of resolving them.
   const int n = pot.n();
   PackingObjective f(pot, jp.cell);
   const double target = std::sqrt(opt.protocol.window_lo * opt.protocol.window_hi);
   const double alpha = pot.law().alpha;
-  double kappa = 2.0 * std::pow(target * alpha, 1.0 / alpha);
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    Vec xw = jp.x;
-    Cell cw = jp.cell;
-    rescale(pot.disks(), cw, xw, jp.phi_j * (1.0 + kappa));
-    f.set_cell(cw);
-    MinimizeOptions mo = opt.protocol.minimize;
-    mo.max_iterations = std::min(mo.max_iterations, 50);  // from the exact jamming point: a few
-    const MinimizeSummary sm = minimize_lm(f, xw, mo);
-    const double e = sm.energy / n;
-    if (e > opt.protocol.window_lo && e < opt.protocol.window_hi &&
-        sm.reason == StopReason::ForceConverged) {
-      out.cell = cw;
-      out.x = std::move(xw);
-      return true;
+  // Compress the solved state xj by κ into the window (κ adjusted from the energy found).
+  auto place = [&](const Vec& xj) {
+    double kappa = 2.0 * std::pow(target * alpha, 1.0 / alpha);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      Vec xw = xj;
+      Cell cw = jp.cell;
+      rescale(pot.disks(), cw, xw, jp.phi_j * (1.0 + kappa));
+      f.set_cell(cw);
+      MinimizeOptions mo = opt.protocol.minimize;
+      mo.max_iterations = std::min(mo.max_iterations, 50);  // from the exact jamming point: a few
+      const MinimizeSummary sm = minimize_lm(f, xw, mo);
+      const double e = sm.energy / n;
+      if (e > opt.protocol.window_lo && e < opt.protocol.window_hi &&
+          sm.reason == StopReason::ForceConverged) {
+        out.cell = {cw.L, true_cell.gamma};
+        out.x = std::move(xw);
+        return true;
+      }
+      if (!(e > 0)) {
+        kappa *= 2.0;
+        continue;
+      }
+      kappa *= std::pow(target / e, 1.0 / alpha);
     }
-    if (!(e > 0)) {
-      kappa *= 2.0;
-      continue;
-    }
-    kappa *= std::pow(target / e, 1.0 / alpha);
-  }
-  return false;
+    return false;
+  };
+  if (place(jp.x)) return true;
+  // The solve moves the backbone only; rattlers keep their affinely shifted positions, and
+  // where a cage wall moved into one, the placement's LM (50 iterations) does not finish
+  // pushing it out (N = 20: 83% of the failed placements, bench/RESULTS.md "## shear").
+  // Re-place only the overlapping rattlers, minimally and inside their cages
+  // (replace_rattlers), and place again. Freely relaxing every rattler (commit ccba66f)
+  // let rattlers leave their cages and hid real changes (φ-lowering jumps at N = 10).
+  if (!opt.rattler_replacement) return false;
+  Vec xr = jp.x;
+  if (!replace_rattlers(pot.disks(), jp.cell, xr, b.rattler)) return false;
+  return place(xr);
 }
 
 bool continue_network(const Potential& pot, const ShearState& from, const Cell& cell,
                       const Vec& x, const ShearOptions& opt, ShearState& out) {
-  return continue_backbone(pot, find_backbone(pot.contacts(from.cell, from.x), pot.n()), cell, x, opt, out);
+  const int g = lattice_shift(from.cell.gamma);
+  return continue_backbone(pot, find_backbone(pot.contacts(working_cell(from.cell, g), from.x), pot.n()), cell, x,
+                           g, opt, out);
 }
 
 /// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
 /// as a 2N displacement with largest particle displacement 1 (empty if none).
 Vec softest_mode(const Potential& pot, const ShearState& s) {
-  Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
+  const Cell wc = working_cell(s.cell, lattice_shift(s.cell.gamma));
+  Backbone b = find_backbone(pot.contacts(wc, s.x), pot.n());
   Mat M;
   if (b.size >= 2) {
     M = dynamical_matrix(pot, b);
@@ -198,7 +316,7 @@ Vec softest_mode(const Potential& pot, const ShearState& s) {
     // No backbone: a chain state (every disk has two contacts, SPEC §10.9). Use the
     // Hessian of all disks, so the nudge bends the chain.
     Vec g;
-    pot.hessian(s.cell, s.x, g, M);
+    pot.hessian(wc, s.x, g, M);
     b.rattler.assign(static_cast<std::size_t>(pot.n()), 0);
     b.size = pot.n();
   }
@@ -249,12 +367,13 @@ std::uint64_t network_key(const Network& net, const std::vector<double>& diamete
 
 void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt) {
   wrap_tracked(s.cell, s.x, s.wrap);
+  const int g = lattice_shift(s.cell.gamma);
   JamResult jr;
   jr.success = true;
-  jr.cell = s.cell;
+  jr.cell = working_cell(s.cell, g);  // the same lattice: the analysis does not depend on g
   jr.x = s.x;
   jr.phi = pot.disks().phi(s.cell.L);
-  jr.energy_per_particle = pot.energy(s.cell, s.x) / pot.n();
+  jr.energy_per_particle = pot.energy(jr.cell, s.x) / pot.n();
   s.packing = analyze(pot, jr, opt.analysis);
   if (s.packing.rattler.empty()) {  // analysis failed before the backbone
     s.network.clear();
@@ -263,8 +382,8 @@ void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt) {
   s.packing.phi_protocol = jr.phi;
   // Contacts in the wrapped frame of s.x (analyze wraps its own copy identically up to
   // rounding; recompute here so the offsets refer to s.x and its counters).
-  const Backbone b = find_backbone(pot.contacts(s.cell, s.x), pot.n());
-  s.network = labeled_network(b, s.wrap);
+  const Backbone b = find_backbone(pot.contacts(jr.cell, s.x), pot.n());
+  s.network = labeled_network(b, s.wrap, g);
 }
 
 ShearState initial_state(const Potential& pot, const Cell& cell, const Vec& x,
@@ -481,7 +600,8 @@ bool drop_one(const Potential& pot, const ShearState& from, double s_max, const 
   // `from` is MS, or stable but without a jamming point (the Gauss–Newton solve of an
   // inconsistent hyperstatic network does not converge, so analyze() says not MS).
   if (!from.packing.stability.mechanically_stable || s_max <= 0) return false;
-  const Backbone b = find_backbone(pot.contacts(from.cell, from.x), pot.n());
+  const int g = lattice_shift(from.cell.gamma);
+  const Backbone b = find_backbone(pot.contacts(working_cell(from.cell, g), from.x), pot.n());
   const auto nc = static_cast<int>(b.contacts.size());
   if (b.size < 2 || nc <= 2 * b.size - 1) return false;
   for (double s = 4e-6;; s *= 4.0) {
@@ -496,14 +616,14 @@ bool drop_one(const Potential& pot, const ShearState& from, double s_max, const 
       ShearState t;
       t.step = from.step;
       t.wrap = from.wrap;
-      if (!continue_backbone(pot, bk, cell, x, opt, t)) continue;
+      if (!continue_backbone(pot, bk, cell, x, g, opt, t)) continue;
       t.rejam = Rejam::Continuation;
       evaluate(pot, t, opt);
-      if (!t.ms() || t.network != labeled_network(bk, from.wrap)) continue;
+      if (!t.ms() || t.network != labeled_network(bk, from.wrap, g)) continue;
       // φ_J of the surviving network at the junction strain itself
       ShearState unused;
       double phi = t.phi();
-      continue_backbone(pot, bk, from.cell, from.x, opt, unused, &phi);
+      continue_backbone(pot, bk, from.cell, from.x, g, opt, unused, &phi);
       phi_at_from = phi;
       out = std::move(t);
       return true;

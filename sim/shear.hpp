@@ -80,6 +80,10 @@ struct ShearOptions {
   bool continuation = true;
   int rejam_budget = 60;  
   int lm_max_iterations = 300;     ///< per LM minimization in a re-jam (stalls, not slow convergence, exceed it)         ///< fast protocol: minimizations per re-jam attempt
+  /// When a continued network fails to be placed in the window and a rattler, carried
+  /// affinely, overlaps its cage at φ_J: push only the overlapping rattlers out
+  /// (replace_rattlers) and place again.
+  bool rattler_replacement = true;
   int max_recoveries = 6;          ///< nudge + re-jam attempts when a re-jam is not MS
   double nudge = 1e-4;             ///< σ_s, largest particle displacement of a nudge
   double noise = 0;                ///< σ_s, Gaussian displacement after each step (0 = none)
@@ -168,6 +172,16 @@ void evaluate(const Potential& pot, ShearState& s, const ShearOptions& opt);
 /// The result's step is from.step + 1 unless told otherwise.
 ShearState strain_step(const Potential& pot, const ShearState& from, double h,
                        const ShearOptions& opt);
+
+/// Re-place the rattlers that overlap a neighbour at positions x (rattler[i] = 1 for a
+/// rattler; the backbone and the other rattlers stay fixed): gradient steps of their
+/// harmonic overlap energy until no overlap is left. Accepted (true, x changed) only if
+/// every moved rattler stays in its cage: it moved by at most max_move_factor × its initial
+/// overlap, and its neighbours within gap cage_margin (σ_s; every image counted) are the
+/// same before and after. False (x partly changed: discard it) if no rattler overlaps, the
+/// overlap does not go, or a rattler would leave its cage.
+bool replace_rattlers(const Disks& d, const Cell& cell, Vec& x, const std::vector<std::uint8_t>& rattler,
+                      double max_move_factor = 2.0, double cage_margin = 0.25);
 
 /// Largest non-affine displacement of particles in the backbone of both states (σ_s),
 /// mean translation removed.

@@ -38,6 +38,7 @@ struct ShearArgs {
   bool resume = false;
   bool no_continuation = false;
   bool no_refine = false;
+  bool no_rattler_replacement = false;
   int threads = 0;
   std::string output;
   bool json = false;
@@ -312,6 +313,7 @@ nlohmann::json run_params(const ShearArgs& a, const sim::ShearOptions& opt, cons
                       {"dgamma", a.dgamma},     {"protocol", a.protocol}, {"noise", a.noise},
                       {"seed", a.seed},         {"frame_stride", a.frame_stride}};
   j.update(io::shear_parameters(opt));
+  j["rattler_replacement"] = opt.rattler_replacement;  // (not in io::shear_parameters)
   return j;
 }
 
@@ -336,6 +338,7 @@ void run_shear(const ShearArgs& a) {
   opt.seed = a.seed;
   opt.continuation = !a.no_continuation;
   opt.refine_events = !a.no_refine;
+  opt.rattler_replacement = !a.no_rattler_replacement;
   if (const std::string why = opt.validate(); !why.empty()) throw UsageError(why);
   cli::check_output_path(a.output);
   io::CatalogRun cat;
@@ -460,6 +463,8 @@ void setup_shear(CLI::App& app) {
   app.add_flag("--resume", a->resume, "continue the run stored in the output file");
   app.add_flag("--no-continuation", a->no_continuation, "re-jam with the protocol at every step");
   app.add_flag("--no-refine", a->no_refine, "do not bisect event strains");
+  app.add_flag("--no-rattler-replacement", a->no_rattler_replacement,
+               "do not re-place rattlers that overlap their cage when a continued network fails to be placed");
   cli::add_threads_option(app, a->threads);
   app.add_option("-o,--output", a->output, "trajectory file (HDF5, data/schema/trajectory.md)")->required();
   app.add_flag("--json", a->json, "print a JSON summary on stdout");

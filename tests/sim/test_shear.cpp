@@ -394,3 +394,153 @@ TEST(Shear, NetworkKeyIsLabelInvariantAndCompleteOnOffsets) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Largest overlap of particle i with any other (σ_s; 0 if none).
+double overlap_of(const Disks& d, const Cell& c, const Vec& x, int i) {
+  double w = 0;
+  for (int j = 0; j < d.n(); ++j) {
+    if (j == i) continue;
+    const double s = d.sigma(i, j);
+    c.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                     [&](double, double, double r2, int, int) { w = std::max(w, s - std::sqrt(r2)); });
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST(Shear, ReplaceRattlersPushesOffAWallButNotOutOfItsCage) {
+  // Disks 0..2 small (σ = 1), 3 large (1.4) in a big cell; disk 0 is the rattler.
+  const Disks d = Disks::bidisperse(4);  // 0, 1 small; 2, 3 large
+  const Cell c{20.0, 0.0};
+  std::vector<std::uint8_t> rattler{1, 0, 0, 0};
+  const double s01 = d.sigma(0, 1), s02 = d.sigma(0, 2), s03 = d.sigma(0, 3);
+  // (a) one wall (disk 1) overlapping by 1e-3 from the left: pushed right by the overlap.
+  {
+    Vec x(8);
+    x << 10, 10, 10 - s01 + 1e-3, 10, 15, 15, 3, 3;
+    Vec y = x;
+    ASSERT_TRUE(replace_rattlers(d, c, y, rattler));
+    EXPECT_LT(overlap_of(d, c, y, 0), 1e-12);
+    EXPECT_NEAR(y[0] - x[0], 1e-3, 1e-9);
+    EXPECT_NEAR(y[1], x[1], 1e-12);
+    EXPECT_EQ((y.tail(6) - x.tail(6)).cwiseAbs().maxCoeff(), 0.0);  // nothing else moved
+  }
+  // (b) no rattler overlaps: nothing to do (false).
+  {
+    Vec x(8);
+    x << 10, 10, 10 - s01 - 1e-3, 10, 15, 15, 3, 3;
+    EXPECT_FALSE(replace_rattlers(d, c, x, rattler));
+  }
+  // (c) pinched between two walls closer than its diameter: the cage has closed.
+  {
+    Vec x(8);
+    x << 10, 10, 10 - s01 + 1e-3, 10, 10 + s02 - 1e-3, 10, 3, 3;
+    EXPECT_FALSE(replace_rattlers(d, c, x, rattler));
+  }
+  // (d) squeezed in a wedge: walls up-left and down-left at 80° from the −x axis, both
+  // overlapping by 1e-3. Getting free needs a slide of ≈ 1e-3 / cos 80° ≈ 5.8e-3 to the
+  // right: refused with max_move_factor 2, accepted with 10.
+  {
+    const double a = 100.0 * M_PI / 180.0;
+    Vec x(8);
+    x << 10, 10, 10 + (s01 - 1e-3) * std::cos(a), 10 + (s01 - 1e-3) * std::sin(a),
+        10 + (s02 - 1e-3) * std::cos(a), 10 - (s02 - 1e-3) * std::sin(a), 3, 3;
+    Vec y = x;
+    EXPECT_FALSE(replace_rattlers(d, c, y, rattler));
+    y = x;
+    ASSERT_TRUE(replace_rattlers(d, c, y, rattler, 10.0));
+    EXPECT_GT(y[0] - x[0], 4e-3);
+    EXPECT_LT(overlap_of(d, c, y, 0), 1e-12);
+  }
+  // (e) pushed off one wall (to the right), away from a neighbour (disk 3, up-left at 120°)
+  // just inside the cage margin 0.25: its gap grows by ~1e-3·cos 60° past the margin, the
+  // cage changes: refused; with a margin of 0.3 it is kept.
+  {
+    const double a = 120.0 * M_PI / 180.0, r = s03 + 0.2498;
+    Vec x(8);
+    x << 10, 10, 10 - s01 + 1e-3, 10, 15, 15, 10 + r * std::cos(a), 10 + r * std::sin(a);
+    Vec y = x;
+    EXPECT_FALSE(replace_rattlers(d, c, y, rattler));
+    y = x;
+    EXPECT_TRUE(replace_rattlers(d, c, y, rattler, 2.0, 0.3));
+  }
+}
+
+TEST(Shear, FarFromZeroStrainThePathIsTheSame) {
+  // γ and γ + 20 are one lattice, so from the same positions the path must be the same.
+  // Wrapped into the cell of strain 20 itself, positions reach 21 L and image offsets 20 L
+  // across the y boundary, and their rounding kept every window placement of the
+  // continuation from converging (every step fell to the protocol); shear.cpp works in
+  // the cell of strain γ − trunc(γ). The paths cross γ = 1 and 21, where that shift
+  // changes: the network must not change there by it.
+  const Potential pot(Disks::bidisperse(6));
+  const Packing p = first_ms(pot);
+  const ShearOptions opt = ShearOptions::for_protocol("reference");
+  ShearPath a = start_path(initial_state(pot, Cell{p.cell.L, 0.0}, p.x, opt), 1.02, 0, opt);
+  ShearPath b = start_path(initial_state(pot, Cell{p.cell.L, 20.0}, p.x, opt), 21.02, 0, opt);
+  advance_path(pot, a, -1, opt);
+  advance_path(pot, b, -1, opt);
+  ASSERT_EQ(a.records.size(), b.records.size());
+  int continued = 0;
+  for (std::size_t k = 0; k < a.records.size(); ++k) {
+    const ShearRecord &ra = a.records[k], &rb = b.records[k];
+    ASSERT_EQ(ra.rejam, rb.rejam) << "step " << k;
+    ASSERT_EQ(ra.ms, rb.ms) << "step " << k;
+    ASSERT_NEAR(ra.phi_j, rb.phi_j, 1e-11) << "step " << k;
+    ASSERT_EQ(ra.network_key, rb.network_key) << "step " << k;
+    continued += ra.rejam == Rejam::Continuation;
+  }
+  EXPECT_GT(continued, 900);  // of 1,020 steps (N = 6: continuation nearly everywhere)
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (std::size_t k = 0; k < a.events.size(); ++k) {
+    EXPECT_NEAR(a.events[k].gamma_lo + 20.0, b.events[k].gamma_lo, 1e-9);
+    EXPECT_EQ(a.events[k].type, b.events[k].type);
+  }
+}
+
+TEST(Shear, NetworkSurvivesTheChangeOfWorkingCell) {
+  // From γ = −1 (the γ = 0 lattice; working shift trunc(−1) = −1) a step of 1e-4 reaches
+  // γ = −0.9999 (shift 0): contact offsets are found in another basis on the two sides,
+  // and converted to the basis of the true strain the network is the same, so the step is
+  // a continuation with φ_J equal to the same step from γ = 0.
+  const Potential pot(Disks::bidisperse(6));
+  const Packing p = first_ms(pot);
+  const ShearOptions opt = ShearOptions::for_protocol("reference");
+  const ShearState s0 = initial_state(pot, Cell{p.cell.L, 0.0}, p.x, opt);
+  const ShearState t0 = initial_state(pot, Cell{p.cell.L, -1.0}, p.x, opt);
+  ASSERT_TRUE(s0.ms());
+  ASSERT_TRUE(t0.ms());
+  const ShearState s1 = strain_step(pot, s0, 1e-4, opt);
+  const ShearState t1 = strain_step(pot, t0, 1e-4, opt);
+  ASSERT_EQ(s1.rejam, Rejam::Continuation);
+  EXPECT_EQ(t1.rejam, Rejam::Continuation);
+  EXPECT_EQ(t1.network, t0.network);
+  EXPECT_NEAR(t1.phi(), s1.phi(), 1e-12);
+  EXPECT_EQ(make_record(t1).network_key, make_record(s1).network_key);
+}
+
+TEST(Shear, RattlerReplacementKeepsContinuationsAtN20) {
+  // At N = 20 a rattler carried affinely runs into its cage wall, and the window placement
+  // of a continued network then fails (LM does not finish pushing it out in its 50
+  // iterations): every such step went to the protocol. With the rattler re-placed inside
+  // its cage more steps are continuations, and the path (its end state) is the same.
+  const Potential pot(Disks::bidisperse(20));
+  const Packing p = first_ms(pot);
+  ShearOptions on = ShearOptions::for_protocol("reference");
+  ShearOptions off = on;
+  off.rattler_replacement = false;
+  ShearPath a = start_path(initial_state(pot, p.cell, p.x, on), 0.05, 0, on);
+  ShearPath b = start_path(initial_state(pot, p.cell, p.x, off), 0.05, 0, off);
+  advance_path(pot, a, -1, on);
+  advance_path(pot, b, -1, off);
+  auto continued = [](const ShearPath& path) {
+    return std::count_if(path.records.begin(), path.records.end(),
+                         [](const ShearRecord& r) { return r.rejam == Rejam::Continuation; });
+  };
+  EXPECT_GT(continued(a), continued(b));
+  EXPECT_EQ(a.records.back().network_key, b.records.back().network_key);
+  EXPECT_NEAR(a.records.back().phi_j, b.records.back().phi_j, 1e-12);
+}

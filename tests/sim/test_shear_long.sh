@@ -5,16 +5,24 @@
 # period, and every split: a state seen before at an integer strain whose next state
 # differs from the one it led to before. Fails only if the run itself fails or steps end
 # non-MS for more than 1% of the path. Needs Debian's python3 with h5py.
+#   test_shear_long.sh MSFAM [GAMMA]    run and report
+#   test_shear_long.sh --report T.h5    report on an existing (e.g. partial) trajectory file
 set -u
-msfam="$1"
-gamma="${2:-200}"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-"$msfam" enumerate --n 20 --trials 1 --threads 1 -o "$dir/cat.h5" >/dev/null 2>&1 || { echo "FAIL enumerate"; exit 1; }
-"$msfam" shear --in "$dir/cat.h5" --index 0 --gamma-max "$gamma" --frame-stride 0 --checkpoint 5000 --threads 1 -o "$dir/t.h5" --json || { echo "FAIL shear"; exit 1; }
-/usr/bin/python3 - "$dir/t.h5" <<'PY'
+if [ "$1" = "--report" ]; then
+  traj="$2"
+else
+  msfam="$1"
+  gamma="${2:-200}"
+  dir=$(mktemp -d)
+  trap 'rm -rf "$dir"' EXIT
+  "$msfam" enumerate --n 20 --trials 1 --threads 1 -o "$dir/cat.h5" >/dev/null 2>&1 || { echo "FAIL enumerate"; exit 1; }
+  "$msfam" shear --in "$dir/cat.h5" --index 0 --gamma-max "$gamma" --frame-stride 0 --checkpoint 5000 --threads 1 -o "$dir/t.h5" --json || { echo "FAIL shear"; exit 1; }
+  traj="$dir/t.h5"
+fi
+/usr/bin/python3 - "$traj" <<'PY'
 import sys, h5py, numpy as np
-s = h5py.File(sys.argv[1])["steps"]
+f = h5py.File(sys.argv[1])
+s = f["steps"]
 g, phi, key, ms = s["gamma"][()], s["phi_j"][()], s["network_key"][()], s["ms"][()]
 at = [int(np.argmin(abs(g - k))) for k in range(int(round(g[-1])) + 1)]
 states = [(int(key[i]), round(float(phi[i]), 9)) for i in at]
@@ -41,6 +49,19 @@ else:
     print("no period found within the run")
 for k, a, before, now in splits:
     print(f"split at gamma = {k}: state {a} led to {before} before, now to {now}")
+# how the steps were re-jammed (1 continuation, 2 protocol, 3 fallback) and the share of
+# refined events, per strain unit, to see whether the continuation keeps working
+rj = s["rejam"][()]
+ev = f["events"]
+eg, ref = ev["gamma"][()], ev["refined"][()]
+jumps = ev["type"][()] == 0
+print(f"events: {len(eg)}, refined {ref.mean() if len(eg) else 0:.3f}, jumps {int(jumps.sum())}, "
+      f"jumps lowering phi_J {int(ev['phi_violation'][()].sum())}")
+for k in range(len(seq) - 1):
+    m = (g > k) & (g <= k + 1)
+    e = (eg > k) & (eg <= k + 1)
+    print(f"  gamma {k}-{k + 1}: continuation {float((rj[m] == 1).mean()):.3f}, "
+          f"events {int(e.sum())}, refined {float(ref[e].mean()) if e.any() else 0:.3f}")
 frac = float((ms == 0).mean())
 print(f"non-MS steps: {frac:.4f}")
 sys.exit(1 if frac > 0.01 else 0)
