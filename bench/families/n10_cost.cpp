@@ -10,12 +10,16 @@
 //     -isystem /usr/include/eigen3 bench/families/n10_cost.cpp -o n10_cost B/sim/libmsfam_sim.a \
 //     /usr/lib/x86_64-linux-gnu/libnauty.so \
 //     /usr/lib/x86_64-linux-gnu/libfmt.so -lgomp -llapack -lblas -lumfpack -lcholmod
-// Run: n10_cost N GAMMA0 TRIALS SEED  (one thread; prints one line per family, then a summary)
+// Run: n10_cost N GAMMA0 TRIALS SEED  (one thread; prints one line per family, then a summary).
+// States are traced in a shuffled order and lines are flushed, so a run stopped early
+// leaves a uniform subsample of the enumerated states.
 #include <time.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <numeric>
+#include <random>
 #include <vector>
 
 #include "sim/enumerate.hpp"
@@ -46,11 +50,18 @@ int main(int argc, char** argv) {
   const double c0 = thread_cpu();
   const EnumerationResult r = enumerate(eo);
   const double c_enum = thread_cpu() - c0;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  std::printf("enumerated n %d gamma0 %g trials %lld states %d classes %d enum_cpu %.2f\n", n, g0,
+              static_cast<long long>(eo.trial_end), r.catalog.distinct_polarized(), r.catalog.distinct(), c_enum);
+  std::vector<std::size_t> order(r.catalog.states().size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(eo.seed));
   const Potential pot(Disks::bidisperse(n));
   const FamilyOptions fo;  // [0, 1/2], step 1e-3, ends to 1e-9, reference protocol at jumps
   double sum_inv = 0, sum_cpu = 0, sum_cpu_w = 0, sum_len = 0;
   int traced = 0, invalid = 0, clipped = 0;
-  for (const auto& st : r.catalog.states()) {
+  for (std::size_t oi : order) {
+    const auto& st = r.catalog.states()[oi];
     const NetworkState s = state_from_packing(st.packing, fo);
     const double t0 = thread_cpu();
     const Family f = trace_family(pot, s, fo);
