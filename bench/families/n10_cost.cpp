@@ -5,7 +5,8 @@
 // ℓ/(1/2)), so N_f ≈ N_s^p(γ0) · mean over the sample of (1/2)/ℓ (Horvitz–Thompson), and
 // the map's tracing cost ≈ N_f · (mean CPU per trace, which grows with ℓ: weighted by 1/ℓ).
 //
-// Build against a Release build tree B (not part of the CMake build; a measurement):
+// Build against a Release build tree B, from the source tree B was built from (the headers
+// must match the library's; not part of the CMake build, a measurement):
 //   g++ -O3 -fopenmp -std=c++20 -DFMT_SHARED -I. -Itools -isystem /usr/include/hdf5/serial \
 //     -isystem /usr/include/eigen3 bench/families/n10_cost.cpp -o n10_cost B/sim/libmsfam_sim.a \
 //     /usr/lib/x86_64-linux-gnu/libnauty.so \
