@@ -34,7 +34,8 @@
 // states at neighbouring strains with equal contact networks are linked; a family is a
 // connected chain, its ends taken at the last grid strain it was enumerated at ± the
 // distance its network survived. The network equality used is the published one
-// (connectivity spectrum) or, with grid_exact_key, the canonical key.
+// (connectivity spectrum) or, with grid_exact_key, the canonical key. It uses the Δγ grid
+// only, never the refinement strains of step 5.
 //
 // Statistics (SPEC §6): N_f (families of positive length; zero-length junctions, e.g.
 // hyperstatic packings at γ = 0 that lose a contact at once, are counted apart),
