@@ -11,7 +11,7 @@
 
 namespace msfam::sim {
 
-std::vector<std::string> protocol_names() { return {"reference", "fast", "fast-coarse"}; }
+std::vector<std::string> protocol_names() { return {"reference", "fast", "fast-adaptive", "fast-coarse"}; }
 
 namespace {
 std::string unknown_protocol(const std::string& name) {
@@ -32,6 +32,10 @@ ProtocolOptions ProtocolOptions::named(const std::string& name) {
   } else if (name == "fast") {
     o.minimizer = MinimizerKind::LM;
     o.minimize.gauss_newton = true;
+  } else if (name == "fast-adaptive") {
+    o.minimizer = MinimizerKind::LM;
+    o.minimize.gauss_newton = true;
+    o.fast_dphi_max = 8e-3;
   } else if (name == "fast-coarse") {
     o.minimizer = MinimizerKind::LM;
     o.minimize.gauss_newton = true;
@@ -49,6 +53,7 @@ std::string ProtocolOptions::validate() const {
   if (!(dphi_initial > 0)) return "dphi_initial must be > 0";
   if (!(window_lo > 0 && window_hi > window_lo)) return "need 0 < window_lo < window_hi";
   if (!(fast_dphi_initial > 0) || !(fast_bracket > 0)) return "fast protocol steps must be > 0";
+  if (!(fast_dphi_max >= 0) || !(fast_near_tolerance > 0)) return "fast protocol step schedule: need dphi_max >= 0, near_tolerance > 0";
   return minimize.validate();
 }
 
@@ -125,7 +130,7 @@ JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOp
   return r;
 }
 
-JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
+JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool schedule) {
   JamResult r;
   Tally tally{r};
   const Disks& disks = pot.disks();
@@ -180,9 +185,18 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   MinimizeOptions coarse = opt.minimize;
   coarse.zero_energy_per_particle = std::max(opt.minimize.zero_energy_per_particle, opt.fast_coarse_zero_energy);
   const double lo_margin = 2.0 * std::sqrt(coarse.zero_energy_per_particle);
+  // The step schedule (header): 2^(10 (1 − m/m_iso)) times dphi, capped.
+  const double m_iso = std::max(1, 2 * n - 2);
+  const double step_cap = std::max(dphi, opt.fast_dphi_max);
+  auto scheduled_step = [&](const Vec& x_relaxed, const Cell& c) {
+    if (!schedule || opt.fast_dphi_max <= 0) return dphi;
+    const int m = pot.near_contacts(c, x_relaxed, opt.fast_near_tolerance);
+    const double doublings = std::max(0.0, 10.0 * (1.0 - m / m_iso));
+    return std::min(step_cap, dphi * std::exp2(doublings));
+  };
   while (r.minimizations < opt.max_minimizations) {
-    // Step up by dphi until the first jam, then bisect [φ_lo, φ_hi].
-    const double phi_try = std::isinf(phi_hi) ? phi_lo + dphi : 0.5 * (phi_lo + phi_hi);
+    // Step up until the first jam, then bisect [φ_lo, φ_hi].
+    const double phi_try = std::isinf(phi_hi) ? phi_lo + scheduled_step(x_lo, cell) : 0.5 * (phi_lo + phi_hi);
     Vec xt = x_lo;
     Cell ct = cell;
     rescale(disks, ct, xt, phi_try);
@@ -268,14 +282,20 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
 
 }  // namespace
 
-JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
+namespace {
+JamResult run_protocol(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool from_random_start) {
   if (opt.name == "reference") return jam_reference(pot, cell, std::move(x), opt);
-  if (opt.name == "fast" || opt.name == "fast-coarse") return jam_fast(pot, cell, std::move(x), opt);
+  if (opt.name == "fast" || opt.name == "fast-adaptive" || opt.name == "fast-coarse") return jam_fast(pot, cell, std::move(x), opt, from_random_start);
   throw std::invalid_argument(unknown_protocol(opt.name));
+}
+}  // namespace
+
+JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
+  return run_protocol(pot, cell, std::move(x), opt, false);
 }
 
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
-  return jam_from(pot, Cell{pot.disks().side_for_phi(opt.phi_start), gamma}, std::move(x), opt);
+  return run_protocol(pot, Cell{pot.disks().side_for_phi(opt.phi_start), gamma}, std::move(x), opt, true);
 }
 
 }  // namespace msfam::sim

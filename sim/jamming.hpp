@@ -19,8 +19,21 @@
 //      Δφ = 2e-2 from φ0 = 0.5 never reach 5 of the 26 classes at γ = 0.23 in 3e4
 //      trials (the reference protocol finds them in 2e3); 5e-3 finds those 26 but
 //      misses 3 of 29 at γ = 0.5; 1e-3 finds 29 at γ = 0.5 like the reference
-//      protocol. "fast" uses 1e-3 (≈640 evaluations per trial at N = 6),
-//      "fast-coarse" 5e-3 (≈280; complete at γ = 0 and 0.23 only). bench/RESULTS.md.
+//      protocol. "fast" uses 1e-3 (≈645 Gauss–Newton evaluations per trial at N = 6);
+//      "fast-coarse" a fixed 5e-3 (complete at γ = 0 and 0.23 only).
+//  "fast-adaptive" — "fast" with a step schedule from a random start: the step need
+//      only be fine once the packing is close to rigid. Counting the touching pairs m
+//      of the relaxed unjammed state (within σ(1 + fast_near_tolerance)) against
+//      m_iso = 2N − 2, the step is
+//        Δφ = fast_dphi_initial · 2^(10 (1 − m/m_iso)),  at most fast_dphi_max = 8e-3,
+//      so at N = 6 it doubles for every touching pair fewer than 10: 1e-3 at m ≥ 10,
+//      2e-3 at 9, 4e-3 at 8, 8e-3 below. Over 300 N = 6 trials, states with m ≤ 7 were
+//      at least 0.03 below their φ_J in 99% of the steps (median 0.15), m = 10 within
+//      0.0003 in 1%. It costs 263 evaluations per trial against 645 and reaches the
+//      N = 6, γ = 0 classes with the same frequencies as "fast"; but at γ = 1/2 three
+//      narrow-basin states become 2–5× rarer (the big early steps, not the last ones,
+//      decide: starting the doubling two pairs later still halves one of them), so a
+//      complete γ = 1/2 catalog takes longer than with "fast". bench/RESULTS.md.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,14 +44,18 @@
 namespace msfam::sim {
 
 struct ProtocolOptions {
-  std::string name = "fast";           ///< "reference", "fast" or "fast-coarse"
+  std::string name = "fast";           ///< "reference", "fast", "fast-adaptive" or "fast-coarse"
   MinimizerKind minimizer = MinimizerKind::LM;
   double phi_start = 0.50;             ///< φ of the random start
   double dphi_initial = 1e-4;          ///< reference: first Δφ
   double window_lo = 1e-16;            ///< target V/N window (SPEC §2)
   double window_hi = 2e-16;
   // fast protocol
-  double fast_dphi_initial = 1e-3;     ///< compression step until the first jam (see above)
+  double fast_dphi_initial = 1e-3;     ///< compression step near jamming (see above)
+  /// Largest compression step from a random start, taken while the relaxed packing is
+  /// far from rigid ("fast-adaptive" above); 0 = every step is fast_dphi_initial.
+  double fast_dphi_max = 0;
+  double fast_near_tolerance = 1e-4;   ///< pairs within σ(1 + this) count as touching
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
   double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
   MinimizeOptions minimize;            ///< per-minimization options
@@ -64,14 +81,16 @@ struct JamResult {
   std::int64_t hessian_evaluations = 0;
 };
 
-/// Run the protocol from positions x at φ = opt.phi_start in a cell of strain gamma.
+/// Run the protocol from positions x at φ = opt.phi_start in a cell of strain gamma
+/// (a random start: the fast protocol uses its step schedule).
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt);
 
 /// Re-jam from a given state (cell and positions, e.g. a packing after an affine strain
 /// step, SPEC §5): the protocol starts at the cell's current φ. The reference protocol
 /// starts with Δφ = dphi_initial; the fast one first decompresses (doubling the step
 /// from fast_dphi_initial) until it finds an unjammed state if the start is jammed,
-/// then compresses from below with the bracket it found. For a re-jam after a small
+/// then compresses from below with the bracket it found, in fixed steps (no step
+/// schedule: a re-jammed state is close to jamming already). For a re-jam after a small
 /// strain step set fast_dphi_initial to ~1e-4 (the start is close to jamming).
 JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt);
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
+#include <algorithm>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -54,6 +56,10 @@ std::string MinimizeSummary::brief() const {
                      max_force, relative_force);
 }
 
+double Objective::value_gradient_rows(const Vec& /*x*/, Vec& /*g*/, std::vector<GaussNewtonRow>& /*rows*/) {
+  throw std::logic_error("Objective::value_gradient_rows: not provided by this objective");
+}
+
 double max_particle_force(const Vec& g) {
   double m2 = 0;
   for (Eigen::Index i = 0; i + 1 < g.size(); i += 2)
@@ -71,8 +77,11 @@ double energy_noise(double e, int particles) {
 }
 
 /// Shared stop test. Returns true (and fills s.reason) when the minimizer should stop.
-bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev,
-               const MinimizeOptions& opt, MinimizeSummary& s) {
+/// force_scale() gives the typical contact force at x (Objective::force_scale, or the
+/// minimizer's own record of the contacts at x).
+template <class ForceScale>
+bool converged(Objective& f, const Vec& g, double e, double e_prev, const MinimizeOptions& opt,
+               MinimizeSummary& s, ForceScale&& force_scale) {
   const int n = f.particles();
   s.energy = e;
   s.max_force = max_particle_force(g);
@@ -83,7 +92,7 @@ bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev
   }
   if (opt.energy_change_per_particle > 0 && std::abs(e_prev - e) / n < opt.energy_change_per_particle) {
     s.reason = StopReason::EnergyChange;
-    s.relative_force = s.max_force / std::max(f.force_scale(x), 1e-300);
+    s.relative_force = s.max_force / std::max(force_scale(), 1e-300);
     return true;
   }
   // Cheap pre-test before the extra pass that computes the contact-force scale: for
@@ -91,7 +100,7 @@ bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev
   // below keeps the pre-test far on the safe side of that estimate.
   const double estimate = std::sqrt(2.0 * e / (6.0 * n));
   if (s.max_force < 10.0 * opt.force_tolerance * estimate + opt.force_floor) {
-    const double scale = f.force_scale(x);
+    const double scale = force_scale();
     s.relative_force = scale > 0 ? s.max_force / scale : 0;
     if (s.max_force < opt.force_tolerance * scale + opt.force_floor) {
       s.reason = StopReason::ForceConverged;
@@ -102,12 +111,13 @@ bool converged(Objective& f, const Vec& x, const Vec& g, double e, double e_prev
 }
 
 /// Close a summary that ends without convergence (stalled, out of iterations).
-MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, Objective& f, const Vec& x,
-                         const Vec& g, double e) {
+template <class ForceScale>
+MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, const Vec& g, double e,
+                         ForceScale&& force_scale) {
   s.reason = reason;
   s.energy = e;
   s.max_force = max_particle_force(g);
-  const double scale = f.force_scale(x);
+  const double scale = force_scale();
   s.relative_force = scale > 0 ? s.max_force / scale : 0;
   return s;
 }
@@ -125,12 +135,14 @@ MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, Objective& f, co
 /// (blocking and dispatch overhead); the factorisation was 35% of a fast-protocol trial.
 struct CholeskyWork {
   std::vector<double> L;
+  std::vector<double> rhs, y;  ///< contact-space right-hand side and solution (RowModel)
+  std::vector<double> dd;      ///< D and 1/D of an LDLᵀ factorisation
 };
 
-bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork& w) {
-  const Eigen::Index n = A.rows();
-  w.L.assign(A.data(), A.data() + n * n);  // L[i*n + k] = A(k, i) = A(i, k)
-  double* L = w.L.data();
+/// The factorisation and the two substitutions on raw storage: L holds the symmetric
+/// n×n matrix (row- or column-major alike) and is overwritten by its factor; p = b may
+/// alias nothing else.
+bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double* b, double* p) {
   for (Eigen::Index i = 0; i < n; ++i) L[i * n + i] += mu;
   for (Eigen::Index j = 0; j < n; ++j) {
     const double* Lj = L + j * n;
@@ -166,7 +178,7 @@ bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork&
       Li[j] = v * inv;
     }
   }
-  p = b;
+  std::copy(b, b + n, p);
   for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
     const double* Li = L + i * n;
     double v = p[i];
@@ -179,6 +191,57 @@ bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork&
     p[i] = v / L[i * n + i];
   }
   return true;
+}
+
+/// Solve (A + μI) p = b by the LDLᵀ factorisation (unit lower L, D diagonal): the
+/// same arithmetic as Cholesky without its n square roots, and with the n divisions by
+/// D_jj done once (multiplications by 1/D_jj after that). At the sizes of a contact-space
+/// Gauss–Newton step (n ≈ 4–12) the square roots and divisions were the critical path
+/// of cholesky_solve_in_place. A holds the symmetric matrix (row- or column-major alike)
+/// and is overwritten; dd (2n) receives D and 1/D. Returns false if A + μI is not positive
+/// definite (some D_jj ≤ 0).
+bool ldlt_solve_in_place(double* A, Eigen::Index n, double mu, const double* b, double* p, double* dd) {
+  double* D = dd;
+  double* inv_d = dd + n;
+  double* tj = p;  // scratch t_k = L_jk D_kk for the current row j (p is written only at the end)
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* Lj = A + j * n;  // row j: L_jk for k < j, then A_jj
+    double d = Lj[j] + mu;
+    for (Eigen::Index k = 0; k < j; ++k) {
+      tj[k] = Lj[k] * D[k];
+      d -= Lj[k] * tj[k];
+    }
+    if (!(d > 0)) return false;
+    const double inv = 1.0 / d;
+    D[j] = d;
+    inv_d[j] = inv;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double* Li = A + i * n;
+      double v = Li[j];
+      for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * tj[k];
+      Li[j] = v * inv;
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {  // L z = b
+    const double* Li = A + i * n;
+    double v = b[i];
+    for (Eigen::Index k = 0; k < i; ++k) v -= Li[k] * p[k];
+    p[i] = v;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) p[i] *= inv_d[i];  // D w = z
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ p = w
+    double v = p[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= A[k * n + i] * p[k];
+    p[i] = v;
+  }
+  return true;
+}
+
+bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork& w) {
+  const Eigen::Index n = A.rows();
+  w.L.assign(A.data(), A.data() + n * n);  // L[i*n + k] = A(k, i) = A(i, k)
+  p.resize(n);
+  return cholesky_solve_in_place(w.L.data(), n, mu, b.data(), p.data());
 }
 
 /// Scale factor that keeps the largest per-disk displacement of step a·d below max_step.
@@ -204,6 +267,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
   Vec g(x.size()), gt(x.size()), xt(x.size()), d(x.size());
+  auto scale_at_x = [&] { return f.force_scale(x); };
   double e = f.value_gradient(x, g);
   ++s.evaluations;
   d = -g;
@@ -212,7 +276,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   bool last_eval_at_x = true;  // f's most recent evaluation was at x (curvature valid)
   constexpr double c1 = 1e-4, c2 = 0.1;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
-    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    if (converged(f, g, e, e_prev, opt, s, scale_at_x)) return s;
     double gd = g.dot(d);
     if (!(gd < 0)) {  // not a descent direction: restart with steepest descent
       d = -g;
@@ -273,7 +337,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
         last_eval_at_x = false;
         continue;
       } else {
-        return give_up(s, StopReason::Stalled, f, x, g, e);
+        return give_up(s, StopReason::Stalled, g, e, scale_at_x);
       }
       a = a_lo;
     }
@@ -291,7 +355,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     alpha_prev = a;
     gd_prev = gd;
   }
-  return give_up(s, StopReason::MaxIterations, f, x, g, e);
+  return give_up(s, StopReason::MaxIterations, g, e, scale_at_x);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -304,13 +368,14 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
   MinimizeSummary s;
   const int n = f.particles();
   Vec g(x.size()), gt(x.size()), xt(x.size()), v = Vec::Zero(x.size());
+  auto scale_at_x = [&] { return f.force_scale(x); };
   double e = f.value_gradient(x, g);
   ++s.evaluations;
   double e_prev = std::numeric_limits<double>::infinity();
   double dt = dt0, alpha = alpha0;
   int n_pos = 0, rejections = 0;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
-    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    if (converged(f, g, e, e_prev, opt, s, scale_at_x)) return s;
     const double power = -g.dot(v);
     if (power > 0) {
       if (++n_pos > n_min) {
@@ -338,7 +403,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
       alpha = alpha0;
       n_pos = 0;
       if (++rejections > 60 || dt < 1e-14) {
-        return give_up(s, StopReason::Stalled, f, x, g, e);
+        return give_up(s, StopReason::Stalled, g, e, scale_at_x);
       }
       continue;
     }
@@ -349,7 +414,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
     e = e_t;
     if (opt.observer) opt.observer(s.iterations, e);
   }
-  return give_up(s, StopReason::MaxIterations, f, x, g, e);
+  return give_up(s, StopReason::MaxIterations, g, e, scale_at_x);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -361,7 +426,109 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
 // translation modes and contact-free rattlers, whose Hessian rows vanish. A step whose
 // energy change is within rounding noise is accepted if it lowers the force: that is
 // how it converges where energy-only acceptance stalls.
-MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
+namespace {
+
+/// LM's model of the energy at a point: the dense 2N×2N Hessian (or its Gauss–Newton
+/// part) assembled by the objective.
+struct DenseModel {
+  Mat A;
+  double evaluate(Objective& f, const Vec& x, Vec& g, bool gauss_newton) {
+    return f.value_gradient_hessian(x, g, A, gauss_newton);
+  }
+  [[nodiscard]] double max_diagonal() const { return A.diagonal().maxCoeff(); }
+  /// p with (A + μI) p = g; false if A + μI is not positive definite.
+  bool solve(double mu, const Vec& g, Vec& p, CholeskyWork& w) const { return cholesky_solve(A, mu, g, p, w); }
+  void swap(DenseModel& o) noexcept { A.swap(o.A); }
+};
+
+/// The Gauss–Newton model kept as its factor rows (Objective::value_gradient_rows):
+/// J̃ with one row per overlapping pair image, GN matrix J̃ᵀJ̃, gradient g = J̃ᵀb.
+/// The LM step solves (J̃ᵀJ̃ + μI) p = g. When there are fewer rows m than coordinates
+/// (a floppy, compressing packing) the push-through identity
+///   (J̃ᵀJ̃ + μI)⁻¹ J̃ᵀ = J̃ᵀ (J̃J̃ᵀ + μI)⁻¹,   so   p = J̃ᵀ y,  (J̃J̃ᵀ + μI) y = b,
+/// gives the same step from an m×m factorisation, and neither matrix ever needs the
+/// dense 2N×2N assembly. (J̃J̃ᵀ)_kl = Σ over the particles rows k and l share of
+/// ±a_k·a_l (+ if the particle is on the same side of both pairs).
+struct RowModel {
+  std::vector<GaussNewtonRow> rows;
+  Mat M;  ///< 2N×2N workspace for J̃ᵀJ̃ (when m ≥ 2N)
+  double evaluate(Objective& f, const Vec& x, Vec& g, bool /*gauss_newton*/) {
+    return f.value_gradient_rows(x, g, rows);
+  }
+  [[nodiscard]] double max_diagonal() const {
+    // diag(J̃ᵀJ̃) per coordinate: Σ over the rows touching the particle of a_x² (a_y²).
+    thread_local std::vector<double> d;
+    int n = 0;
+    for (const auto& r : rows) n = std::max(n, r.j + 1);
+    d.assign(2 * static_cast<std::size_t>(n), 0.0);
+    for (const auto& r : rows) {
+      d[2 * r.i] += r.ax * r.ax;
+      d[2 * r.i + 1] += r.ay * r.ay;
+      d[2 * r.j] += r.ax * r.ax;
+      d[2 * r.j + 1] += r.ay * r.ay;
+    }
+    return d.empty() ? 0.0 : *std::max_element(d.begin(), d.end());
+  }
+  /// Mean |dV2/dr| over the contacts: Potential::typical_force without a pair scan.
+  [[nodiscard]] double typical_force() const {
+    double sum = 0;
+    for (const auto& r : rows) sum += std::abs(r.force);
+    return rows.empty() ? 0.0 : sum / static_cast<double>(rows.size());
+  }
+  bool solve(double mu, const Vec& g, Vec& p, CholeskyWork& w) {
+    const auto m = static_cast<Eigen::Index>(rows.size());
+    const Eigen::Index dim = g.size();
+        if (m >= dim) {  // J̃ᵀJ̃ + μI directly: blocks a aᵀ (= c n̂n̂ᵀ)
+      M.setZero(dim, dim);
+      for (const auto& r : rows) {
+        const double xx = r.ax * r.ax, xy = r.ax * r.ay, yy = r.ay * r.ay;
+        const Eigen::Index ii = 2 * r.i, jj = 2 * r.j;
+        M(ii, ii) += xx, M(ii + 1, ii) += xy, M(ii, ii + 1) += xy, M(ii + 1, ii + 1) += yy;
+        M(jj, jj) += xx, M(jj + 1, jj) += xy, M(jj, jj + 1) += xy, M(jj + 1, jj + 1) += yy;
+        M(ii, jj) -= xx, M(ii + 1, jj) -= xy, M(ii, jj + 1) -= xy, M(ii + 1, jj + 1) -= yy;
+        M(jj, ii) -= xx, M(jj + 1, ii) -= xy, M(jj, ii + 1) -= xy, M(jj + 1, ii + 1) -= yy;
+      }
+      w.dd.resize(static_cast<std::size_t>(2 * dim));
+      p.resize(dim);
+      return ldlt_solve_in_place(M.data(), dim, mu, g.data(), p.data(), w.dd.data());
+    }
+    // J̃J̃ᵀ straight into the factorisation's storage (std::vector: no reallocation
+    // once it has grown to the largest m, where an Eigen resize would allocate).
+    w.L.resize(static_cast<std::size_t>(m * m));
+    w.rhs.resize(static_cast<std::size_t>(m));
+    w.y.resize(static_cast<std::size_t>(m));
+    double* JJ = w.L.data();
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const GaussNewtonRow& rk = rows[k];
+      w.rhs[k] = rk.b;
+      for (Eigen::Index l = 0; l <= k; ++l) {
+        const GaussNewtonRow& rl = rows[l];
+        const int same = (rk.i == rl.i) + (rk.j == rl.j) - (rk.i == rl.j) - (rk.j == rl.i);
+        const double v = same == 0 ? 0.0 : same * (rk.ax * rl.ax + rk.ay * rl.ay);
+        JJ[k * m + l] = v;
+        JJ[l * m + k] = v;
+      }
+    }
+    w.dd.resize(static_cast<std::size_t>(2 * m));
+    if (!ldlt_solve_in_place(JJ, m, mu, w.rhs.data(), w.y.data(), w.dd.data())) return false;
+    const double* y = w.y.data();
+    p.setZero(dim);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const GaussNewtonRow& r = rows[k];
+      p[2 * r.j] += r.ax * y[k];
+      p[2 * r.j + 1] += r.ay * y[k];
+      p[2 * r.i] -= r.ax * y[k];
+      p[2 * r.i + 1] -= r.ay * y[k];
+    }
+    return true;
+  }
+  void swap(RowModel& o) noexcept {
+    rows.swap(o.rows);
+  }
+};
+
+template <class Model>
+MinimizeSummary lm_loop(Objective& f, Vec& x, const MinimizeOptions& opt, Model& A, Model& At) {
   MinimizeSummary s;
   const int n = f.particles();
   const Eigen::Index dim = x.size();
@@ -369,33 +536,37 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
   // short minimizations per trial, and their allocations showed in the profile.
   struct Work {
     Vec g, gt, xt, p;
-    Mat A, At;
     CholeskyWork chol;
   };
   thread_local Work w;
   Vec &g = w.g, &gt = w.gt, &xt = w.xt, &p = w.p;
-  Mat &A = w.A, &At = w.At;
   g.resize(dim);
   gt.resize(dim);
   xt.resize(dim);
   p.resize(dim);
-  // Model matrix: the full Hessian, or its Gauss–Newton part (MinimizeOptions).
+  auto scale_at_x = [&] {
+    if constexpr (std::is_same_v<Model, RowModel>) {
+      return A.typical_force();
+    } else {
+      return f.force_scale(x);
+    }
+  };
   const bool use_gn = opt.gauss_newton;
-  double e = f.value_gradient_hessian(x, g, A, use_gn);
+  double e = A.evaluate(f, x, g, use_gn);
   ++s.evaluations;
   ++s.hessian_evaluations;
-  double mu = 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12), nu = 2.0;
+  double mu = 1e-8 * std::max(A.max_diagonal(), 1e-12), nu = 2.0;
   double e_prev = std::numeric_limits<double>::infinity();
   int failures = 0;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
-    if (converged(f, x, g, e, e_prev, opt, s)) return s;
+    if (converged(f, g, e, e_prev, opt, s, scale_at_x)) return s;
     // Cholesky of H + μI; if H + μI is not positive definite, raise μ (the step is then
     // closer to steepest descent) and try again.
-    if (!cholesky_solve(A, mu, g, p, w.chol)) {
-      mu = std::max(mu * nu, 1e-8 * std::max(A.diagonal().maxCoeff(), 1e-12));
+    if (!A.solve(mu, g, p, w.chol)) {
+      mu = std::max(mu * nu, 1e-8 * std::max(A.max_diagonal(), 1e-12));
       nu *= 2.0;
       if (++failures > 60) {
-        return give_up(s, StopReason::Stalled, f, x, g, e);
+        return give_up(s, StopReason::Stalled, g, e, scale_at_x);
       }
       continue;
     }
@@ -408,7 +579,7 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
     if (cap < 1.0) p *= cap;
     const double predicted = -(cap * gp + 0.5 * cap * cap * (-gp - mu * pp));
     xt = x + p;
-    const double e_t = f.value_gradient_hessian(xt, gt, At, use_gn);
+    const double e_t = At.evaluate(f, xt, gt, use_gn);
     ++s.evaluations;
     ++s.hessian_evaluations;
     const double actual = e - e_t;
@@ -431,11 +602,23 @@ MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
       mu *= nu;
       nu *= 2.0;
       if (++failures > 60) {
-        return give_up(s, StopReason::Stalled, f, x, g, e);
+        return give_up(s, StopReason::Stalled, g, e, scale_at_x);
       }
     }
   }
-  return give_up(s, StopReason::MaxIterations, f, x, g, e);
+  return give_up(s, StopReason::MaxIterations, g, e, scale_at_x);
+}
+
+}  // namespace
+
+MinimizeSummary minimize_lm(Objective& f, Vec& x, const MinimizeOptions& opt) {
+  // Models per thread, kept across calls (no allocation per minimization).
+  if (opt.gauss_newton && f.has_gauss_newton_rows()) {
+    thread_local RowModel a, b;
+    return lm_loop(f, x, opt, a, b);
+  }
+  thread_local DenseModel a, b;
+  return lm_loop(f, x, opt, a, b);
 }
 
 MinimizeSummary minimize(MinimizerKind kind, Objective& f, Vec& x, const MinimizeOptions& opt) {

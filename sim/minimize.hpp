@@ -21,10 +21,24 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "sim/disks.hpp"
 
 namespace msfam::sim {
+
+/// One row of the Gauss–Newton factor of a pair energy V = Σ_k V2(r_k) (one row per
+/// overlapping pair image k of particles i < j): J̃_k = sqrt(c_k) ∂r_k/∂x, i.e. −a on
+/// particle i and +a on particle j with a = sqrt(c_k) n̂_k, and the residual
+/// b_k = t_k / sqrt(c_k) (t = dV2/dr, c = d²V2/dr², n̂ the unit vector from i to the image
+/// of j). Then the Gauss–Newton matrix is J̃ᵀJ̃ (blocks c n̂n̂ᵀ, Potential::hessian with
+/// gauss_newton) and the gradient is J̃ᵀb. For α = 2: a = n̂/σ, b = −δ, V = ½Σb².
+struct GaussNewtonRow {
+  int i = 0, j = 0;
+  double ax = 0, ay = 0;
+  double b = 0;
+  double force = 0;  ///< t = dV2/dr, for the typical contact force
+};
 
 class Objective {
  public:
@@ -37,6 +51,11 @@ class Objective {
   /// Energy, gradient and Hessian (for Newton-type minimizers). With gauss_newton, H is
   /// only the positive semi-definite Gauss–Newton part of it (see Potential::hessian).
   virtual double value_gradient_hessian(const Vec& x, Vec& g, Mat& H, bool gauss_newton) = 0;
+  /// Whether value_gradient_rows() is available (Levenberg–Marquardt then solves its
+  /// Gauss–Newton steps from the rows, in contact space when that is smaller).
+  [[nodiscard]] virtual bool has_gauss_newton_rows() const { return false; }
+  /// Energy; g receives the gradient and rows (cleared first) the Gauss–Newton factor.
+  virtual double value_gradient_rows(const Vec& x, Vec& g, std::vector<GaussNewtonRow>& rows);
   /// Typical contact force |dV2/dr| at x (scale for the force criterion); 0 if none.
   virtual double force_scale(const Vec& x) = 0;
   /// Curvature dᵀ∇²V d at the point of the most recent value_gradient() call, or NaN if

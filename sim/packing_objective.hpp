@@ -19,6 +19,11 @@ class PackingObjective final : public Objective {
     terms_valid_ = false;
     return pot_.hessian(cell_, x, g, H, gauss_newton);
   }
+  [[nodiscard]] bool has_gauss_newton_rows() const override { return true; }
+  double value_gradient_rows(const Vec& x, Vec& g, std::vector<GaussNewtonRow>& rows) override {
+    terms_valid_ = false;
+    return pot_.energy_gradient_rows(cell_, x, g, rows);
+  }
   /// From the pair terms recorded by the last value_gradient(): a loop over contacts.
   double curvature_at_last(const Vec& d) override {
     return terms_valid_ ? curvature(terms_, d) : std::numeric_limits<double>::quiet_NaN();

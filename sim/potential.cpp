@@ -13,18 +13,8 @@ double Potential::energy(const Cell& cell, const Vec& x) const {
   return e;
 }
 
-double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const {
-  return energy_gradient_terms(cell, x, g, nullptr);
-}
-
-double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
-                                  std::vector<PairTerm>& terms) const {
-  terms.clear();
-  return energy_gradient_terms(cell, x, g, &terms);
-}
-
-double Potential::energy_gradient_terms(const Cell& cell, const Vec& x, Vec& g,
-                                        std::vector<PairTerm>* terms) const {
+template <class Record>
+double Potential::energy_gradient_with(const Cell& cell, const Vec& x, Vec& g, Record&& record) const {
   g.setZero(2 * n());
   double* gd = g.data();
   double e = 0;
@@ -32,18 +22,42 @@ double Potential::energy_gradient_terms(const Cell& cell, const Vec& x, Vec& g,
     const double r = std::sqrt(r2);
     const double delta = 1.0 - r / s;
     e += law_.energy(delta);
-    const double t_over_r = law_.dvdr(delta, s) / r;  // ∂V/∂v = t v/r
+    const double t = law_.dvdr(delta, s);
+    const double t_over_r = t / r;  // ∂V/∂v = t v/r
     const double fx = t_over_r * vx, fy = t_over_r * vy;
     gd[2 * j] += fx;
     gd[2 * j + 1] += fy;
     gd[2 * i] -= fx;
     gd[2 * i + 1] -= fy;
-    if (terms != nullptr) {
-      const double inv_r = 1.0 / r;
-      terms->push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t_over_r});
-    }
+    record(i, j, vx, vy, r, delta, s, t);
   });
   return e;
+}
+
+double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g) const {
+  return energy_gradient_with(cell, x, g, [](int, int, double, double, double, double, double, double) {});
+}
+
+double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
+                                  std::vector<PairTerm>& terms) const {
+  terms.clear();
+  return energy_gradient_with(cell, x, g,
+                              [&](int i, int j, double vx, double vy, double r, double delta, double s, double t) {
+                                const double inv_r = 1.0 / r;
+                                terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t / r});
+                              });
+}
+
+double Potential::energy_gradient_rows(const Cell& cell, const Vec& x, Vec& g,
+                                       std::vector<GaussNewtonRow>& rows) const {
+  rows.clear();
+  return energy_gradient_with(cell, x, g,
+                              [&](int i, int j, double vx, double vy, double r, double delta, double s, double t) {
+                                // a = sqrt(c) n̂, b = t / sqrt(c) (GaussNewtonRow)
+                                const double root_c = std::sqrt(law_.d2vdr2(delta, s));
+                                const double a_over_v = root_c / r;
+                                rows.push_back({i, j, vx * a_over_v, vy * a_over_v, t / root_c, t});
+                              });
 }
 
 double curvature(const std::vector<PairTerm>& terms, const Vec& d) {
@@ -74,6 +88,22 @@ double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_ma
     }
   }
   return std::sqrt(best2);
+}
+
+int Potential::near_contacts(const Cell& cell, const Vec& x, double tolerance) const {
+  const double grow = 1.0 + tolerance;
+  const Cell::ImageLoop images = cell.image_loop(largest_ * grow);
+  const double* px = x.data();
+  const double* diam = disks_.diameter.data();
+  int count = 0;
+  for (int i = 0; i < n(); ++i) {
+    const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
+    for (int j = i + 1; j < n(); ++j) {
+      images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, 0.5 * (si + diam[j]) * grow,
+                   [&](double, double, double, int, int) { ++count; });
+    }
+  }
+  return count;
 }
 
 namespace {

@@ -16,6 +16,7 @@
 
 #include "sim/cell.hpp"
 #include "sim/disks.hpp"
+#include "sim/minimize.hpp"
 #include "sim/pair_law.hpp"
 
 namespace msfam::sim {
@@ -120,6 +121,9 @@ class Potential {
   double energy_gradient(const Cell& cell, const Vec& x, Vec& g) const;
   /// The same, and `terms` (cleared first) receives every overlapping pair image.
   double energy_gradient(const Cell& cell, const Vec& x, Vec& g, std::vector<PairTerm>& terms) const;
+  /// Energy; g receives ∂V/∂x and rows (cleared first) the Gauss–Newton factor, one row
+  /// per overlapping pair image (GaussNewtonRow, sim/minimize.hpp).
+  double energy_gradient_rows(const Cell& cell, const Vec& x, Vec& g, std::vector<GaussNewtonRow>& rows) const;
   /// Energy, gradient g and full 2N×2N Hessian H in one pass (g, H resized). With
   /// gauss_newton the blocks are K = c n̂n̂ᵀ only: for α = 2 this is JᵀJ of the overlap
   /// residuals δ (V = ½Σδ²), for any α the positive semi-definite part of K (the dropped
@@ -135,13 +139,19 @@ class Potential {
   /// touch is at φ·ρ². Used to skip compression steps that create no overlap (SPEC §10.8).
   [[nodiscard]] double closest_approach(const Cell& cell, const Vec& x, double rho_max) const;
 
+  /// Number of pair images closer than σ_ij(1 + tolerance): the contacts of a packing
+  /// relaxed to (nearly) zero energy, whose touching pairs sit within rounding of σ_ij.
+  [[nodiscard]] int near_contacts(const Cell& cell, const Vec& x, double tolerance) const;
+
   /// Mean |dV2/dr| over the overlapping pairs (the typical contact force); 0 if none.
   [[nodiscard]] double typical_force(const Cell& cell, const Vec& x) const;
 
  private:
-  /// The one pair loop behind both energy_gradient overloads; terms == nullptr records none.
-  double energy_gradient_terms(const Cell& cell, const Vec& x, Vec& g,
-                               std::vector<PairTerm>* terms) const;
+  /// The one pair loop behind the energy_gradient overloads: adds the energy and the
+  /// gradient of every overlapping pair image and hands each to
+  /// record(i, j, vx, vy, r, delta, sigma, t) (t = dV2/dr).
+  template <class Record>
+  double energy_gradient_with(const Cell& cell, const Vec& x, Vec& g, Record&& record) const;
 
   Disks disks_;
   PairLaw law_;

@@ -200,7 +200,7 @@ void setup_enumerate(CLI::App& app) {
       ->default_val(256);
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   cli::add_threads_option(app, a->threads);
-  app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast | fast-coarse")->default_val("fast");
+  app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast | fast-adaptive | fast-coarse")->default_val("fast");
   app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
   app.add_option("--alpha", a->alpha, "pair-law exponent (2 = harmonic, 2.5 = Hertz)")->default_val(2.0);
   app.add_option("--phi-start", a->phi_start, "packing fraction of the random start")->default_val(0.5);

@@ -73,6 +73,22 @@ TEST(Enumeration, SixDisksGiveTwentyClassesAndSixtyEightStates) {
   expect_matches_reference(r, 6);
 }
 
+TEST(Enumeration, FastAdaptiveFindsTheSixDiskCatalogWithFewerEvaluations) {
+  // The step schedule must not lose a class (the qualifying test: 20/68 within
+  // 2e4 trials) and must do what it is for: fewer evaluations than fixed 1e-3 steps.
+  const auto adaptive = enumerate(options(6, 0.0, 20000, 1, "fast-adaptive"));
+  EXPECT_EQ(adaptive.catalog.distinct(), 20);
+  EXPECT_EQ(adaptive.catalog.distinct_polarized(), 68);
+  expect_matches_reference(adaptive, 6);
+  const auto fixed = enumerate(options(6, 0.0, 300, 1, "fast"));
+  std::int64_t ea = 0, ef = 0;
+  for (std::size_t t = 0; t < 300; ++t) {
+    ea += adaptive.trials[t].evaluations;
+    ef += fixed.trials[t].evaluations;
+  }
+  EXPECT_LT(ea, ef / 2) << ea << " against " << ef << " evaluations over 300 trials";
+}
+
 TEST(Enumeration, IdenticalForOneAndTwoThreads) {
   const auto a = enumerate(options(6, 0.23, 600, 9, "fast", 1));
   const auto b = enumerate(options(6, 0.23, 600, 9, "fast", 2));

@@ -65,6 +65,79 @@ TEST_P(Minimizers, JammedStateConvergesOnForce) {
   EXPECT_GT(s.iterations, 0);
 }
 
+/// The packing objective with its Gauss–Newton rows hidden: LM then assembles the dense
+/// 2N×2N Gauss–Newton matrix, the reference for the contact-space solve.
+class DenseOnly final : public Objective {
+ public:
+  explicit DenseOnly(PackingObjective& f) : f_(f) {}
+  [[nodiscard]] int dimension() const override { return f_.dimension(); }
+  [[nodiscard]] int particles() const override { return f_.particles(); }
+  double value_gradient(const Vec& x, Vec& g) override { return f_.value_gradient(x, g); }
+  double value_gradient_hessian(const Vec& x, Vec& g, Mat& H, bool gn) override {
+    return f_.value_gradient_hessian(x, g, H, gn);
+  }
+  double force_scale(const Vec& x) override { return f_.force_scale(x); }
+
+ private:
+  PackingObjective& f_;
+};
+
+TEST(Minimizers, GaussNewtonFromRowsEqualsTheDenseGaussNewtonMatrix) {
+  // (J̃ᵀJ̃ + μI)⁻¹J̃ᵀ = J̃ᵀ(J̃J̃ᵀ + μI)⁻¹: the contact-space step (fewer overlaps than
+  // coordinates, φ = 0.6) and the row-assembled dense step (more, φ = 0.9) must be the
+  // dense LM step to rounding. "Rounding" is set by the conditioning: μ starts at 1e-8
+  // of the largest diagonal entry and the floppy modes of an unjammed state have no
+  // curvature, so both solves carry errors of ~ε/1e-8 ≈ 1e-8 relative (measured ≤ 4e-8);
+  // the tolerance is 1e-6 of the displacement, a wrong row or sign is O(1). Compared over the first 1–4 iterations from random
+  // starts: whole runs from such starts end in different minima once rounding
+  // differences have grown through hundreds of steps (measured: 171 against 255
+  // iterations at φ = 0.9), so only the early steps can be compared.
+  const Potential pot(Disks::bidisperse(6));
+  for (double phi : {0.6, 0.9}) {
+    const Cell cell{pot.disks().side_for_phi(phi), 0.1};
+    for (std::uint64_t seed = 11; seed < 15; ++seed) {
+      Stream rng(seed, 0);
+      const Vec x0 = random_positions(6, cell, rng);
+      PackingObjective f(pot, cell);
+      ASSERT_TRUE(f.has_gauss_newton_rows());
+      DenseOnly dense(f);
+      for (int iterations = 1; iterations <= 4; ++iterations) {
+        MinimizeOptions opt;
+        opt.gauss_newton = true;
+        opt.max_iterations = iterations;
+        Vec xr = x0, xd = x0;
+        const MinimizeSummary sr = minimize_lm(f, xr, opt);
+        const MinimizeSummary sd = minimize_lm(dense, xd, opt);
+        const double moved = (xd - x0).cwiseAbs().maxCoeff();
+        EXPECT_EQ(sr.iterations, sd.iterations);
+        EXPECT_LE((xr - xd).cwiseAbs().maxCoeff(), 1e-6 * moved)
+            << "phi " << phi << " seed " << seed << " iterations " << iterations;
+        EXPECT_NEAR(sr.energy, sd.energy, 1e-6 * sd.energy);
+      }
+    }
+  }
+  // The rows themselves: Σ b·row is the gradient, Σ rowᵀrow the Gauss–Newton matrix.
+  const Cell cell{pot.disks().side_for_phi(0.9), 0.3};
+  Stream rng(12, 0);
+  const Vec x = random_positions(6, cell, rng);
+  Vec g, gh;
+  std::vector<GaussNewtonRow> rows;
+  Mat H;
+  const double e = pot.energy_gradient_rows(cell, x, g, rows);
+  EXPECT_DOUBLE_EQ(e, pot.hessian(cell, x, gh, H, true));
+  ASSERT_FALSE(rows.empty());
+  Vec g_rows = Vec::Zero(12);
+  Mat H_rows = Mat::Zero(12, 12);
+  for (const auto& r : rows) {
+    Vec j = Vec::Zero(12);
+    j[2 * r.j] = r.ax, j[2 * r.j + 1] = r.ay, j[2 * r.i] = -r.ax, j[2 * r.i + 1] = -r.ay;
+    g_rows += r.b * j;
+    H_rows += j * j.transpose();
+  }
+  EXPECT_LT((g_rows - g).cwiseAbs().maxCoeff(), 1e-14 * g.cwiseAbs().maxCoeff());
+  EXPECT_LT((H_rows - H).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+}
+
 INSTANTIATE_TEST_SUITE_P(All, Minimizers,
                          ::testing::Values(MinimizerKind::CG, MinimizerKind::FIRE, MinimizerKind::LM),
                          [](const auto& info) { return std::string(to_string(info.param)); });

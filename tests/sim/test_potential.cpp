@@ -142,6 +142,25 @@ TEST(Potential, ClosestApproachGivesTheFirstTouchUnderRescaling) {
   }
 }
 
+TEST(Potential, NearContactsCountPairImagesWithinTheTolerance) {
+  // Two disks of a 2-disk cell at separation σ(1 + 5e-5) along x, and a small cell
+  // (N = 4, φ = 0.9) where a pair touches through two images: near_contacts with the
+  // tolerance 0 agrees with the overlap count, and σ(1 + 1e-4) catches the near pair.
+  const Potential two(Disks::bidisperse(2));
+  const double s = two.disks().sigma(0, 1);
+  const Cell cell{4.0 * s, 0.2};
+  Vec x(4);
+  x << 0.1, 0.2, 0.1 + s * (1 + 5e-5), 0.2;
+  EXPECT_EQ(two.near_contacts(cell, x, 1e-5), 0);
+  EXPECT_EQ(two.near_contacts(cell, x, 1e-4), 1);
+  const Potential four(Disks::bidisperse(4));
+  const Cell small{four.disks().side_for_phi(0.9), 0.0};
+  for (std::uint64_t seed = 1; seed < 6; ++seed) {
+    const Vec y = random_state(four, small, seed);
+    EXPECT_EQ(four.near_contacts(small, y, 1e-300), static_cast<int>(four.contacts(small, y).size()));
+  }
+}
+
 TEST(Potential, SmallCellHasPairsTouchingThroughTwoImages) {
   // N=4 at φ≈0.83: L ≈ 2.37 < 2σ_l, so some pair must touch through two images in a
   // dense state; minimum image alone would miss energy (SPEC §10.1).

@@ -8,6 +8,8 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"dphi_initial", p.dphi_initial},
           {"fast_dphi_initial", p.fast_dphi_initial},
           {"fast_bracket", p.fast_bracket},
+          {"fast_dphi_max", p.fast_dphi_max},
+          {"fast_near_tolerance", p.fast_near_tolerance},
           {"window_lo", p.window_lo},
           {"window_hi", p.window_hi},
           {"force_tolerance", p.minimize.force_tolerance},
