@@ -20,4 +20,9 @@ add_library(msfam_sim
 )
 add_library(msfam::sim ALIAS msfam_sim)
 target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})
+# Parallelism is over trials, start states and strains (OpenMP in the stages). Eigen
+# would otherwise run its own OpenMP threads inside every dense product above its size
+# threshold (e.g. the Gram matrix of an N = 32 jamming-point solve), spinning against
+# the stage's threads: 4x slower per N = 32 trial when measured.
+target_compile_definitions(msfam_sim PUBLIC EIGEN_DONT_PARALLELIZE)
 target_link_libraries(msfam_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE fmt::fmt msfam::warnings Nauty::Nauty)
