@@ -31,19 +31,21 @@ void residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbon
     (*J)(k, 2 * b.size) = nx * ox + ny * oy;
   }
 }
-/// Minimum-norm least-squares solution z of A z ≈ rhs. When A (rows: contacts) has full
-/// row rank — every isostatic network — that is z = Aᵀ (AAᵀ)⁻¹ rhs, from a Cholesky of
-/// the small Gram matrix AAᵀ (contacts × contacts). Hyperstatic or degenerate networks
-/// make AAᵀ singular or ill-conditioned (Cholesky pivot ratio below 1e-7, i.e. a
-/// condition number above 1e14): then the complete orthogonal decomposition of A.
-/// Both give the same z where both apply; the Gram route costs a fraction (it was most
-/// of the time of a jamming-point solve at N = 6).
+/// Minimum-norm least-squares solution z of A z ≈ rhs. When A has full rank that is
+/// z = Aᵀ(AAᵀ)⁻¹ rhs (A wide: the Newton step, rows = contacts, every isostatic network)
+/// or z = (AᵀA)⁻¹Aᵀ rhs (A tall: the force balance), from a Cholesky of the small Gram
+/// matrix. Hyperstatic or degenerate networks make it singular or ill-conditioned
+/// (Cholesky pivot ratio below 1e-7, i.e. a condition number above 1e14): then the
+/// complete orthogonal decomposition of A. Both give the same z where both apply; the
+/// Gram route costs a fraction (the decompositions were most of a jamming-point solve
+/// at N = 6).
 Vec min_norm_solve(const Mat& A, const Vec& rhs) {
-  if (A.rows() <= A.cols()) {
-    const Eigen::LLT<Mat> llt(A * A.transpose());
-    if (llt.info() == Eigen::Success) {
-      const auto d = llt.matrixLLT().diagonal();
-      if (d.minCoeff() > 1e-7 * d.maxCoeff()) return A.transpose() * llt.solve(rhs);
+  const bool wide = A.rows() <= A.cols();
+  const Eigen::LLT<Mat> llt(wide ? Mat(A * A.transpose()) : Mat(A.transpose() * A));
+  if (llt.info() == Eigen::Success) {
+    const auto d = llt.matrixLLT().diagonal();
+    if (d.minCoeff() > 1e-7 * d.maxCoeff()) {
+      return wide ? Vec(A.transpose() * llt.solve(rhs)) : Vec(llt.solve(A.transpose() * rhs));
     }
   }
   return Eigen::CompleteOrthogonalDecomposition<Mat>(A).solve(rhs);
@@ -118,18 +120,8 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   Vec rhs = Vec::Zero(2 * nb + 1);
   // f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so normalise Σ f_c ∂r_c/∂L = 1.
   rhs[2 * nb] = 1.0;
-  // Least squares for the (2N'+1) × nc system: unique when J has full row rank (then
-  // f = (JJᵀ)⁻¹ J rhs); the complete orthogonal decomposition otherwise.
-  Vec f;
-  {
-    const Eigen::LLT<Mat> llt(J * At);
-    const auto d = llt.matrixLLT().diagonal();
-    if (llt.info() == Eigen::Success && d.minCoeff() > 1e-7 * d.maxCoeff()) {
-      f = llt.solve(J * rhs);
-    } else {
-      f = Eigen::CompleteOrthogonalDecomposition<Mat>(At).solve(rhs);
-    }
-  }
+  // Least squares for the (2N'+1) × nc system (unique when J has full row rank).
+  const Vec f = min_norm_solve(At, rhs);
   jp.forces.assign(f.data(), f.data() + nc);
   jp.forces_positive = true;
   for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;

@@ -1,10 +1,10 @@
 #include "sim/minimize.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
-#include <algorithm>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -140,8 +140,8 @@ struct CholeskyWork {
 };
 
 /// The factorisation and the two substitutions on raw storage: L holds the symmetric
-/// n×n matrix (row- or column-major alike) and is overwritten by its factor; p = b may
-/// alias nothing else.
+/// n×n matrix (row- or column-major alike) and is overwritten by its factor; b and p
+/// must not overlap.
 bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double* b, double* p) {
   for (Eigen::Index i = 0; i < n; ++i) L[i * n + i] += mu;
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -478,7 +478,7 @@ struct RowModel {
   bool solve(double mu, const Vec& g, Vec& p, CholeskyWork& w) {
     const auto m = static_cast<Eigen::Index>(rows.size());
     const Eigen::Index dim = g.size();
-        if (m >= dim) {  // J̃ᵀJ̃ + μI directly: blocks a aᵀ (= c n̂n̂ᵀ)
+    if (m >= dim) {  // J̃ᵀJ̃ + μI directly: blocks a aᵀ (= c n̂n̂ᵀ)
       M.setZero(dim, dim);
       for (const auto& r : rows) {
         const double xx = r.ax * r.ax, xy = r.ax * r.ay, yy = r.ay * r.ay;
