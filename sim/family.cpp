@@ -421,30 +421,12 @@ double largest_clearance(const Disks& d, const Cell& cell, const Vec& x, int i, 
 // their rattler sat).
 bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
   const int n = d.n();
-  for (int it = 0; it < 2000; ++it) {
-    double worst = 0;
-    for (int i = 0; i < n; ++i) {
-      if (!b.rattler[static_cast<std::size_t>(i)]) continue;
-      double gx = 0, gy = 0;
-      for (int j = 0; j < n; ++j) {
-        if (j == i) continue;
-        const double s = d.sigma(i, j);
-        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
-                            [&](double vx, double vy, double r2, int, int) {
-                              const double r = std::max(std::sqrt(r2), 1e-12), ov = s - r;
-                              worst = std::max(worst, ov);
-                              gx += ov * vx / r;
-                              gy += ov * vy / r;
-                            });
-      }
-      x[2 * i] -= 0.5 * gx;
-      x[2 * i + 1] -= 0.5 * gy;
-    }
-    if (worst < 1e-12) return true;
-  }
+  std::vector<int> rattlers;
+  for (int i = 0; i < n; ++i)
+    if (b.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
+  if (push_off_overlaps(d, cell, x, rattlers)) return true;
   // each rattler in turn at its largest clearance (the others held where they are)
-  for (int i = 0; i < n; ++i) {
-    if (!b.rattler[static_cast<std::size_t>(i)]) continue;
+  for (int i : rattlers) {
     double px = 0, py = 0;
     const double s = largest_clearance(d, cell, x, i, px, py);
     if (!(s >= -1e-12)) return false;

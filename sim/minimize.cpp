@@ -480,14 +480,7 @@ struct RowModel {
     const Eigen::Index dim = g.size();
     if (m >= dim) {  // J̃ᵀJ̃ + μI directly: blocks a aᵀ (= c n̂n̂ᵀ)
       M.setZero(dim, dim);
-      for (const auto& r : rows) {
-        const double xx = r.ax * r.ax, xy = r.ax * r.ay, yy = r.ay * r.ay;
-        const Eigen::Index ii = 2 * r.i, jj = 2 * r.j;
-        M(ii, ii) += xx, M(ii + 1, ii) += xy, M(ii, ii + 1) += xy, M(ii + 1, ii + 1) += yy;
-        M(jj, jj) += xx, M(jj + 1, jj) += xy, M(jj, jj + 1) += xy, M(jj + 1, jj + 1) += yy;
-        M(ii, jj) -= xx, M(ii + 1, jj) -= xy, M(ii, jj + 1) -= xy, M(ii + 1, jj + 1) -= yy;
-        M(jj, ii) -= xx, M(jj + 1, ii) -= xy, M(jj, ii + 1) -= xy, M(jj + 1, ii + 1) -= yy;
-      }
+      for (const auto& r : rows) add_pair_block(M.data(), dim, r.i, r.j, r.ax * r.ax, r.ax * r.ay, r.ay * r.ay);
       w.dd.resize(static_cast<std::size_t>(2 * dim));
       p.resize(dim);
       return ldlt_solve_in_place(M.data(), dim, mu, g.data(), p.data(), w.dd.data());

@@ -40,6 +40,31 @@ struct GaussNewtonRow {
   double force = 0;  ///< t = dV2/dr, for the typical contact force
 };
 
+/// Add the symmetric 2×2 block K = [[kxx, kxy], [kxy, kyy]] of one pair (i, j) to a
+/// 2N×2N matrix h (column-major, leading dimension ld): +K on the (i,i) and (j,j)
+/// blocks, −K on (i,j) and (j,i) — the Hessian of a pair energy, or its Gauss–Newton
+/// part a aᵀ from a GaussNewtonRow.
+inline void add_pair_block(double* h, Eigen::Index ld, int i, int j, double kxx, double kxy, double kyy) {
+  const Eigen::Index ii = 2 * i, jj = 2 * j;
+  auto at = [&](Eigen::Index r, Eigen::Index c) -> double& { return h[r + c * ld]; };
+  at(ii, ii) += kxx;
+  at(ii + 1, ii) += kxy;
+  at(ii, ii + 1) += kxy;
+  at(ii + 1, ii + 1) += kyy;
+  at(jj, jj) += kxx;
+  at(jj + 1, jj) += kxy;
+  at(jj, jj + 1) += kxy;
+  at(jj + 1, jj + 1) += kyy;
+  at(ii, jj) -= kxx;
+  at(ii + 1, jj) -= kxy;
+  at(ii, jj + 1) -= kxy;
+  at(ii + 1, jj + 1) -= kyy;
+  at(jj, ii) -= kxx;
+  at(jj + 1, ii) -= kxy;
+  at(jj, ii + 1) -= kxy;
+  at(jj + 1, ii + 1) -= kyy;
+}
+
 class Objective {
  public:
   virtual ~Objective() = default;

@@ -106,30 +106,6 @@ int Potential::near_contacts(const Cell& cell, const Vec& x, double tolerance) c
   return count;
 }
 
-namespace {
-/// Add the 2×2 block K = [[kxx, kxy], [kxy, kyy]] of one contact to H (column-major,
-/// leading dimension ld): +K on the (i,i) and (j,j) blocks, −K on (i,j) and (j,i).
-inline void add_block(double* h, Eigen::Index ld, int i, int j, double kxx, double kxy, double kyy) {
-  const Eigen::Index ii = 2 * i, jj = 2 * j;
-  auto at = [&](Eigen::Index r, Eigen::Index c) -> double& { return h[r + c * ld]; };
-  at(ii, ii) += kxx;
-  at(ii + 1, ii) += kxy;
-  at(ii, ii + 1) += kxy;
-  at(ii + 1, ii + 1) += kyy;
-  at(jj, jj) += kxx;
-  at(jj + 1, jj) += kxy;
-  at(jj, jj + 1) += kxy;
-  at(jj + 1, jj + 1) += kyy;
-  at(ii, jj) -= kxx;
-  at(ii + 1, jj) -= kxy;
-  at(ii, jj + 1) -= kxy;
-  at(ii + 1, jj + 1) -= kyy;
-  at(jj, ii) -= kxx;
-  at(jj + 1, ii) -= kxy;
-  at(jj, ii + 1) -= kxy;
-  at(jj + 1, ii + 1) -= kyy;
-}
-}  // namespace
 
 double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H, bool gauss_newton) const {
   g.setZero(2 * n());
@@ -155,7 +131,7 @@ double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H, bool g
     const double kxx = c * nx * nx + tangential * (1.0 - nx * nx);
     const double kxy = (c - tangential) * nx * ny;
     const double kyy = c * ny * ny + tangential * (1.0 - ny * ny);
-    add_block(h, ld, i, j, kxx, kxy, kyy);
+    add_pair_block(h, ld, i, j, kxx, kxy, kyy);
   });
   return e;
 }

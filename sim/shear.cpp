@@ -101,30 +101,8 @@ bool replace_rattlers(const Disks& d, const Cell& cell, Vec& x, const std::vecto
     x0.push_back(x[2 * i]);
     y0.push_back(x[2 * i + 1]);
   }
-  // Gradient steps of the harmonic overlap energy of the moved rattlers alone, everything
-  // else fixed: x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij (against one wall the overlap halves
-  // per step), until no overlap is left (1e-12 σ_s).
-  bool done = false;
-  for (int it = 0; it < 2000 && !done; ++it) {
-    double worst = 0;
-    for (int i : moved) {
-      double gx = 0, gy = 0;
-      for (int j = 0; j < n; ++j) {
-        if (j == i) continue;
-        const double s = d.sigma(i, j);
-        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
-                            [&](double vx, double vy, double r2, int, int) {
-                              const double r = std::max(std::sqrt(r2), 1e-12), o = s - r;
-                              worst = std::max(worst, o);
-                              gx += o * vx / r;
-                              gy += o * vy / r;
-                            });
-      }
-      x[2 * i] -= 0.5 * gx;
-      x[2 * i + 1] -= 0.5 * gy;
-    }
-    done = worst < 1e-12;
-  }
+  // Push them off (sim/stability: push_off_overlaps), everything else fixed.
+  const bool done = push_off_overlaps(d, cell, x, moved);
   if (!done) return false;  // the cage has closed on it: a real change
   for (std::size_t k = 0; k < moved.size(); ++k) {
     const int i = moved[k];

@@ -1,5 +1,8 @@
 #include "sim/stability.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 namespace msfam::sim {
@@ -41,19 +44,30 @@ Backbone find_backbone(const std::vector<Contact>& contacts, int n) {
   return b;
 }
 
-namespace {
-void add_contact_block(Mat& M, int a, int b, double kxx, double kxy, double kyy) {
-  const int ia[2] = {2 * a, 2 * a + 1}, ib[2] = {2 * b, 2 * b + 1};
-  const double k[2][2] = {{kxx, kxy}, {kxy, kyy}};
-  for (int p = 0; p < 2; ++p)
-    for (int q = 0; q < 2; ++q) {
-      M(ia[p], ia[q]) += k[p][q];
-      M(ib[p], ib[q]) += k[p][q];
-      M(ia[p], ib[q]) -= k[p][q];
-      M(ib[p], ia[q]) -= k[p][q];
+bool push_off_overlaps(const Disks& d, const Cell& cell, Vec& x, const std::vector<int>& which) {
+  const int n = d.n();
+  for (int it = 0; it < 2000; ++it) {
+    double worst = 0;
+    for (int i : which) {
+      double gx = 0, gy = 0;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double s = d.sigma(i, j);
+        cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s,
+                            [&](double vx, double vy, double r2, int, int) {
+                              const double r = std::max(std::sqrt(r2), 1e-12), ov = s - r;
+                              worst = std::max(worst, ov);
+                              gx += ov * vx / r;
+                              gy += ov * vy / r;
+                            });
+      }
+      x[2 * i] -= 0.5 * gx;
+      x[2 * i + 1] -= 0.5 * gy;
     }
+    if (worst < 1e-12) return true;
+  }
+  return false;
 }
-}  // namespace
 
 Mat dynamical_matrix(const Potential& pot, const Backbone& b) {
   const auto idx = b.index();
@@ -63,9 +77,9 @@ Mat dynamical_matrix(const Potential& pot, const Backbone& b) {
     const double t_over_r = pot.law().dvdr(delta, c.sigma) / c.r;
     const double cc = pot.law().d2vdr2(delta, c.sigma);
     const double nx = c.vx / c.r, ny = c.vy / c.r;
-    add_contact_block(M, idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
-                      cc * nx * nx + t_over_r * (1 - nx * nx), (cc - t_over_r) * nx * ny,
-                      cc * ny * ny + t_over_r * (1 - ny * ny));
+    add_pair_block(M.data(), M.rows(), idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
+                   cc * nx * nx + t_over_r * (1 - nx * nx), (cc - t_over_r) * nx * ny,
+                   cc * ny * ny + t_over_r * (1 - ny * ny));
   }
   return M;
 }
@@ -76,8 +90,8 @@ Mat stiffness_matrix(const Backbone& b) {
   for (const auto& c : b.contacts) {
     const double k = 1.0 / (c.sigma * c.sigma);
     const double nx = c.vx / c.r, ny = c.vy / c.r;
-    add_contact_block(M, idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
-                      k * nx * nx, k * nx * ny, k * ny * ny);
+    add_pair_block(M.data(), M.rows(), idx[static_cast<std::size_t>(c.i)], idx[static_cast<std::size_t>(c.j)],
+                   k * nx * nx, k * nx * ny, k * ny * ny);
   }
   return M;
 }

@@ -21,6 +21,13 @@ struct Backbone {
 
 Backbone find_backbone(const std::vector<Contact>& contacts, int n);
 
+/// Push the disks `which` (rattlers) off whatever they overlap, everything else fixed:
+/// sweeps of gradient steps of their harmonic overlap energy alone,
+/// x_i ← x_i − ½ Σ_j (σ_ij − r_ij) n̂_ij over every image (against one wall the overlap
+/// halves per sweep). Returns true once no overlap above 1e-12 σ_s is left, false if
+/// 2000 sweeps do not get there (a cage too tight for the disk).
+bool push_off_overlaps(const Disks& d, const Cell& cell, Vec& x, const std::vector<int>& which);
+
 /// Dynamical matrix (Hessian) of the backbone, 2N'×2N', at positions x (SPEC §3):
 /// off-diagonal blocks M_ij = −(t/r)(I − n̂n̂ᵀ) − c n̂n̂ᵀ, diagonal M_ii = −Σ_j M_ij.
 Mat dynamical_matrix(const Potential& pot, const Backbone& b);
