@@ -331,6 +331,17 @@ Vec softest_mode(const Potential& pot, const ShearState& s) {
 
 }  // namespace
 
+double old_branch_phi(double gamma_lo, double gamma_hi, double phi_before, double phi_old_at_hi,
+                      double slope) {
+  if (std::isfinite(phi_old_at_hi)) return phi_old_at_hi;
+  if (std::isfinite(slope)) return phi_before + slope * (gamma_hi - gamma_lo);
+  return phi_before;
+}
+
+bool jump_lowers_phi(double phi_after, double old_branch_phi_at_hi, double tolerance) {
+  return phi_after < old_branch_phi_at_hi - tolerance;
+}
+
 std::uint64_t network_key(const Network& net, const std::vector<double>& diameter, double gamma) {
   // Offsets (m, n) are coefficients in the basis (a1, a2(γ)); a2(γ) = a2(f) + g·a1 with
   // g = round(γ), f = γ − g, so in the basis of the reduced strain f the offsets are
@@ -516,9 +527,49 @@ bool carry(const Potential& pot, const ShearState& from, double dh, const ShearO
   return out.ms() && out.network == from.network;
 }
 
+/// φ_J of from's backbone network continued to strain offset dh by the constraint solve
+/// alone (solve_jamming_point: no window placement, the forces may be negative there, a
+/// gap may have closed). NaN if from is not MS or the solve does not converge.
+double network_phi_at(const Potential& pot, const ShearState& from, double dh) {
+  if (!from.ms()) return std::numeric_limits<double>::quiet_NaN();
+  const int g = lattice_shift(from.cell.gamma);
+  const Backbone b = find_backbone(pot.contacts(working_cell(from.cell, g), from.x), pot.n());
+  if (b.size < 2) return std::numeric_limits<double>::quiet_NaN();
+  Cell cell = from.cell;
+  cell.gamma += dh;
+  Vec x = from.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += dh * x[i + 1];
+  const JammingPoint jp = solve_jamming_point(pot.disks(), working_cell(cell, g), x, b);
+  return jp.converged ? jp.phi_j : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The φ check of a refined jump from lo_state (old network at ev.gamma_lo) to the state
+/// recorded in ev (ev.gamma_hi, ev.phi_after): sets ev.phi_old_branch and ev.phi_violation.
+/// The old network's φ_J at gamma_hi by the constraint solve; if that fails (the network
+/// has no solution there), its slope at gamma_lo from a solve one bracket width back.
+void check_jump(const Potential& pot, const ShearState& lo_state, ShearEvent& ev, const ShearOptions& opt) {
+  ev.phi_violation = false;
+  ev.phi_old_branch = std::numeric_limits<double>::quiet_NaN();
+  // Only a strain-driven jump must raise φ_J: with noise the bracket is a whole step and
+  // the perturbation itself can lower φ_J, so no check there.
+  // Only refined brackets are checked: across a wider one φ_J also moves smoothly along
+  // steep branches (≈ slope × width), which can mask a small upward jump.
+  const double width = ev.gamma_hi - ev.gamma_lo;
+  const bool narrow = width <= 2.0 * opt.event_resolution;
+  if (!(opt.noise == 0 && narrow && ev.type == EventType::Jump && ev.ms_before && ev.ms_after)) return;
+  const double at_hi = network_phi_at(pot, lo_state, width);
+  double slope = std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(at_hi)) {
+    const double w = std::max(width, opt.event_resolution);
+    slope = (ev.phi_before - network_phi_at(pot, lo_state, -w)) / w;
+  }
+  ev.phi_old_branch = old_branch_phi(ev.gamma_lo, ev.gamma_hi, ev.phi_before, at_hi, slope);
+  ev.phi_violation = jump_lowers_phi(ev.phi_after, ev.phi_old_branch, opt.phi_jump_tolerance);
+}
+
 /// Classify and record the change from lo_state (old network) to hi_state.
-ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, std::int64_t step,
-                      const ShearOptions& opt) {
+ShearEvent make_event(const Potential& pot, const ShearState& lo_state, const ShearState& hi_state,
+                      std::int64_t step, const ShearOptions& opt) {
   ShearEvent ev;
   ev.step = step;
   ev.gamma_lo = lo_state.cell.gamma;
@@ -543,13 +594,7 @@ ShearEvent make_event(const ShearState& lo_state, const ShearState& hi_state, st
     ev.type = EventType::Kink;
   else
     ev.type = EventType::Continuous;
-  // Only a strain-driven jump must raise φ_J: with noise the bracket is a whole step and
-  // the perturbation itself can lower φ_J, so no check there.
-  // Only refined brackets are checked: across a wider one φ_J also moves smoothly along
-  // steep branches (≈ slope × width), which can mask a small upward jump.
-  const bool narrow = ev.gamma_hi - ev.gamma_lo <= 2.0 * opt.event_resolution;
-  ev.phi_violation = opt.noise == 0 && narrow && ev.type == EventType::Jump && ev.ms_before && ev.ms_after &&
-                     ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+  check_jump(pot, lo_state, ev, opt);
   return ev;
 }
 
@@ -637,11 +682,12 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
           drop_one(pot, cur, std::min(2.56e-4, h_end - done), opt, dropped, phi_junction)) {
         const double reached = dropped.cell.gamma;
         dropped.step = step;
-        ShearEvent ev = make_event(cur, dropped, step, opt);
+        ShearEvent ev = make_event(pot, cur, dropped, step, opt);
         ev.gamma_hi = ev.gamma_lo;     // the junction is at cur's strain exactly
         ev.phi_after = phi_junction;
         ev.refined = true;
         ev.phi_violation = false;      // a junction: no jump by construction (continuation)
+        ev.phi_old_branch = std::numeric_limits<double>::quiet_NaN();
         events.push_back(std::move(ev));
         cur = std::move(dropped);
         done = reached - start.cell.gamma;
@@ -652,7 +698,7 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
     if (!cur.ms() || e == opt.max_events_per_step) {  // nothing to continue: plain step
       ShearState next = strain_step(pot, cur, h_end - done, opt);
       next.step = step;
-      if (next.network != cur.network) events.push_back(make_event(cur, next, step, opt));
+      if (next.network != cur.network) events.push_back(make_event(pot, cur, next, step, opt));
       return next;
     }
     // The network ends in (done, h_end]: bisect.
@@ -684,21 +730,19 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
         dropped.network != lo_state.network) {
       const double reached = dropped.cell.gamma;
       dropped.step = step;
-      ShearEvent ev = make_event(lo_state, dropped, step, opt);
+      ShearEvent ev = make_event(pot, lo_state, dropped, step, opt);
       ev.gamma_hi = hi_state.cell.gamma;  // the new network holds from the junction on
       ev.phi_after = phi_junction;        // its exact φ_J at gamma_hi
       ev.probes = probes;
       ev.refined = true;
-      const bool narrow = ev.gamma_hi - ev.gamma_lo <= 2.0 * opt.event_resolution;
-      ev.phi_violation = opt.noise == 0 && narrow && ev.type == EventType::Jump && ev.ms_before &&
-                         ev.ms_after && ev.phi_after < ev.phi_before - opt.phi_jump_tolerance;
+      check_jump(pot, lo_state, ev, opt);  // again: gamma_hi and phi_after were replaced
       events.push_back(std::move(ev));
       cur = std::move(dropped);
       done = reached - start.cell.gamma;
       if (done >= h_end - 1e-15) return cur;
       continue;
     }
-    ShearEvent ev = make_event(lo_state, hi_state, step, opt);
+    ShearEvent ev = make_event(pot, lo_state, hi_state, step, opt);
     ev.probes = probes;
     ev.refined = true;
     if (hi_state.network == lo_state.network) {
@@ -707,7 +751,7 @@ ShearState step_with_events(const Potential& pot, const ShearState& start, doubl
       if (hi >= h_end) return hi_state;
       ShearState next = strain_step(pot, hi_state, h_end - hi, opt);
       next.step = step;
-      if (next.network != hi_state.network) events.push_back(make_event(hi_state, next, step, opt));
+      if (next.network != hi_state.network) events.push_back(make_event(pot, hi_state, next, step, opt));
       return next;
     }
     events.push_back(std::move(ev));
@@ -726,7 +770,7 @@ ShearState protocol_step_with_events(const Potential& pot, const ShearState& sta
                                      std::vector<ShearEvent>& events) {
   ShearState end = strain_step(pot, start, h_end, opt);
   if (end.network == start.network || !opt.refine_events) {
-    if (end.network != start.network) events.push_back(make_event(start, end, end.step, opt));
+    if (end.network != start.network) events.push_back(make_event(pot, start, end, end.step, opt));
     return end;
   }
   double lo = 0, hi = h_end;
@@ -746,12 +790,12 @@ ShearState protocol_step_with_events(const Potential& pot, const ShearState& sta
   }
   lo_state.cell.gamma = start.cell.gamma + lo;
   hi_state.cell.gamma = start.cell.gamma + hi;
-  ShearEvent ev = make_event(lo_state, hi_state, end.step, opt);
+  ShearEvent ev = make_event(pot, lo_state, hi_state, end.step, opt);
   ev.probes = probes;
   ev.refined = true;
   events.push_back(std::move(ev));
   if (hi_state.network != end.network)  // more changes later in the step: unrefined
-    events.push_back(make_event(hi_state, end, end.step, opt));
+    events.push_back(make_event(pot, hi_state, end, end.step, opt));
   return end;
 }
 
@@ -781,7 +825,7 @@ void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
       po.continuation = false;
       next = strain_step(pot, start, h, po);
       if (next.network != path.current.network)
-        path.events.push_back(make_event(path.current, next, k + 1, opt));
+        path.events.push_back(make_event(pot, path.current, next, k + 1, opt));
     } else if (!opt.continuation) {
       next = protocol_step_with_events(pot, start, h, opt, path.events);
     } else if (opt.refine_events) {
@@ -789,7 +833,7 @@ void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
     } else {
       next = strain_step(pot, start, h, opt);
       if (next.network != path.current.network)
-        path.events.push_back(make_event(path.current, next, k + 1, opt));
+        path.events.push_back(make_event(pot, path.current, next, k + 1, opt));
     }
     next.step = k + 1;
     next.cell.gamma = path.gamma_at(k + 1, opt.dgamma);  // exact strain, no accumulation

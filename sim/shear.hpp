@@ -54,9 +54,15 @@
 //     gained, e.g. a hyperstatic junction at γ = 0 losing its extra contact, or a rattler
 //     joining the backbone).
 // A jump must raise φ_J (SPEC §5). It is checked on refined brackets without noise, and a
-// jump that lowers φ_J is flagged (`phi_violation`), never altered.
+// jump that lowers φ_J is flagged (`phi_violation`), never altered. Like is compared with
+// like: φ_after (the new network at γ_hi) against the *old* network's φ_J at the same
+// strain γ_hi, from the constraint solve of the old network continued across the bracket
+// (its forces may have turned negative there; the Newton solve does not care). Comparing
+// with φ_before at γ_lo instead flags, on a branch falling with slope s < 0, every jump
+// smaller than |s|·(γ_hi − γ_lo) (N = 20 run 4: 9 of 10 flags, bench/RESULTS.md "## shear").
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -151,10 +157,22 @@ struct ShearEvent {
   double displacement = 0;     ///< largest non-affine backbone displacement across the bracket
   Network lost, gained;
   bool phi_violation = false;  ///< a jump that lowered φ_J (SPEC §5 says it cannot)
+  /// φ_J of the old network at gamma_hi (the reference of the φ check; see jump_lowers_phi),
+  /// NaN where the check was not made (not a refined jump, noise) or no reference was found.
+  double phi_old_branch = std::numeric_limits<double>::quiet_NaN();
   bool ms_before = true, ms_after = true;
   int probes = 0;              ///< continuations spent on the bisection
   bool refined = false;        ///< bracket from the bisection (else: a protocol sub-step)
 };
+
+/// The φ check of a jump: the old branch's φ_J at gamma_hi is, in order of preference,
+/// phi_old_at_hi (the old network's constraint solve at gamma_hi), or the linear
+/// extrapolation phi_before + slope·(gamma_hi − gamma_lo) (slope dφ_J/dγ of the old branch
+/// at gamma_lo), or phi_before itself (neither available). The jump lowers φ_J iff
+/// phi_after < that − tolerance. Returns the reference used (NaN only if phi_before is).
+double old_branch_phi(double gamma_lo, double gamma_hi, double phi_before, double phi_old_at_hi,
+                      double slope);
+bool jump_lowers_phi(double phi_after, double old_branch_phi_at_hi, double tolerance);
 
 /// Label-invariant key of a backbone network at strain gamma: the 64-bit hash of
 /// canonical_network_key (sim/network_key.hpp) with offsets in the basis of the reduced

@@ -115,7 +115,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
   out.write("/steps/max_nonaffine", s_na);
   // events
   std::vector<std::int64_t> e_t, e_step, e_type, e_nl, e_ng, e_viol, e_probes, e_msb, e_msa, e_ref;
-  std::vector<double> e_g, e_lo, e_hi, e_pb, e_pa, e_d;
+  std::vector<double> e_g, e_lo, e_hi, e_pb, e_pa, e_d, e_pob;
   std::vector<std::int64_t> c_e, c_ch, c_i, c_j, c_m, c_n;
   for (std::size_t t = 0; t < paths.size(); ++t)
     for (const auto& e : paths[t].events) {
@@ -128,6 +128,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
       e_hi.push_back(e.gamma_hi);
       e_pb.push_back(e.phi_before);
       e_pa.push_back(e.phi_after);
+      e_pob.push_back(e.phi_old_branch);
       e_d.push_back(e.displacement);
       e_nl.push_back(static_cast<std::int64_t>(e.lost.size()));
       e_ng.push_back(static_cast<std::int64_t>(e.gained.size()));
@@ -154,6 +155,7 @@ void write_file(const std::string& path, const nlohmann::json& params, int n,
   out.write("/events/gamma_hi", e_hi);
   out.write("/events/phi_before", e_pb);
   out.write("/events/phi_after", e_pa);
+  out.write("/events/phi_old_branch", e_pob);
   out.write("/events/displacement", e_d);
   out.write("/events/n_lost", e_nl);
   out.write("/events/n_gained", e_ng);
@@ -250,6 +252,9 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
     const auto lo = in.read_double("/events/gamma_lo"), hi = in.read_double("/events/gamma_hi"),
                pb = in.read_double("/events/phi_before"), pa = in.read_double("/events/phi_after"),
                d = in.read_double("/events/displacement");
+    // (absent in files written before 2026-12-13 22:00 UTC: NaN, i.e. no reference recorded)
+    const bool has_pob = in.exists("/events/phi_old_branch");
+    const auto pob = has_pob ? in.read_double("/events/phi_old_branch") : decltype(d){};
     const auto ce = in.read_int("/events/contacts/event"), ch = in.read_int("/events/contacts/change"),
                ci = in.read_int("/events/contacts/i"), cj = in.read_int("/events/contacts/j"),
                cm = in.read_int("/events/contacts/m"), cn = in.read_int("/events/contacts/n");
@@ -264,6 +269,7 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
       e.phi_after = pa.data[k];
       e.displacement = d.data[k];
       e.phi_violation = viol.data[k] != 0;
+      if (has_pob) e.phi_old_branch = pob.data[k];
       e.probes = static_cast<int>(pr.data[k]);
       e.refined = rf.data[k] != 0;
       e.ms_before = msb.data[k] != 0;
@@ -313,7 +319,6 @@ nlohmann::json run_params(const ShearArgs& a, const sim::ShearOptions& opt, cons
                       {"dgamma", a.dgamma},     {"protocol", a.protocol}, {"noise", a.noise},
                       {"seed", a.seed},         {"frame_stride", a.frame_stride}};
   j.update(io::shear_parameters(opt));
-  j["rattler_replacement"] = opt.rattler_replacement;  // (not in io::shear_parameters)
   return j;
 }
 

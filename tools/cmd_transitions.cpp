@@ -36,6 +36,7 @@ struct TransitionsArgs {
   double event_resolution = 1e-6;
   bool no_refine = false;
   bool no_continuation = false;
+  bool no_rattler_replacement = false;
   bool json = false;
 };
 
@@ -62,6 +63,7 @@ void run_transitions(const TransitionsArgs& a) {
   opt.shear.event_resolution = a.event_resolution;
   opt.shear.refine_events = !a.no_refine;
   opt.shear.continuation = !a.no_continuation;
+  opt.shear.rattler_replacement = !a.no_rattler_replacement;
   if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
   cli::check_output_path(a.output);
   io::CatalogRun cat;
@@ -153,7 +155,7 @@ void run_transitions(const TransitionsArgs& a) {
   std::vector<std::int64_t> p_start, p_rep, p_dest, p_ms, p_steps, p_notms, p_rec, p_nev;
   std::vector<double> p_phi0, p_phi1, p_sec;
   std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol;
-  std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_disp;
+  std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_pob, e_disp;
   std::int64_t jumps = 0, kinks = 0, continuous = 0, violations = 0, not_ms_end = 0, unidentified = 0;
   for (std::size_t k = 0; k < res.paths.size(); ++k) {
     const auto& o = res.paths[k];
@@ -178,6 +180,7 @@ void run_transitions(const TransitionsArgs& a) {
       e_hi.push_back(e.gamma_hi);
       e_pb.push_back(e.phi_before);
       e_pa.push_back(e.phi_after);
+      e_pob.push_back(e.phi_old_branch);
       e_disp.push_back(e.displacement);
       e_lost.push_back(static_cast<std::int64_t>(e.lost.size()));
       e_gained.push_back(static_cast<std::int64_t>(e.gained.size()));
@@ -206,6 +209,7 @@ void run_transitions(const TransitionsArgs& a) {
   out.write("/events/gamma_hi", e_hi);
   out.write("/events/phi_before", e_pb);
   out.write("/events/phi_after", e_pa);
+  out.write("/events/phi_old_branch", e_pob);
   out.write("/events/displacement", e_disp);
   out.write("/events/lost", e_lost);
   out.write("/events/gained", e_gained);
@@ -261,6 +265,8 @@ void setup_transitions(CLI::App& app) {
   app.add_option("--event-resolution", a->event_resolution, "bisection resolution of event strains")->default_val(1e-6);
   app.add_flag("--no-refine", a->no_refine, "do not bisect events (bracket = one strain step)");
   app.add_flag("--no-continuation", a->no_continuation, "re-jam with the protocol at every step");
+  app.add_flag("--no-rattler-replacement", a->no_rattler_replacement,
+               "do not re-place rattlers that overlap their cage when a continued network fails to be placed");
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.callback([a] { run_transitions(*a); });
 }

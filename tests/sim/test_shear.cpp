@@ -544,3 +544,91 @@ TEST(Shear, RattlerReplacementKeepsContinuationsAtN20) {
   EXPECT_EQ(a.records.back().network_key, b.records.back().network_key);
   EXPECT_NEAR(a.records.back().phi_j, b.records.back().phi_j, 1e-12);
 }
+
+TEST(Shear, PhiCheckComparesWithTheOldBranchAtTheSameStrain) {
+  // The φ check of a jump compares φ_after at γ_hi with the old branch at γ_hi, not with
+  // φ_before at γ_lo. Numbers of two N = 20 run-4 events (bench/RESULTS.md "## shear"):
+  // at γ = 90.7729863 the old branch falls with slope −0.1058 over a 9.77e-7 bracket and the
+  // new network lies 4.5e-8 below φ_before but 5.9e-8 above the old branch: no violation
+  // (the old rule, φ_after < φ_before − tol, flagged it); at γ = 109.9068 the branch rises
+  // and the new state is 3.9e-6 below it: a violation under either rule.
+  const double tol = 1e-12;
+  const double lo = 90.772986328125, hi = 90.7729873046875;
+  const double pb = 0.8037447734780173, pa = 0.803744728708868, slope = -0.1058;
+  ASSERT_TRUE(jump_lowers_phi(pa, pb, tol));  // what the old rule said
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double ref = old_branch_phi(lo, hi, pb, nan, slope);
+  EXPECT_NEAR(ref, pb + slope * (hi - lo), 1e-16);
+  EXPECT_FALSE(jump_lowers_phi(pa, ref, tol));
+  // the constraint solve's value at γ_hi is preferred to the extrapolation
+  EXPECT_EQ(old_branch_phi(lo, hi, pb, 0.80374467016759721, slope), 0.80374467016759721);
+  EXPECT_FALSE(jump_lowers_phi(pa, old_branch_phi(lo, hi, pb, 0.80374467016759721, nan), tol));
+  // neither available: φ_before (the old rule)
+  EXPECT_EQ(old_branch_phi(lo, hi, pb, nan, nan), pb);
+  // a genuine drop on a rising branch
+  const double lo2 = 109.90681640624999, hi2 = 109.90681738281249;
+  const double pb2 = 0.8297941701572055, pa2 = 0.8297903069833684;
+  EXPECT_TRUE(jump_lowers_phi(pa2, old_branch_phi(lo2, hi2, pb2, nan, 0.0338), tol));
+  // an upward jump smaller than the branch's rise over the bracket is still a drop
+  EXPECT_TRUE(jump_lowers_phi(pb2 + 1e-8, old_branch_phi(lo2, hi2, pb2, nan, 0.05), tol));
+}
+
+TEST(Shear, SmallJumpOnAFallingBranchIsNotFlagged) {
+  // The N = 20 run-4 state at γ = 90.772 (literal positions, 20 disks, cell side L; stored
+  // in the working cell of shift 90): one strain step of 1e-3 has a refined jump at
+  // γ ≈ 90.7729863 (contact 3–10 lost, 3–18 gained, displacement 2.5e-3) whose φ_after is
+  // *below* φ_before while the old network's φ_J at γ_hi (the test's own constraint solve)
+  // is lower still: a small upward jump on a falling branch, which the old check flagged.
+  std::vector<double> d(20, 1.0);
+  for (int i = 10; i < 20; ++i) d[static_cast<std::size_t>(i)] = 1.4;
+  const Potential pot(Disks{d});
+  const double L = 5.377783299363383, gamma = 90.772000000000006;
+  const std::vector<double> xs = {
+      5.8380409396691144, 1.8759899311213017,
+      6.4145323056729824, 3.5247104086729046,
+      3.5014291433923845, 0.3329870551675389,
+      4.2344999432690846, 2.522088335535527,
+      4.2823216167795319, 3.5209442227749883,
+      7.3507012293263427, 3.1731599500350041,
+      4.4632701000630988, 0.059377892376361832,
+      6.6499979954613098, 2.4597070993076855,
+      1.1166027060109243, 0.14601820067835702,
+      8.4619827885349377, 4.2706985628743031,
+      3.1687876595401061, 3.0736835932171069,
+      2.316598356058992, 0.14278714679706347,
+      4.1977334754359514, 4.7179591725278183,
+      1.5029964011164949, 1.2821079306212348,
+      5.5505269718738415, 4.3574737340563008,
+      4.1790272922043146, 1.3233711971137074,
+      7.2661130438808259, 4.3701749200973712,
+      2.8346682539466825, 1.7141380158971231,
+      5.3493999006893365, 2.9719962530844186,
+      5.4516472415056318, 0.73990021104330539};
+  Vec x(40);
+  for (int i = 0; i < 40; ++i) x[i] = xs[static_cast<std::size_t>(i)];
+  ShearOptions opt = ShearOptions::for_protocol("reference");
+  opt.protocol.minimizer = MinimizerKind::LM;
+  const ShearState s0 = initial_state(pot, Cell{L, gamma}, x, opt);
+  ASSERT_TRUE(s0.ms());
+  ShearPath path = start_path(s0, gamma + opt.dgamma, 0, opt);
+  advance_path(pot, path, -1, opt);
+  const ShearEvent* jump = nullptr;
+  for (const ShearEvent& e : path.events)
+    if (e.type == EventType::Jump && e.refined && std::abs(e.gamma() - 90.7729868) < 2e-6) jump = &e;
+  ASSERT_NE(jump, nullptr) << "the jump at 90.7729868 was not found";
+  EXPECT_LT(jump->phi_after, jump->phi_before - 1e-8);  // the old rule would flag it
+  // Independent reference: the old network (s0's backbone, which holds up to the event:
+  // it is the first change of the step) solved at γ_hi from s0, in the cell of strain
+  // γ − 90 (the same lattice). Its forces are still positive there: the network ends
+  // because the gap 3–18 closes, and the state then moves by 2.5e-3.
+  const Cell wc{L, gamma - 90.0};
+  const Backbone b = find_backbone(pot.contacts(wc, s0.x), pot.n());
+  Vec xh = s0.x;
+  const double h = jump->gamma_hi - gamma;
+  for (int i = 0; i < 20; ++i) xh[2 * i] += h * xh[2 * i + 1];
+  const JammingPoint jp = solve_jamming_point(pot.disks(), Cell{L, jump->gamma_hi - 90.0}, xh, b);
+  ASSERT_TRUE(jp.converged);
+  EXPECT_NEAR(jump->phi_old_branch, jp.phi_j, 1e-12);
+  EXPECT_GT(jump->phi_after, jp.phi_j + 1e-8);  // an upward jump against the old branch
+  EXPECT_FALSE(jump->phi_violation);
+}

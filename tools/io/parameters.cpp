@@ -29,7 +29,8 @@ nlohmann::json shear_parameters(const sim::ShearOptions& s) {
             {"rejam_budget", s.rejam_budget},
             {"lm_max_iterations", s.lm_max_iterations},
             {"max_recoveries", s.max_recoveries},
-            {"nudge", s.nudge}});
+            {"nudge", s.nudge},
+            {"rattler_replacement", s.rattler_replacement}});
   return j;
 }
 
