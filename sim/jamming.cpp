@@ -130,7 +130,10 @@ JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOp
   return r;
 }
 
-JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool schedule) {
+/// random_start: a trial from random positions (jam): use the step schedule and the
+/// Newton solve of wide-bracket jams (below); false for re-jams (jam_from).
+JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool random_start) {
+  const bool schedule = random_start, newton_on_overshoot = random_start;
   JamResult r;
   Tally tally{r};
   const Disks& disks = pot.disks();
@@ -215,11 +218,22 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
       continue;
     }
     phi_hi = phi_try;
-    if (s.reason == StopReason::ForceConverged && phi_hi - phi_lo <= opt.fast_bracket) {
+    // From a random start every jam is Newton-solved at once, however wide the bracket
+    // (the scheduled steps reach 8e-3), and the solution is kept if the jam overshot its
+    // jamming point by no more than fast_bracket — the overshoot a narrow bracket
+    // allows — so the big steps save the bisection without changing where a trial ends:
+    // N = 6, 4·10⁴ trials at γ = 0 and 1/2, `fast-adaptive` and `fast-coarse`, state
+    // counts equal to within 66 of 40,000 trials (χ² 0.3 over 68 states). Accepting
+    // any overshoot is not the same: `fast-coarse` then never reaches one of the 20
+    // γ = 0 classes (bench/RESULTS.md). Re-jams (jam_from) keep the narrow-bracket rule.
+    const bool narrow = phi_hi - phi_lo <= opt.fast_bracket;
+    if (s.reason == StopReason::ForceConverged && (narrow || newton_on_overshoot)) {
       const Backbone b = find_backbone(pot.contacts(ct, xt), n);
       jp = solve_jamming_point(disks, ct, xt, b);
       energy_hi = s.energy;
-      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo - lo_margin && jp.phi_j < phi_hi) break;
+      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo - lo_margin && jp.phi_j < phi_hi &&
+          (narrow || phi_hi - jp.phi_j <= opt.fast_bracket))
+        break;
       jp.converged = false;
     }
   }

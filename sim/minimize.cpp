@@ -215,18 +215,40 @@ bool ldlt_solve_in_place(double* A, Eigen::Index n, double mu, const double* b, 
     const double inv = 1.0 / d;
     D[j] = d;
     inv_d[j] = inv;
-    for (Eigen::Index i = j + 1; i < n; ++i) {
+    // L_ij = (A_ij − Σ_k L_ik t_k) / D_jj, four rows at a time: their sums are independent
+    // chains (the latency of one chain was the cost), each still summed in order of k.
+    Eigen::Index i = j + 1;
+    for (; i + 3 < n; i += 4) {
+      double* L0 = A + i * n;
+      double* L1 = L0 + n;
+      double* L2 = L1 + n;
+      double* L3 = L2 + n;
+      double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
+      for (Eigen::Index k = 0; k < j; ++k) {
+        const double t = tj[k];
+        v0 -= L0[k] * t;
+        v1 -= L1[k] * t;
+        v2 -= L2[k] * t;
+        v3 -= L3[k] * t;
+      }
+      L0[j] = v0 * inv;
+      L1[j] = v1 * inv;
+      L2[j] = v2 * inv;
+      L3[j] = v3 * inv;
+    }
+    for (; i < n; ++i) {
       double* Li = A + i * n;
       double v = Li[j];
       for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * tj[k];
       Li[j] = v * inv;
     }
   }
-  for (Eigen::Index i = 0; i < n; ++i) {  // L z = b
-    const double* Li = A + i * n;
-    double v = b[i];
-    for (Eigen::Index k = 0; k < i; ++k) v -= Li[k] * p[k];
-    p[i] = v;
+  // L z = b by columns: once z_k is final it is subtracted from every later z_i — the
+  // same terms in the same order as the row-wise sums, without their serial chain.
+  std::copy(b, b + n, p);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double zk = p[k];
+    for (Eigen::Index i = k + 1; i < n; ++i) p[i] -= A[i * n + k] * zk;
   }
   for (Eigen::Index i = 0; i < n; ++i) p[i] *= inv_d[i];  // D w = z
   for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ p = w
@@ -452,7 +474,12 @@ struct DenseModel {
 struct RowModel {
   std::vector<GaussNewtonRow> rows;
   Mat M;  ///< 2N×2N workspace for J̃ᵀJ̃ (when m ≥ 2N)
+  /// J̃J̃ᵀ (m×m, row-major) of these rows and whether it is current: a rejected LM step
+  /// re-solves with a larger μ on the same rows, so it is built once per evaluation.
+  std::vector<double> gram;
+  bool gram_valid = false;
   double evaluate(Objective& f, const Vec& x, Vec& g, bool /*gauss_newton*/) {
+    gram_valid = false;
     return f.value_gradient_rows(x, g, rows);
   }
   [[nodiscard]] double max_diagonal() const {
@@ -475,6 +502,23 @@ struct RowModel {
     for (const auto& r : rows) sum += std::abs(r.force);
     return rows.empty() ? 0.0 : sum / static_cast<double>(rows.size());
   }
+  /// (J̃J̃ᵀ)_kl = Σ over the particles rows k and l share of ±a_k·a_l (+ if the particle
+  /// is on the same side of both pairs; the two images of one pair share both: 2a·a).
+  void build_gram() {
+    const auto m = static_cast<Eigen::Index>(rows.size());
+    gram.resize(static_cast<std::size_t>(m * m));
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const GaussNewtonRow& rk = rows[k];
+      for (Eigen::Index l = 0; l <= k; ++l) {
+        const GaussNewtonRow& rl = rows[l];
+        const int same = (rk.i == rl.i) + (rk.j == rl.j) - (rk.i == rl.j) - (rk.j == rl.i);
+        const double v = same == 0 ? 0.0 : same * (rk.ax * rl.ax + rk.ay * rl.ay);
+        gram[k * m + l] = v;
+        gram[l * m + k] = v;
+      }
+    }
+    gram_valid = true;
+  }
   bool solve(double mu, const Vec& g, Vec& p, CholeskyWork& w) {
     const auto m = static_cast<Eigen::Index>(rows.size());
     const Eigen::Index dim = g.size();
@@ -485,25 +529,14 @@ struct RowModel {
       p.resize(dim);
       return ldlt_solve_in_place(M.data(), dim, mu, g.data(), p.data(), w.dd.data());
     }
-    // J̃J̃ᵀ straight into the factorisation's storage (std::vector: no reallocation
-    // once it has grown to the largest m, where an Eigen resize would allocate).
-    w.L.resize(static_cast<std::size_t>(m * m));
+    if (!gram_valid) build_gram();
+    // Factor a copy (std::vector: no reallocation once grown to the largest m).
+    w.L.assign(gram.begin(), gram.end());
     w.rhs.resize(static_cast<std::size_t>(m));
     w.y.resize(static_cast<std::size_t>(m));
-    double* JJ = w.L.data();
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const GaussNewtonRow& rk = rows[k];
-      w.rhs[k] = rk.b;
-      for (Eigen::Index l = 0; l <= k; ++l) {
-        const GaussNewtonRow& rl = rows[l];
-        const int same = (rk.i == rl.i) + (rk.j == rl.j) - (rk.i == rl.j) - (rk.j == rl.i);
-        const double v = same == 0 ? 0.0 : same * (rk.ax * rl.ax + rk.ay * rl.ay);
-        JJ[k * m + l] = v;
-        JJ[l * m + k] = v;
-      }
-    }
+    for (Eigen::Index k = 0; k < m; ++k) w.rhs[k] = rows[k].b;
     w.dd.resize(static_cast<std::size_t>(2 * m));
-    if (!ldlt_solve_in_place(JJ, m, mu, w.rhs.data(), w.y.data(), w.dd.data())) return false;
+    if (!ldlt_solve_in_place(w.L.data(), m, mu, w.rhs.data(), w.y.data(), w.dd.data())) return false;
     const double* y = w.y.data();
     p.setZero(dim);
     for (Eigen::Index k = 0; k < m; ++k) {
@@ -517,6 +550,8 @@ struct RowModel {
   }
   void swap(RowModel& o) noexcept {
     rows.swap(o.rows);
+    gram.swap(o.gram);
+    std::swap(gram_valid, o.gram_valid);
   }
 };
 

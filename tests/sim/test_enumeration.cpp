@@ -89,6 +89,16 @@ TEST(Enumeration, FastAdaptiveFindsTheSixDiskCatalogWithFewerEvaluations) {
   EXPECT_LT(ea, ef / 2) << ea << " against " << ef << " evaluations over 300 trials";
 }
 
+TEST(Enumeration, WideBracketJamsKeepEveryClass) {
+  // A jam after a 5e-3 step is Newton-solved at once, and kept only if it overshot its
+  // jamming point by no more than fast_bracket (1e-3). Keeping every solution in the
+  // bracket instead sends the trials of one γ = 0 class (φ_J = 0.76558) elsewhere:
+  // 19 classes in 4e4 trials. With the bound its last class comes at trial 2,182.
+  const auto coarse = enumerate(options(6, 0.0, 6000, 1, "fast-coarse"));
+  EXPECT_EQ(coarse.catalog.distinct(), 20);
+  expect_matches_reference(coarse, 6);
+}
+
 TEST(Enumeration, IdenticalForOneAndTwoThreads) {
   const auto a = enumerate(options(6, 0.23, 600, 9, "fast", 1));
   const auto b = enumerate(options(6, 0.23, 600, 9, "fast", 2));
