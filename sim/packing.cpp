@@ -7,15 +7,19 @@
 namespace msfam::sim {
 
 void wrap_positions(const Cell& cell, Vec& x) {
+  // The cell of strain f = γ − trunc(γ) is the same lattice (a2(γ) = a2(f) + trunc(γ)·a1);
+  // wrapped into the cell of γ itself, x would reach (1 + |γ|)·L and its rounding ulp(γL)
+  // would exceed the overlaps' precision at large strain (bench/RESULTS.md "## shear").
+  const double f = cell.gamma - std::trunc(cell.gamma);
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
     double v = x[i + 1] / cell.L;
     const double fv = std::floor(v);
     v -= fv;
-    double u = x[i] / cell.L - cell.gamma * (x[i + 1] / cell.L);
+    double u = x[i] / cell.L - f * (x[i + 1] / cell.L);
     u -= std::floor(u);
-    // y wrapped by −fv·L shifts x by −fv·γL (Lees–Edwards); u is invariant under it.
+    // y wrapped by −fv·L shifts x by −fv·fL (Lees–Edwards); u is invariant under it.
     x[i + 1] = v * cell.L;
-    x[i] = (u + cell.gamma * v) * cell.L;
+    x[i] = (u + f * v) * cell.L;
   }
 }
 

@@ -42,7 +42,8 @@ struct Packing {
   std::int64_t hessian_evaluations = 0;
 };
 
-/// Wrap positions into the cell: fractional coordinates in [0, 1).
+/// Wrap positions into the cell: fractional coordinates in [0, 1) of the basis
+/// (a1, a2(γ − trunc γ)), the same lattice as (a1, a2(γ)) with |x| < 2L at any strain.
 void wrap_positions(const Cell& cell, Vec& x);
 
 /// Analyse a protocol result: contacts, rattlers, MS test with the actual pair law,

@@ -346,8 +346,11 @@ std::uint64_t network_key(const Network& net, const std::vector<double>& diamete
   // Offsets (m, n) are coefficients in the basis (a1, a2(γ)); a2(γ) = a2(f) + g·a1 with
   // g = round(γ), f = γ − g, so in the basis of the reduced strain f the offsets are
   // (m + g·n, n). (The wrap counters convert the same way, which only changes the
-  // offsets by a coboundary, and the canonical form is gauge invariant.)
-  const auto g = static_cast<int>(std::nearbyint(gamma));
+  // offsets by a coboundary, and the canonical form is gauge invariant.) Halves round up,
+  // floor(γ + 1/2), so that f ∈ [−1/2, 1/2) at every γ: with ties to even (nearbyint)
+  // γ = 36.5 had f = +1/2 and γ = 177.5 f = −1/2, another basis, and the same network
+  // got two keys (N = 20 run 4, bench/RESULTS.md "## shear").
+  const auto g = static_cast<int>(std::floor(gamma + 0.5));
   std::vector<NetworkEdge> e;
   e.reserve(net.size());
   for (const LabeledContact& c : net) e.push_back({c.i, c.j, c.m + g * c.n, c.n});

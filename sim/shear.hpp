@@ -30,7 +30,7 @@
 // the offsets fixed, rotation by π identified). Equal networks up to relabeling of
 // same-size disks, translation and −I have equal keys; the certificate itself is a
 // complete invariant, the stored 64-bit hash of it collides with probability ~2^-64 per
-// pair. Offsets are expressed in the lattice basis of the reduced strain γ − round(γ), so
+// pair. Offsets are expressed in the lattice basis of the reduced strain γ − round(γ) (halves up), so
 // the same network at γ and γ + 1 has the same key. Event detection never uses the key.
 //
 // Events. Within a step the current network is carried by continuation as far as it goes;
@@ -84,8 +84,8 @@ struct ShearOptions {
   /// new strain, then the protocol's window placement); the protocol re-jams only when
   /// the network does not survive the step. Off: the protocol re-jams every step.
   bool continuation = true;
-  int rejam_budget = 60;  
-  int lm_max_iterations = 300;     ///< per LM minimization in a re-jam (stalls, not slow convergence, exceed it)         ///< fast protocol: minimizations per re-jam attempt
+  int rejam_budget = 60;           ///< fast protocol: minimizations per re-jam attempt
+  int lm_max_iterations = 300;     ///< per LM minimization in a re-jam (stalls, not slow convergence, exceed it)
   /// When a continued network fails to be placed in the window and a rattler, carried
   /// affinely, overlaps its cage at φ_J: push only the overlapping rattlers out
   /// (replace_rattlers) and place again.

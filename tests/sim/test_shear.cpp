@@ -391,6 +391,14 @@ TEST(Shear, NetworkKeyIsLabelInvariantAndCompleteOnOffsets) {
   std::sort(shifted.begin(), shifted.end());
   EXPECT_EQ(network_key(a, d, 0.3), network_key(shifted, d, 1.3));
   EXPECT_NE(network_key(a, d, 0.3), network_key(a, d, 1.3));
+  // Also at exact half-integer strains, for either parity (ties to even put γ = 0.5 in
+  // the basis of +1/2 and γ = 1.5 in that of −1/2; N = 20 run 4 at γ = 36.5 vs 177.5).
+  EXPECT_EQ(network_key(a, d, 0.5), network_key(shifted, d, 1.5));
+  Network shifted141;
+  for (const auto& k : a) shifted141.push_back({k.i, k.j, k.m - 141 * k.n, k.n});
+  std::sort(shifted141.begin(), shifted141.end());
+  EXPECT_EQ(network_key(a, d, 36.5), network_key(shifted141, d, 177.5));
+  EXPECT_EQ(network_key(a, d, -0.5), network_key(shifted, d, 0.5));
 }
 
 }  // namespace
@@ -631,4 +639,27 @@ TEST(Shear, SmallJumpOnAFallingBranchIsNotFlagged) {
   EXPECT_NEAR(jump->phi_old_branch, jp.phi_j, 1e-12);
   EXPECT_GT(jump->phi_after, jp.phi_j + 1e-8);  // an upward jump against the old branch
   EXPECT_FALSE(jump->phi_violation);
+}
+
+TEST(Shear, WrapPositionsAtLargeStrainUsesTheReducedCell) {
+  // γ and γ − trunc(γ) are one lattice. wrap_positions must put positions into the cell of
+  // the reduced strain (|x| < 2L): wrapped into the cell of γ = 1000.25 itself, x reached
+  // ~1000 L, and its rounding (ulp(|x|)) spoils the overlaps (~1e-8) of a packing in the
+  // window: at γ = −37 the energy changed by 6e-8 of itself (seen red: all four checks).
+  const Potential pot(Disks::bidisperse(6));
+  const Packing p = first_ms(pot);
+  Vec a = p.x, b = p.x;
+  wrap_positions(Cell{p.cell.L, 0.25}, a);
+  wrap_positions(Cell{p.cell.L, 1000.25}, b);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12);
+  for (Eigen::Index i = 0; i < b.size(); ++i) EXPECT_LT(std::abs(b[i]), 2 * p.cell.L);
+  // At an integer strain the cell is the square one: the same positions as at γ = 0.
+  Vec c = p.x, z = p.x;
+  wrap_positions(Cell{p.cell.L, 0.0}, z);
+  wrap_positions(Cell{p.cell.L, -37.0}, c);
+  EXPECT_LT((c - z).cwiseAbs().maxCoeff(), 1e-12);
+  const Cell square{p.cell.L, 0.0};
+  const double e0 = pot.energy(square, z);
+  ASSERT_GT(e0, 0);
+  EXPECT_NEAR(pot.energy(square, c), e0, 1e-9 * e0);
 }
