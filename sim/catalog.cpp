@@ -56,10 +56,19 @@ int Catalog::add(Packing p, std::int64_t trial, std::int64_t count) {
 std::vector<int> Catalog::finalize() {
   std::vector<int> order(states_.size());
   std::iota(order.begin(), order.end(), 0);
+  // The polarizations of one class share φ_J up to rounding (~1e-16), so sorting states
+  // by their own φ_J would order them by rounding noise: any change of arithmetic
+  // renumbered them. Sort by the φ_J of the class (its first-found state) instead, then
+  // by first trial: a class's states are contiguous, in polarization order.
+  auto class_phi = [&](const CatalogState& st) {
+    return states_[static_cast<std::size_t>(classes_[static_cast<std::size_t>(st.class_id)].states.front())].packing.phi_j;
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const auto& sa = states_[static_cast<std::size_t>(a)];
     const auto& sb = states_[static_cast<std::size_t>(b)];
-    if (sa.packing.phi_j != sb.packing.phi_j) return sa.packing.phi_j > sb.packing.phi_j;
+    const double pa = class_phi(sa), pb = class_phi(sb);
+    if (pa != pb) return pa > pb;
+    if (sa.class_id != sb.class_id) return sa.class_id < sb.class_id;
     return sa.first_trial < sb.first_trial;
   });
   std::vector<int> old_to_new(states_.size());

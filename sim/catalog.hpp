@@ -13,7 +13,7 @@
 // 1e-8 sits between with margins of ~1e5 and ~1e2.
 //
 // Insertion order decides which trial's packing represents a state (the first), and
-// finalize() sorts deterministically (φ_J descending, then first trial), so a catalog
+// finalize() sorts deterministically (class φ_J descending, then first trial), so a catalog
 // built from trials in order does not depend on how they were scheduled.
 //
 // Uncertain classification (SPEC §9; flagged, never silently merged or split): finalize()
@@ -72,7 +72,7 @@ class Catalog {
   /// Insert an MS packing reached `count` times, first at `trial`. Returns the state index.
   int add(Packing p, std::int64_t trial, std::int64_t count = 1);
 
-  /// Sort states (φ_J descending, then first trial), renumber classes in order of their
+  /// Sort states (φ_J of their class descending, then first trial), renumber classes in order of their
   /// first state, and predict polarizations per class. Returns old→new state indices.
   std::vector<int> finalize();
 
