@@ -646,6 +646,10 @@ bool drop_one(const Potential& pot, const ShearState& from, double s_max, const 
       t.rejam = Rejam::Continuation;
       evaluate(pot, t, opt);
       if (!t.ms() || t.network != labeled_network(bk, from.wrap, g)) continue;
+      // A continuation moves the backbone by ~ the strain offset; a candidate whose state is
+      // farther from the junction (N = 20 run 4, γ ≈ 11.9324: 0.033 σ_s within ≤ 2.56e-4 of
+      // strain) is a distant root of the reduced network's constraints, not its branch.
+      if (nonaffine_displacement(from, t) > std::max(opt.jump_displacement, 20.0 * h)) continue;
       // φ_J of the surviving network at the junction strain itself
       ShearState unused;
       double phi = t.phi();

@@ -663,3 +663,55 @@ TEST(Shear, WrapPositionsAtLargeStrainUsesTheReducedCell) {
   ASSERT_GT(e0, 0);
   EXPECT_NEAR(pot.energy(square, c), e0, 1e-9 * e0);
 }
+
+TEST(Shear, JunctionCandidateFarFromTheJunctionIsRejected) {
+  // The N = 20 run-4 state at γ = 11.932 (literal positions; rattler 13). In the next step
+  // gap 4–5 closes at γ ≈ 11.9324106 (all forces of the old network still positive); the
+  // protocol across the bracket returns the old network + 4–5 (hyperstatic), and drop_one
+  // accepted the candidate without 7–8 although its state was 0.033 σ_s away from the
+  // junction (a distant root, not the branch): recorded as a "jump" lowering φ_J by 3.7e-10.
+  // With the candidate rejected the change is continuous (4–5 gained) and nothing is flagged.
+  std::vector<double> d(20, 1.0);
+  for (int i = 10; i < 20; ++i) d[static_cast<std::size_t>(i)] = 1.4;
+  const Potential pot(Disks{d});
+  const double L = 5.287139295918978, gamma = 11.932;
+  const std::vector<double> xs = {
+      2.5510904768677585, 1.3783327516530497,
+      4.0115951267044752, 2.7132585016732729,
+      7.728562002177072, 3.8966494559062195,
+      4.9334821799555444, 3.1007171999883152,
+      6.9120063902696911, 1.7553078565055793,
+      1.7637335883386858, 0.76183528810360723,
+      3.379632470267687, 1.9382596706520658,
+      4.2586162679044861, 3.8386575675091166,
+      3.3367292115197191, 3.4511988563893436,
+      5.2351243338639106, 4.0541384085148637,
+      5.9125342647786105, 5.0446512874698914,
+      8.6621444905401663, 4.6505882562581267,
+      5.9017835350361789, 1.1076584340186633,
+      7.7018691393094887, 2.6831382043771863,
+      6.5333272201723744, 3.7898142423901282,
+      7.3123535591399564, 5.0221584614712373,
+      4.6249522461595634, 1.6818550858486996,
+      4.9176604760061053, 0.11191661070667373,
+      3.576169622760383, 0.75446359839790111,
+      5.975580458232435, 2.5057120475675703};
+  Vec x(40);
+  for (int i = 0; i < 40; ++i) x[i] = xs[static_cast<std::size_t>(i)];
+  ShearOptions opt = ShearOptions::for_protocol("reference");
+  opt.protocol.minimizer = MinimizerKind::LM;
+  const ShearState s0 = initial_state(pot, Cell{L, gamma}, x, opt);
+  ASSERT_TRUE(s0.ms());
+  ShearPath path = start_path(s0, gamma + opt.dgamma, 0, opt);
+  advance_path(pot, path, -1, opt);
+  ASSERT_FALSE(path.events.empty());
+  const ShearEvent& e = path.events.front();
+  EXPECT_NEAR(e.gamma(), 11.9324106, 2e-6);
+  EXPECT_TRUE(e.refined);
+  EXPECT_NE(e.type, EventType::Jump);
+  EXPECT_LT(e.displacement, opt.jump_displacement);
+  ASSERT_EQ(e.gained.size(), 1U);
+  EXPECT_EQ(e.gained[0].i, 4);
+  EXPECT_EQ(e.gained[0].j, 5);
+  for (const ShearEvent& o : path.events) EXPECT_FALSE(o.phi_violation) << "at " << o.gamma();
+}
