@@ -47,8 +47,23 @@ if period:
     print(f"periodic with period {period} from gamma = {start - period + 1}")
 else:
     print("no period found within the run")
+first_seen = {}
+for k, a in enumerate(seq):
+    first_seen.setdefault(a, k)
 for k, a, before, now in splits:
     print(f"split at gamma = {k}: state {a} led to {before} before, now to {now}")
+    # where inside the strain unit the two passes first differ (phi_J by more than 1e-9).
+    # The state identity (key, phi_J) ignores rattler positions: a split can come from a
+    # rattler caught differently when its cage closes (run 4, bench/RESULTS.md "## shear").
+    k0 = first_seen[a]
+    i0, i1 = at[k0], at[k]
+    m = min(at[k0 + 1] - i0, at[k + 1] - i1)
+    d = np.abs(phi[i0:i0 + m + 1] - phi[i1:i1 + m + 1])
+    bad = np.nonzero(d > 1e-9)[0]
+    if len(bad):
+        j = int(bad[0])
+        print(f"  the passes gamma {k0}->{k0 + 1} and {k}->{k + 1} first differ at offset {g[i0 + j] - g[i0]:.4f}: "
+              f"phi_J {phi[i0 + j]:.10f} vs {phi[i1 + j]:.10f} (before: equal to {d[:j].max() if j else 0:.1e})")
 # how the steps were re-jammed (1 continuation, 2 protocol, 3 fallback) and the share of
 # refined events, per strain unit, to see whether the continuation keeps working
 rj = s["rejam"][()]
