@@ -26,6 +26,15 @@ struct PairLaw {
     return is_harmonic() ? 1.0 / (sigma * sigma)
                          : (alpha - 1.0) * std::pow(delta, alpha - 2.0) / (sigma * sigma);
   }
+  /// The same from 1/σ (the pair loops hold 1/σ_ij per pair: a multiplication where a
+  /// division was; the divisions were most of an N = 6 energy-and-gradient evaluation).
+  [[nodiscard]] double dvdr_inv(double delta, double inv_sigma) const {
+    return is_harmonic() ? -delta * inv_sigma : -std::pow(delta, alpha - 1.0) * inv_sigma;
+  }
+  [[nodiscard]] double d2vdr2_inv(double delta, double inv_sigma) const {
+    const double inv_s2 = inv_sigma * inv_sigma;
+    return is_harmonic() ? inv_s2 : (alpha - 1.0) * std::pow(delta, alpha - 2.0) * inv_s2;
+  }
 };
 
 }  // namespace msfam::sim

@@ -5,10 +5,16 @@
 
 namespace msfam::sim {
 
+// Every pair term below computes the overlap as δ = (σ − r)·(1/σ_ij), with 1/σ_ij
+// tabulated: σ − r is exact for r ≥ σ/2 (Sterbenz), so δ carries a *relative* error of
+// ~2 ulp, where 1 − r/σ has an absolute one of ~1e-16 — 1e-8 relative at the overlaps
+// of the target window (δ ~ 1e-8), the size of the force tolerance. It also replaces the
+// divisions of the old form (5 per contact), which were most of an N = 6 evaluation.
+// Energies from any of these functions agree to the last bit.
 double Potential::energy(const Cell& cell, const Vec& x) const {
   double e = 0;
-  for_each_contact(cell, x, [&](int, int, double, double, double r2, double s) {
-    e += law_.energy(1.0 - std::sqrt(r2) / s);
+  for_each_contact(cell, x, [&](int i, int j, double, double, double r2, double s) {
+    e += law_.energy((s - std::sqrt(r2)) * inv_sigma(i, j));
   });
   return e;
 }
@@ -20,16 +26,18 @@ double Potential::energy_gradient_with(const Cell& cell, const Vec& x, Vec& g, R
   double e = 0;
   for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
     const double r = std::sqrt(r2);
-    const double delta = 1.0 - r / s;
+    const double inv_r = 1.0 / r;
+    const double inv_s = inv_sigma(i, j);
+    const double delta = (s - r) * inv_s;
     e += law_.energy(delta);
-    const double t = law_.dvdr(delta, s);
-    const double t_over_r = t / r;  // ∂V/∂v = t v/r
+    const double t = law_.dvdr_inv(delta, inv_s);
+    const double t_over_r = t * inv_r;  // ∂V/∂v = t v/r
     const double fx = t_over_r * vx, fy = t_over_r * vy;
     gd[2 * j] += fx;
     gd[2 * j + 1] += fy;
     gd[2 * i] -= fx;
     gd[2 * i + 1] -= fy;
-    record(i, j, vx, vy, r, delta, s, t);
+    record(i, j, vx, vy, inv_r, delta, inv_s, t);
   });
   return e;
 }
@@ -42,9 +50,8 @@ double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
                                   std::vector<PairTerm>& terms) const {
   terms.clear();
   return energy_gradient_with(cell, x, g,
-                              [&](int i, int j, double vx, double vy, double r, double delta, double s, double t) {
-                                const double inv_r = 1.0 / r;
-                                terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2(delta, s), t / r});
+                              [&](int i, int j, double vx, double vy, double inv_r, double delta, double inv_s, double t) {
+                                terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2_inv(delta, inv_s), t * inv_r});
                               });
 }
 
@@ -52,11 +59,12 @@ double Potential::energy_gradient_rows(const Cell& cell, const Vec& x, Vec& g,
                                        std::vector<GaussNewtonRow>& rows) const {
   rows.clear();
   return energy_gradient_with(cell, x, g,
-                              [&](int i, int j, double vx, double vy, double r, double delta, double s, double t) {
-                                // a = sqrt(c) n̂, b = t / sqrt(c) (GaussNewtonRow)
-                                const double root_c = std::sqrt(law_.d2vdr2(delta, s));
-                                const double a_over_v = root_c / r;
-                                rows.push_back({i, j, vx * a_over_v, vy * a_over_v, t / root_c, t});
+                              [&](int i, int j, double vx, double vy, double inv_r, double delta, double inv_s, double t) {
+                                // a = sqrt(c) n̂, b = t / sqrt(c) (GaussNewtonRow); harmonic: sqrt(c) = 1/σ
+                                const double root_c = law_.is_harmonic() ? inv_s : std::sqrt(law_.d2vdr2_inv(delta, inv_s));
+                                const double a_over_v = root_c * inv_r;
+                                const double b = law_.is_harmonic() ? -delta : t / root_c;  // t/sqrt(c) = −δ
+                                rows.push_back({i, j, vx * a_over_v, vy * a_over_v, b, t});
                               });
 }
 
@@ -116,17 +124,19 @@ double Potential::hessian(const Cell& cell, const Vec& x, Vec& g, Mat& H, bool g
   double e = 0;
   for_each_contact(cell, x, [&](int i, int j, double vx, double vy, double r2, double s) {
     const double r = std::sqrt(r2);
-    const double delta = 1.0 - r / s;
+    const double inv_r = 1.0 / r;
+    const double inv_s = inv_sigma(i, j);
+    const double delta = (s - r) * inv_s;
     e += law_.energy(delta);
-    const double t_over_r = law_.dvdr(delta, s) / r;
-    const double c = law_.d2vdr2(delta, s);
+    const double t_over_r = law_.dvdr_inv(delta, inv_s) * inv_r;
+    const double c = law_.d2vdr2_inv(delta, inv_s);
     const double tangential = gauss_newton ? 0.0 : t_over_r;
     const double fx = t_over_r * vx, fy = t_over_r * vy;
     gd[2 * j] += fx;
     gd[2 * j + 1] += fy;
     gd[2 * i] -= fx;
     gd[2 * i + 1] -= fy;
-    const double nx = vx / r, ny = vy / r;
+    const double nx = vx * inv_r, ny = vy * inv_r;
     // K = c n nᵀ + (t/r)(I − n nᵀ)
     const double kxx = c * nx * nx + tangential * (1.0 - nx * nx);
     const double kxy = (c - tangential) * nx * ny;
@@ -155,8 +165,9 @@ std::vector<Contact> Potential::contacts(const Cell& cell, const Vec& x) const {
 double Potential::typical_force(const Cell& cell, const Vec& x) const {
   double sum = 0;
   int count = 0;
-  for_each_contact(cell, x, [&](int, int, double, double, double r2, double s) {
-    sum += std::abs(law_.dvdr(1.0 - std::sqrt(r2) / s, s));
+  for_each_contact(cell, x, [&](int i, int j, double, double, double r2, double s) {
+    const double inv_s = inv_sigma(i, j);
+    sum += std::abs(law_.dvdr_inv((s - std::sqrt(r2)) * inv_s, inv_s));
     ++count;
   });
   return count ? sum / count : 0.0;

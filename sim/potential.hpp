@@ -48,7 +48,15 @@ double curvature(const std::vector<PairTerm>& terms, const Vec& d);
 class Potential {
  public:
   Potential(Disks disks, PairLaw law = {})
-      : disks_(std::move(disks)), law_(law), largest_(disks_.largest()) {}
+      : disks_(std::move(disks)), law_(law), largest_(disks_.largest()) {
+    const int N = n();
+    inv_sigma_.resize(static_cast<std::size_t>(N) * static_cast<std::size_t>(N));
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) inv_sigma_[static_cast<std::size_t>(i * N + j)] = 1.0 / disks_.sigma(i, j);
+  }
+
+  /// 1/σ_ij, tabulated.
+  [[nodiscard]] double inv_sigma(int i, int j) const { return inv_sigma_[static_cast<std::size_t>(i * n() + j)]; }
 
   [[nodiscard]] const Disks& disks() const { return disks_; }
   [[nodiscard]] const PairLaw& law() const { return law_; }
@@ -149,13 +157,14 @@ class Potential {
  private:
   /// The one pair loop behind the energy_gradient overloads: adds the energy and the
   /// gradient of every overlapping pair image and hands each to
-  /// record(i, j, vx, vy, r, delta, sigma, t) (t = dV2/dr).
+  /// record(i, j, vx, vy, 1/r, delta, 1/sigma, t) (t = dV2/dr).
   template <class Record>
   double energy_gradient_with(const Cell& cell, const Vec& x, Vec& g, Record&& record) const;
 
   Disks disks_;
   PairLaw law_;
   double largest_;  ///< largest diameter = largest pair cutoff
+  std::vector<double> inv_sigma_;  ///< N×N table of 1/σ_ij
 };
 
 }  // namespace msfam::sim

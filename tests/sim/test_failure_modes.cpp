@@ -292,7 +292,7 @@ TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
   // three large disks, each held by two exactly collinear contacts, compressed by
   // δ = 2.7e-8. Its transverse (buckling) stiffness is the prestress term t/r = −δ/σ²:
   // a saddle with eigenvalues ≈ −δ·λ_max. A force criterion cannot tell a saddle from a
-  // minimum, so FIRE — and CG, and LM — stop on it at once.
+  // minimum, so FIRE — and CG, and LM — stop on it.
   const Potential pot(Disks::bidisperse(6));
   const Vec xc = chain_positions();
   const std::vector<Contact> cc = pot.contacts(kChainCell, xc);
@@ -315,14 +315,21 @@ TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
     EXPECT_EQ(negative, 2);  // three transverse chain modes, one of them a translation
     EXPECT_NEAR(es.eigenvalues()[0] / lmax, -delta, 0.05 * delta);
   }
-  // (a) every minimizer stops on the saddle without a step, "converged"
+  // (a) every minimizer stops on the saddle, "converged": at most the rounding-level
+  //     force imbalance of the given positions is relaxed (a few steps, displacements
+  //     far below δ), and the end point is still the saddle.
   PackingObjective f(pot, kChainCell);
   for (const MinimizerKind k : {MinimizerKind::FIRE, MinimizerKind::CG, MinimizerKind::LM}) {
     Vec x = xc;
     const MinimizeSummary s = minimize(k, f, x, MinimizeOptions{});
     EXPECT_EQ(s.reason, StopReason::ForceConverged) << to_string(k);
-    EXPECT_EQ(s.iterations, 0) << to_string(k);
-    EXPECT_EQ(x, xc) << to_string(k);
+    EXPECT_LT(s.iterations, 30) << to_string(k);
+    EXPECT_LT((x - xc).cwiseAbs().maxCoeff(), 1e-3 * delta) << to_string(k);
+    Vec g;
+    Mat H;
+    pot.hessian(kChainCell, x, g, H);
+    Eigen::SelfAdjointEigenSolver<Mat> es(H, Eigen::EigenvaluesOnly);
+    EXPECT_LT(es.eigenvalues()[0], -0.5 * delta * es.eigenvalues().maxCoeff()) << to_string(k);
   }
   // ... and the MS test rejects it: every disk has < 3 contacts, the backbone is empty.
   const ShearOptions bare = fire_shear(0);
@@ -440,12 +447,12 @@ TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
     EXPECT_GT(other_force, 0);
     EXPECT_GT(chain_force, 1000 * other_force);
   }
-  // Failure: compared by labels, each pair of routes has split — a different small disk
-  // is the rattler, the labeled contact networks differ.
+  // Failure: compared by labels, the two pushes have split — a different small disk is
+  // the rattler, the labeled contact networks differ. (Which place the two strain-step
+  // routes pick is decided by rounding: with 1 − r/σ as the overlap they picked
+  // different ones, with (σ − r)/σ the same.)
   EXPECT_NE(ends[0].packing.rattler, ends[1].packing.rattler);
   EXPECT_NE(ends[0].network, ends[1].network);
-  EXPECT_NE(ends[2].packing.rattler, ends[3].packing.rattler);
-  EXPECT_NE(ends[2].network, ends[3].network);
   // Default: states are identified up to translation, relabeling of same-size disks and
   // rotation by π (SPEC §10.11), and the three places are related by a translation along
   // the chain: every route reaches one state — same φ_J, same canonical network key, one
