@@ -27,7 +27,7 @@ struct PairLaw {
                          : (alpha - 1.0) * std::pow(delta, alpha - 2.0) / (sigma * sigma);
   }
   /// The same from 1/σ (the pair loops hold 1/σ_ij per pair: a multiplication where a
-  /// division was; the divisions were most of an N = 6 energy-and-gradient evaluation).
+  /// division was).
   [[nodiscard]] double dvdr_inv(double delta, double inv_sigma) const {
     return is_harmonic() ? -delta * inv_sigma : -std::pow(delta, alpha - 1.0) * inv_sigma;
   }

@@ -8,9 +8,10 @@ namespace msfam::sim {
 // Every pair term below computes the overlap as δ = (σ − r)·(1/σ_ij), with 1/σ_ij
 // tabulated: σ − r is exact for r ≥ σ/2 (Sterbenz), so δ carries a *relative* error of
 // ~2 ulp, where 1 − r/σ has an absolute one of ~1e-16 — 1e-8 relative at the overlaps
-// of the target window (δ ~ 1e-8), the size of the force tolerance. It also replaces the
-// divisions of the old form (5 per contact), which were most of an N = 6 evaluation.
-// Energies from any of these functions agree to the last bit.
+// of the target window (δ ~ 1e-8), the size of the force tolerance. It also needs one
+// division per contact where the old form had five (a few per cent of an N = 6 trial:
+// they were not the critical path). Energies from any of these functions agree to the
+// last bit.
 double Potential::energy(const Cell& cell, const Vec& x) const {
   double e = 0;
   for_each_contact(cell, x, [&](int i, int j, double, double, double r2, double s) {
