@@ -203,6 +203,15 @@ bool rejam(const Potential& pot, const Cell& true_cell, const Vec& x, const Shea
     ref.max_minimizations = 50 * opt.rejam_budget;
     jr = jam_from(pot, cell, x, ref);
     out.rejam = Rejam::Fallback;
+  } else if (!jr.success && opt.protocol.name == "reference") {
+    // The reference protocol with LM can stall at an avalanche (N = 10, start 2595 of the
+    // 10^6-trial catalog, γ = 0.122 at 8f87418: LM's 300-iteration cap, φ = NaN recorded
+    // for two steps): then the same protocol with its published minimizer, CG, without
+    // the LM cap.
+    ProtocolOptions cg = opt.protocol;
+    cg.minimizer = MinimizerKind::CG;
+    jr = jam_from(pot, cell, x, cg);
+    out.rejam = Rejam::Fallback;
   }
   if (!jr.success) {
     out.cell = true_cell;

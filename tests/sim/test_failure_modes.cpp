@@ -391,6 +391,22 @@ TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
   EXPECT_GE(def_off.recoveries, 1);
 }
 
+TEST(FailureModes, StalledLMReferenceRejamFallsBackToCG) {
+  // A reference re-jam whose LM minimizations stall (here forced: one iteration each)
+  // ends the step with no packing unless it falls back; the fallback is the same
+  // protocol with CG, and the step ends MS.
+  const Potential pot(Disks::bidisperse(6));
+  ShearOptions o = default_shear();
+  o.continuation = false;
+  o.lm_max_iterations = 1;
+  const ShearState before = initial_state(pot, kBeforeCell, before_positions(), default_shear());
+  ASSERT_TRUE(before.ms());
+  const ShearState after = strain_step(pot, before, 1e-4, o);  // smooth: before the chain closes at 0.03495
+  EXPECT_TRUE(after.ms()) << after.packing.failure;
+  EXPECT_EQ(after.rejam, Rejam::Fallback);
+  EXPECT_TRUE(std::isfinite(after.packing.phi_j));
+}
+
 TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
   // The trajectory-splitting case (SPEC §5, §9): at γ ≈ 0.03495 the three large disks of
   // the state above close a chain whose contacts are (nearly) collinear around each of
