@@ -130,10 +130,9 @@ JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOp
   return r;
 }
 
-/// random_start: a trial from random positions (jam): use the step schedule and the
-/// Newton solve of wide-bracket jams (below); false for re-jams (jam_from).
-JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool random_start) {
-  const bool schedule = random_start, newton_on_overshoot = random_start;
+/// schedule: a trial from random positions (jam) uses the step schedule; re-jams
+/// (jam_from) do not.
+JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt, bool schedule) {
   JamResult r;
   Tally tally{r};
   const Disks& disks = pot.disks();
@@ -218,22 +217,16 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
       continue;
     }
     phi_hi = phi_try;
-    // From a random start every jam is Newton-solved at once, however wide the bracket
-    // (the scheduled steps reach 8e-3), and the solution is kept if the jam overshot its
-    // jamming point by no more than fast_bracket — the overshoot a narrow bracket
-    // allows — so the big steps save the bisection without changing where a trial ends:
-    // N = 6, 4·10⁴ trials at γ = 0 and 1/2, `fast-adaptive` and `fast-coarse`, state
-    // counts equal to within 66 of 40,000 trials (χ² 0.3 over 68 states). Accepting
-    // any overshoot is not the same: `fast-coarse` then never reaches one of the 20
-    // γ = 0 classes (bench/RESULTS.md). Re-jams (jam_from) keep the narrow-bracket rule.
-    const bool narrow = phi_hi - phi_lo <= opt.fast_bracket;
-    if (s.reason == StopReason::ForceConverged && (narrow || newton_on_overshoot)) {
+    // Newton-solve only a narrow bracket. Solving every jam at once and keeping the
+    // solution when the jam overshot it by ≤ fast_bracket (66c7755) saved 11% of the
+    // evaluations at N = 6 with the same outcomes, but at N = 8 it sent every trial of
+    // one class (φ_J = 0.732674, 1.6e-4 per trial) to a neighbour (0.732887): 0 of 3e6
+    // trials against 114 of 7e5 (bench/RESULTS.md). So it was taken out again.
+    if (s.reason == StopReason::ForceConverged && phi_hi - phi_lo <= opt.fast_bracket) {
       const Backbone b = find_backbone(pot.contacts(ct, xt), n);
       jp = solve_jamming_point(disks, ct, xt, b);
       energy_hi = s.energy;
-      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo - lo_margin && jp.phi_j < phi_hi &&
-          (narrow || phi_hi - jp.phi_j <= opt.fast_bracket))
-        break;
+      if (jp.converged && jp.forces_positive && jp.phi_j > phi_lo - lo_margin && jp.phi_j < phi_hi) break;
       jp.converged = false;
     }
   }

@@ -10,9 +10,7 @@
 //      §10.14): try φ_lo + Δφ; if that jams, return to the unjammed state at φ_lo and
 //      halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact network
 //      for the exact φ_J and place the packing in the target window by one small
-//      compression from the exact jamming point. From a random start a jam after a
-//      wider step is Newton-solved at once too, and kept if it overshot its jamming
-//      point by at most fast_bracket (no bisection; the same end states). Levenberg–Marquardt minimizations on
+//      compression from the exact jamming point. Levenberg–Marquardt minimizations on
 //      the Gauss–Newton matrix (MinimizeOptions::gauss_newton: the full Hessian of the
 //      floppy states of a compression is indefinite and made 65% of the factorisations
 //      fail).
@@ -31,7 +29,7 @@
 //      so at N = 6 it doubles for every touching pair fewer than 10: 1e-3 at m ≥ 10,
 //      2e-3 at 9, 4e-3 at 8, 8e-3 below. Over 300 N = 6 trials, states with m ≤ 7 were
 //      at least 0.03 below their φ_J in 99% of the steps (median 0.15), m = 10 within
-//      0.0003 in 1%. It costs 234 evaluations per trial against 623 and reaches the
+//      0.0003 in 1%. It costs 263 evaluations per trial against 645 and reaches the
 //      N = 6, γ = 0 classes with the same frequencies as "fast"; but at γ = 1/2 three
 //      narrow-basin states become 2–5× rarer (the big early steps, not the last ones,
 //      decide: starting the doubling two pairs later still halves one of them), so a

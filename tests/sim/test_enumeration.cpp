@@ -90,10 +90,9 @@ TEST(Enumeration, FastAdaptiveFindsTheSixDiskCatalogWithFewerEvaluations) {
 }
 
 TEST(Enumeration, WideBracketJamsKeepEveryClass) {
-  // A jam after a 5e-3 step is Newton-solved at once, and kept only if it overshot its
-  // jamming point by no more than fast_bracket (1e-3). Keeping every solution in the
-  // bracket instead sends the trials of one γ = 0 class (φ_J = 0.76558) elsewhere:
-  // 19 classes in 4e4 trials. With the bound its last class comes at trial 2,182.
+  // A jam after a 5e-3 step is bisected down to fast_bracket (1e-3) before its network is
+  // Newton-solved. Solving it at once and keeping every solution in the bracket sends the
+  // trials of one γ = 0 class (φ_J = 0.76558) elsewhere: 19 classes in 4e4 trials.
   const auto coarse = enumerate(options(6, 0.0, 6000, 1, "fast-coarse"));
   EXPECT_EQ(coarse.catalog.distinct(), 20);
   expect_matches_reference(coarse, 6);
