@@ -139,6 +139,39 @@ struct CholeskyWork {
   std::vector<double> dd;      ///< D and 1/D of an LDLᵀ factorisation
 };
 
+/// Column j of a row-wise factorisation in place: for every row i > j,
+/// A_ij ← (A_ij − Σ_{k<j} A_ik c_k) · inv, with c the pivot row's multipliers (Cholesky:
+/// L_jk; LDLᵀ: L_jk D_kk) and inv = 1/pivot. Four rows at a time: their sums are
+/// independent chains (the latency of one chain was the cost), each still summed in order
+/// of k.
+void eliminate_column(double* A, Eigen::Index n, Eigen::Index j, const double* c, double inv) {
+  Eigen::Index i = j + 1;
+  for (; i + 3 < n; i += 4) {
+    double* L0 = A + i * n;
+    double* L1 = L0 + n;
+    double* L2 = L1 + n;
+    double* L3 = L2 + n;
+    double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
+    for (Eigen::Index k = 0; k < j; ++k) {
+      const double ck = c[k];
+      v0 -= L0[k] * ck;
+      v1 -= L1[k] * ck;
+      v2 -= L2[k] * ck;
+      v3 -= L3[k] * ck;
+    }
+    L0[j] = v0 * inv;
+    L1[j] = v1 * inv;
+    L2[j] = v2 * inv;
+    L3[j] = v3 * inv;
+  }
+  for (; i < n; ++i) {
+    double* Li = A + i * n;
+    double v = Li[j];
+    for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * c[k];
+    Li[j] = v * inv;
+  }
+}
+
 /// The factorisation and the two substitutions on raw storage: L holds the symmetric
 /// n×n matrix (row- or column-major alike) and is overwritten by its factor; b and p
 /// must not overlap.
@@ -151,32 +184,7 @@ bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double*
     if (!(d > 0)) return false;
     d = std::sqrt(d);
     L[j * n + j] = d;
-    const double inv = 1.0 / d;
-    Eigen::Index i = j + 1;
-    for (; i + 3 < n; i += 4) {
-      double* L0 = L + i * n;
-      double* L1 = L0 + n;
-      double* L2 = L1 + n;
-      double* L3 = L2 + n;
-      double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
-      for (Eigen::Index k = 0; k < j; ++k) {
-        const double c = Lj[k];
-        v0 -= L0[k] * c;
-        v1 -= L1[k] * c;
-        v2 -= L2[k] * c;
-        v3 -= L3[k] * c;
-      }
-      L0[j] = v0 * inv;
-      L1[j] = v1 * inv;
-      L2[j] = v2 * inv;
-      L3[j] = v3 * inv;
-    }
-    for (; i < n; ++i) {
-      double* Li = L + i * n;
-      double v = Li[j];
-      for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * Lj[k];
-      Li[j] = v * inv;
-    }
+    eliminate_column(L, n, j, Lj, 1.0 / d);
   }
   std::copy(b, b + n, p);
   for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
@@ -215,33 +223,7 @@ bool ldlt_solve_in_place(double* A, Eigen::Index n, double mu, const double* b, 
     const double inv = 1.0 / d;
     D[j] = d;
     inv_d[j] = inv;
-    // L_ij = (A_ij − Σ_k L_ik t_k) / D_jj, four rows at a time: their sums are independent
-    // chains (the latency of one chain was the cost), each still summed in order of k.
-    Eigen::Index i = j + 1;
-    for (; i + 3 < n; i += 4) {
-      double* L0 = A + i * n;
-      double* L1 = L0 + n;
-      double* L2 = L1 + n;
-      double* L3 = L2 + n;
-      double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
-      for (Eigen::Index k = 0; k < j; ++k) {
-        const double t = tj[k];
-        v0 -= L0[k] * t;
-        v1 -= L1[k] * t;
-        v2 -= L2[k] * t;
-        v3 -= L3[k] * t;
-      }
-      L0[j] = v0 * inv;
-      L1[j] = v1 * inv;
-      L2[j] = v2 * inv;
-      L3[j] = v3 * inv;
-    }
-    for (; i < n; ++i) {
-      double* Li = A + i * n;
-      double v = Li[j];
-      for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * tj[k];
-      Li[j] = v * inv;
-    }
+    eliminate_column(A, n, j, tj, inv);  // L_ij = (A_ij − Σ_k L_ik t_k) / D_jj
   }
   // L z = b by columns: once z_k is final it is subtracted from every later z_i — the
   // same terms in the same order as the row-wise sums, without their serial chain.

@@ -26,6 +26,18 @@ Packing first_ms(const Potential& pot, std::int64_t from_trial = 0) {
   return {};
 }
 
+/// The CLI's default shear (tools/cmd_shear.cpp): the reference protocol with LM re-jams.
+ShearOptions reference_lm_shear() {
+  ShearOptions o = ShearOptions::for_protocol("reference");
+  o.protocol.minimizer = MinimizerKind::LM;
+  return o;
+}
+
+/// Positions written into a test as literals (x0, y0, x1, y1, …).
+Vec literal_positions(const std::vector<double>& xs) {
+  return Eigen::Map<const Vec>(xs.data(), static_cast<Eigen::Index>(xs.size()));
+}
+
 TEST(Shear, IntegerStrainIsTheSameCellAndTheSameState) {
   // γ and γ+1 are one lattice: the same positions have the same energy and gradient, and
   // the state re-labelled at γ = 1 maps back (at_zero_strain) onto the very same state.
@@ -231,8 +243,7 @@ TEST(Shear, HandMadeJumpAndKinkAtTheirExactStrains) {
   x << 2.8217022025998344, 0.53974561417004252, 2.093715040827226, 2.8068237658821218,
       0.068868235624252247, 2.5645924193730165, 0.91739635693014643, 1.7160642980671221,
       2.314581103580676, 1.6273246459840842, 1.0061360090131843, 0.31887955141659241;
-  ShearOptions opt = ShearOptions::for_protocol("reference");
-  opt.protocol.minimizer = MinimizerKind::LM;
+  const ShearOptions opt = reference_lm_shear();
   ShearPath path = start_path(initial_state(pot, cell, x, opt), 0.14, 0, opt);
   ASSERT_TRUE(path.current.ms());
   ASSERT_NEAR(path.current.phi(), 0.7774818161880686, 1e-12);
@@ -587,9 +598,7 @@ TEST(Shear, SmallJumpOnAFallingBranchIsNotFlagged) {
   // γ ≈ 90.7729863 (contact 3–10 lost, 3–18 gained, displacement 2.5e-3) whose φ_after is
   // *below* φ_before while the old network's φ_J at γ_hi (the test's own constraint solve)
   // is lower still: a small upward jump on a falling branch, which the old check flagged.
-  std::vector<double> d(20, 1.0);
-  for (int i = 10; i < 20; ++i) d[static_cast<std::size_t>(i)] = 1.4;
-  const Potential pot(Disks{d});
+  const Potential pot(Disks::bidisperse(20));
   const double L = 5.377783299363383, gamma = 90.772000000000006;
   const std::vector<double> xs = {
       5.8380409396691144, 1.8759899311213017,
@@ -612,11 +621,8 @@ TEST(Shear, SmallJumpOnAFallingBranchIsNotFlagged) {
       2.8346682539466825, 1.7141380158971231,
       5.3493999006893365, 2.9719962530844186,
       5.4516472415056318, 0.73990021104330539};
-  Vec x(40);
-  for (int i = 0; i < 40; ++i) x[i] = xs[static_cast<std::size_t>(i)];
-  ShearOptions opt = ShearOptions::for_protocol("reference");
-  opt.protocol.minimizer = MinimizerKind::LM;
-  const ShearState s0 = initial_state(pot, Cell{L, gamma}, x, opt);
+  const ShearOptions opt = reference_lm_shear();
+  const ShearState s0 = initial_state(pot, Cell{L, gamma}, literal_positions(xs), opt);
   ASSERT_TRUE(s0.ms());
   ShearPath path = start_path(s0, gamma + opt.dgamma, 0, opt);
   advance_path(pot, path, -1, opt);
@@ -671,9 +677,7 @@ TEST(Shear, JunctionCandidateFarFromTheJunctionIsRejected) {
   // accepted the candidate without 7–8 although its state was 0.033 σ_s away from the
   // junction (a distant root, not the branch): recorded as a "jump" lowering φ_J by 3.7e-10.
   // With the candidate rejected the change is continuous (4–5 gained) and nothing is flagged.
-  std::vector<double> d(20, 1.0);
-  for (int i = 10; i < 20; ++i) d[static_cast<std::size_t>(i)] = 1.4;
-  const Potential pot(Disks{d});
+  const Potential pot(Disks::bidisperse(20));
   const double L = 5.287139295918978, gamma = 11.932;
   const std::vector<double> xs = {
       2.5510904768677585, 1.3783327516530497,
@@ -696,11 +700,8 @@ TEST(Shear, JunctionCandidateFarFromTheJunctionIsRejected) {
       4.9176604760061053, 0.11191661070667373,
       3.576169622760383, 0.75446359839790111,
       5.975580458232435, 2.5057120475675703};
-  Vec x(40);
-  for (int i = 0; i < 40; ++i) x[i] = xs[static_cast<std::size_t>(i)];
-  ShearOptions opt = ShearOptions::for_protocol("reference");
-  opt.protocol.minimizer = MinimizerKind::LM;
-  const ShearState s0 = initial_state(pot, Cell{L, gamma}, x, opt);
+  const ShearOptions opt = reference_lm_shear();
+  const ShearState s0 = initial_state(pot, Cell{L, gamma}, literal_positions(xs), opt);
   ASSERT_TRUE(s0.ms());
   ShearPath path = start_path(s0, gamma + opt.dgamma, 0, opt);
   advance_path(pot, path, -1, opt);
