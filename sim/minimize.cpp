@@ -513,6 +513,17 @@ struct RowModel {
   /// re-solves with a larger μ on the same rows, so it is built once per evaluation.
   std::vector<double> gram;
   bool gram_valid = false;
+  /// The sparsity of gram: the particle pairs (i, j) of the rows it was last built for,
+  /// and its nonzero entries (k ≥ l, rows sharing a particle) with their factor ±1, ±2.
+  /// Consecutive evaluations of one minimization mostly have the same contacts in the
+  /// same order; then only the nonzero entries are recomputed (about half of them at
+  /// N = 6), and the particle comparisons, which were most of the build, are skipped.
+  struct SharedParticle {
+    Eigen::Index k, l;
+    double same;
+  };
+  std::vector<std::pair<int, int>> gram_pairs;
+  std::vector<SharedParticle> gram_nonzero;
   double evaluate(Objective& f, const Vec& x, Vec& g, bool /*gauss_newton*/) {
     gram_valid = false;
     return f.value_gradient_rows(x, g, rows);
@@ -541,16 +552,29 @@ struct RowModel {
   /// is on the same side of both pairs; the two images of one pair share both: 2a·a).
   void build_gram() {
     const auto m = static_cast<Eigen::Index>(rows.size());
-    gram.resize(static_cast<std::size_t>(m * m));
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const GaussNewtonRow& rk = rows[k];
-      for (Eigen::Index l = 0; l <= k; ++l) {
-        const GaussNewtonRow& rl = rows[l];
-        const int same = (rk.i == rl.i) + (rk.j == rl.j) - (rk.i == rl.j) - (rk.j == rl.i);
-        const double v = same == 0 ? 0.0 : same * (rk.ax * rl.ax + rk.ay * rl.ay);
-        gram[k * m + l] = v;
-        gram[l * m + k] = v;
+    bool same_pairs = static_cast<Eigen::Index>(gram_pairs.size()) == m;
+    for (Eigen::Index k = 0; same_pairs && k < m; ++k)
+      same_pairs = gram_pairs[k].first == rows[k].i && gram_pairs[k].second == rows[k].j;
+    if (!same_pairs) {
+      gram.assign(static_cast<std::size_t>(m * m), 0.0);
+      gram_pairs.resize(static_cast<std::size_t>(m));
+      gram_nonzero.clear();
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const GaussNewtonRow& rk = rows[k];
+        gram_pairs[k] = {rk.i, rk.j};
+        for (Eigen::Index l = 0; l <= k; ++l) {
+          const GaussNewtonRow& rl = rows[l];
+          const int same = (rk.i == rl.i) + (rk.j == rl.j) - (rk.i == rl.j) - (rk.j == rl.i);
+          if (same != 0) gram_nonzero.push_back({k, l, static_cast<double>(same)});
+        }
       }
+    }
+    for (const SharedParticle& e : gram_nonzero) {
+      const GaussNewtonRow& rk = rows[e.k];
+      const GaussNewtonRow& rl = rows[e.l];
+      const double v = e.same * (rk.ax * rl.ax + rk.ay * rl.ay);
+      gram[e.k * m + e.l] = v;
+      gram[e.l * m + e.k] = v;
     }
     gram_valid = true;
   }
@@ -587,6 +611,8 @@ struct RowModel {
     rows.swap(o.rows);
     gram.swap(o.gram);
     std::swap(gram_valid, o.gram_valid);
+    gram_pairs.swap(o.gram_pairs);
+    gram_nonzero.swap(o.gram_nonzero);
   }
 };
 
