@@ -196,15 +196,16 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     const double doublings = std::max(0.0, 10.0 * (1.0 - m / m_iso));
     return std::min(step_cap, dphi * std::exp2(doublings));
   };
+  Vec xt;  // the attempt; one buffer for the whole loop (swapped with x_lo when unjammed)
   while (r.minimizations < opt.max_minimizations) {
     // Step up until the first jam, then bisect [φ_lo, φ_hi].
     const double phi_try = std::isinf(phi_hi) ? phi_lo + scheduled_step(x_lo, cell) : 0.5 * (phi_lo + phi_hi);
-    Vec xt = x_lo;
+    xt = x_lo;
     Cell ct = cell;
     rescale(disks, ct, xt, phi_try);
     const MinimizeSummary s = relax(xt, ct, std::isinf(phi_hi) ? coarse : opt.minimize);
     if (!s.jammed()) {
-      x_lo = std::move(xt);
+      x_lo.swap(xt);
       cell = ct;
       phi_lo = phi_try;
       // Jamming is path dependent: the state that jammed at φ_hi came from an older
