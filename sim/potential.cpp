@@ -100,18 +100,8 @@ double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_ma
 }
 
 int Potential::near_contacts(const Cell& cell, const Vec& x, double tolerance) const {
-  const double grow = 1.0 + tolerance;
-  const Cell::ImageLoop images = cell.image_loop(largest_ * grow);
-  const double* px = x.data();
-  const double* diam = disks_.diameter.data();
   int count = 0;
-  for (int i = 0; i < n(); ++i) {
-    const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
-    for (int j = i + 1; j < n(); ++j) {
-      images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, 0.5 * (si + diam[j]) * grow,
-                   [&](double, double, double, int, int) { ++count; });
-    }
-  }
+  for_each_contact(cell, x, [&](int, int, double, double, double, double) { ++count; }, 1.0 + tolerance);
   return count;
 }
 

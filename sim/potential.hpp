@@ -70,16 +70,19 @@ class Potential {
   /// ImageLoop::visit (cvtpd2dq rounds like round_nearest), so the separations and r²
   /// are bit for bit those of the scalar loop; only the few overlapping pairs leave the
   /// registers. Most pairs are apart, so this is where an evaluation spends its time.
+  ///
+  /// grow > 1 visits the pair images closer than σ_ij·grow instead (near_contacts); the
+  /// s passed to f is σ_ij either way.
   template <class F>
-  void for_each_contact(const Cell& cell, const Vec& x, F&& f) const {
+  void for_each_contact(const Cell& cell, const Vec& x, F&& f, double grow = 1.0) const {
     const int N = n();
-    const Cell::ImageLoop images = cell.image_loop(largest_);
+    const Cell::ImageLoop images = cell.image_loop(largest_ * grow);
     const double* px = x.data();
     const double* diam = disks_.diameter.data();
 #if defined(__SSE2__)
     if (images.single_image) {
       const __m128d vL = _mm_set1_pd(images.L), vgL = _mm_set1_pd(images.gL),
-                    viL = _mm_set1_pd(images.inv_L), half = _mm_set1_pd(0.5);
+                    viL = _mm_set1_pd(images.inv_L), half = _mm_set1_pd(0.5), vgrow = _mm_set1_pd(grow);
       for (int i = 0; i < N; ++i) {
         const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
         const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vsi = _mm_set1_pd(si);
@@ -95,7 +98,8 @@ class Potential {
           dx = _mm_sub_pd(dx, _mm_mul_pd(vL, m));
           const __m128d r2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
           const __m128d s = _mm_mul_pd(half, _mm_add_pd(vsi, _mm_loadu_pd(diam + j)));
-          const int hit = _mm_movemask_pd(_mm_cmplt_pd(r2, _mm_mul_pd(s, s)));
+          const __m128d cut = _mm_mul_pd(s, vgrow);  // exact for grow = 1
+          const int hit = _mm_movemask_pd(_mm_cmplt_pd(r2, _mm_mul_pd(cut, cut)));
           if (hit == 0) continue;
           alignas(16) double ax[2], ay[2], ar2[2], as[2];
           _mm_store_pd(ax, dx);
@@ -107,7 +111,7 @@ class Potential {
         }
         for (; j < N; ++j) {
           const double s = 0.5 * (si + diam[j]);
-          images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s,
+          images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * grow,
                        [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
         }
       }
@@ -118,7 +122,7 @@ class Potential {
       const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
       for (int j = i + 1; j < N; ++j) {
         const double s = 0.5 * (si + diam[j]);
-        images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s,
+        images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * grow,
                      [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
       }
     }
