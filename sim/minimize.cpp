@@ -323,7 +323,17 @@ double step_cap(const Vec& d, double max_step) {
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
-  Vec g(x.size()), gt(x.size()), xt(x.size()), d(x.size());
+  // Workspaces kept per thread across calls (as in lm_loop): the reference protocol runs
+  // ~2,600 minimizations per N = 6 trial, and their four allocations were 3% of it.
+  struct Work {
+    Vec g, gt, xt, d;
+  };
+  thread_local Work w;
+  Vec &g = w.g, &gt = w.gt, &xt = w.xt, &d = w.d;
+  g.resize(x.size());
+  gt.resize(x.size());
+  xt.resize(x.size());
+  d.resize(x.size());
   auto scale_at_x = [&] { return f.force_scale(x); };
   double e = f.value_gradient(x, g);
   ++s.evaluations;

@@ -82,20 +82,10 @@ double curvature(const std::vector<PairTerm>& terms, const Vec& d) {
 }
 
 double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_max) const {
-  const int N = n();
-  const Cell::ImageLoop images = cell.image_loop(largest_ * rho_max);
-  const double* px = x.data();
-  const double* diam = disks_.diameter.data();
   double best2 = rho_max * rho_max;  // min of (r/σ)²
-  for (int i = 0; i < N; ++i) {
-    const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
-    for (int j = i + 1; j < N; ++j) {
-      const double s = 0.5 * (si + diam[j]);
-      const double inv_s2 = 1.0 / (s * s);
-      images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * rho_max,
-                   [&](double, double, double r2, int, int) { best2 = std::min(best2, r2 * inv_s2); });
-    }
-  }
+  for_each_contact(cell, x, [&](int, int, double, double, double r2, double s) {
+    best2 = std::min(best2, r2 * (1.0 / (s * s)));
+  }, rho_max);
   return std::sqrt(best2);
 }
 
