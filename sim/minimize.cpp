@@ -141,53 +141,22 @@ struct CholeskyWork {
   std::vector<double> dd;      ///< D and 1/D of an LDLᵀ factorisation
 };
 
-// Full unrolling of the small-matrix loops below when their trip counts are compile-time
-// constants (the std::integral_constant instantiations); GCC's own heuristics stop short
-// of the nested loops of an n ≈ 11 factorisation.
+// The LDLᵀ kernel and the column elimination (sim/ldlt_kernel.inc), in two copies of
+// one text: unrolled for compile-time sizes, plain loops for runtime sizes.
+namespace unrolled {
 #if defined(__GNUC__) && !defined(__clang__)
-#define MSFAM_UNROLL _Pragma("GCC unroll 24")
+#define MSFAM_UNROLL _Pragma("GCC unroll 16")
 #else
 #define MSFAM_UNROLL
 #endif
-
-/// Column j of a row-wise factorisation in place: for every row i > j,
-/// A_ij ← (A_ij − Σ_{k<j} A_ik c_k) · inv, with c the pivot row's multipliers (Cholesky:
-/// L_jk; LDLᵀ: L_jk D_kk) and inv = 1/pivot. Four rows at a time: their sums are
-/// independent chains (the latency of one chain was the cost), each still summed in order
-/// of k. Dim is Eigen::Index or a std::integral_constant (see ldlt_solve_in_place).
-template <class Dim>
-inline void eliminate_column(double* __restrict A, Dim dim, Eigen::Index j, const double* __restrict c, double inv) {
-  const Eigen::Index n = dim;
-  Eigen::Index i = j + 1;
-  MSFAM_UNROLL
-  for (; i + 3 < n; i += 4) {
-    double* L0 = A + i * n;
-    double* L1 = L0 + n;
-    double* L2 = L1 + n;
-    double* L3 = L2 + n;
-    double v0 = L0[j], v1 = L1[j], v2 = L2[j], v3 = L3[j];
-    MSFAM_UNROLL
-    for (Eigen::Index k = 0; k < j; ++k) {
-      const double ck = c[k];
-      v0 -= L0[k] * ck;
-      v1 -= L1[k] * ck;
-      v2 -= L2[k] * ck;
-      v3 -= L3[k] * ck;
-    }
-    L0[j] = v0 * inv;
-    L1[j] = v1 * inv;
-    L2[j] = v2 * inv;
-    L3[j] = v3 * inv;
-  }
-  MSFAM_UNROLL
-  for (; i < n; ++i) {
-    double* Li = A + i * n;
-    double v = Li[j];
-    MSFAM_UNROLL
-    for (Eigen::Index k = 0; k < j; ++k) v -= Li[k] * c[k];
-    Li[j] = v * inv;
-  }
-}
+#include "sim/ldlt_kernel.inc"
+#undef MSFAM_UNROLL
+}  // namespace unrolled
+namespace looped {
+#define MSFAM_UNROLL
+#include "sim/ldlt_kernel.inc"
+#undef MSFAM_UNROLL
+}  // namespace looped
 
 /// The factorisation and the two substitutions on raw storage: L holds the symmetric
 /// n×n matrix (row- or column-major alike) and is overwritten by its factor; b and p
@@ -201,7 +170,7 @@ bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double*
     if (!(d > 0)) return false;
     d = std::sqrt(d);
     L[j * n + j] = d;
-    eliminate_column(L, n, j, Lj, 1.0 / d);
+    looped::eliminate_column(L, n, j, Lj, 1.0 / d);
   }
   std::copy(b, b + n, p);
   for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
@@ -210,7 +179,6 @@ bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double*
     for (Eigen::Index k = 0; k < i; ++k) v -= Li[k] * p[k];
     p[i] = v / Li[i];
   }
-  MSFAM_UNROLL
   for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ p = y
     double v = p[i];
     for (Eigen::Index k = i + 1; k < n; ++k) v -= L[k * n + i] * p[k];
@@ -219,79 +187,25 @@ bool cholesky_solve_in_place(double* L, Eigen::Index n, double mu, const double*
   return true;
 }
 
-/// Solve (A + μI) p = b by the LDLᵀ factorisation (unit lower L, D diagonal): the
-/// same arithmetic as Cholesky without its n square roots, and with the n divisions by
-/// D_jj done once (multiplications by 1/D_jj after that). At the sizes of a contact-space
-/// Gauss–Newton step (n ≈ 4–12) the square roots and divisions were the critical path
-/// of cholesky_solve_in_place. A holds the symmetric matrix (row- or column-major alike)
-/// and is overwritten; dd (2n) receives D and 1/D. Returns false if A + μI is not positive
-/// definite (some D_jj ≤ 0).
-///
-/// Dim is Eigen::Index, or std::integral_constant<Eigen::Index, n> for the sizes of small
-/// systems: with n known at compile time the loops of trip count 0…n are unrolled and
-/// lose their per-loop set-up, which was most of the instructions at n ≈ 11 (3,900 per
-/// solve, ~10× the arithmetic; N = 6 LM minimization benchmark, bench/RESULTS.md). The
-/// operations and their order are the same for both, so the result is bit for bit equal.
-template <class Dim>
-bool ldlt_kernel(double* __restrict A, Dim dim, double mu, const double* __restrict b, double* __restrict p,
-                 double* __restrict dd) {
-  const Eigen::Index n = dim;
-  double* D = dd;
-  double* inv_d = dd + n;
-  double* tj = p;  // scratch t_k = L_jk D_kk for the current row j (p is written only at the end)
-  MSFAM_UNROLL
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* Lj = A + j * n;  // row j: L_jk for k < j, then A_jj
-    double d = Lj[j] + mu;
-    MSFAM_UNROLL
-    for (Eigen::Index k = 0; k < j; ++k) {
-      tj[k] = Lj[k] * D[k];
-      d -= Lj[k] * tj[k];
-    }
-    if (!(d > 0)) return false;
-    const double inv = 1.0 / d;
-    D[j] = d;
-    inv_d[j] = inv;
-    eliminate_column(A, dim, j, tj, inv);  // L_ij = (A_ij − Σ_k L_ik t_k) / D_jj
-  }
-  // L z = b by columns: once z_k is final it is subtracted from every later z_i — the
-  // same terms in the same order as the row-wise sums, without their serial chain.
-  MSFAM_UNROLL
-  for (Eigen::Index i = 0; i < n; ++i) p[i] = b[i];
-  MSFAM_UNROLL
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double zk = p[k];
-    MSFAM_UNROLL
-    for (Eigen::Index i = k + 1; i < n; ++i) p[i] -= A[i * n + k] * zk;
-  }
-  MSFAM_UNROLL
-  for (Eigen::Index i = 0; i < n; ++i) p[i] *= inv_d[i];  // D w = z
-  MSFAM_UNROLL
-  for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ p = w
-    double v = p[i];
-    MSFAM_UNROLL
-    for (Eigen::Index k = i + 1; k < n; ++k) v -= A[k * n + i] * p[k];
-    p[i] = v;
-  }
-  return true;
-}
-
 using LdltSolver = bool (*)(double*, double, const double*, double*, double*);
 template <Eigen::Index n>
 bool ldlt_fixed(double* A, double mu, const double* b, double* p, double* dd) {
-  return ldlt_kernel(A, std::integral_constant<Eigen::Index, n>{}, mu, b, p, dd);
+  return unrolled::ldlt_kernel(A, std::integral_constant<Eigen::Index, n>{}, mu, b, p, dd);
 }
-/// Compile-time sizes 0 … 24: the contact-space and dense Gauss–Newton systems up to
-/// N = 12 (2N coordinates, m < 2N rows).
+/// Compile-time sizes 0 … 12: the contact-space and dense Gauss–Newton systems up to
+/// N = 6 (2N coordinates, m < 2N rows). The unrolled code grows as n²: 9 KB at n = 11,
+/// 35 KB at n = 18, more than the 32 KB instruction cache, and a table up to 24 made the
+/// N = 10 LM minimizations 10–15% slower (bench_sim BM_MinimizeLM/10) for 25% fewer
+/// instructions; larger systems take the loop version.
 template <Eigen::Index... n>
 constexpr std::array<LdltSolver, sizeof...(n)> ldlt_table(std::integer_sequence<Eigen::Index, n...>) {
   return {&ldlt_fixed<n>...};
 }
-constexpr auto kLdltFixed = ldlt_table(std::make_integer_sequence<Eigen::Index, 25>{});
+constexpr auto kLdltFixed = ldlt_table(std::make_integer_sequence<Eigen::Index, 13>{});
 
 bool ldlt_solve_in_place(double* A, Eigen::Index n, double mu, const double* b, double* p, double* dd) {
   if (n < static_cast<Eigen::Index>(kLdltFixed.size())) return kLdltFixed[static_cast<std::size_t>(n)](A, mu, b, p, dd);
-  return ldlt_kernel(A, n, mu, b, p, dd);
+  return looped::ldlt_kernel(A, n, mu, b, p, dd);
 }
 
 bool cholesky_solve(const Mat& A, double mu, const Vec& b, Vec& p, CholeskyWork& w) {
