@@ -4,6 +4,7 @@
 // compute the same operations in the same order and give the same bits; only the
 // compile-time instantiations are unrolled (a partial unroll of the runtime-size loops
 // made the N = 10 LM minimizations ~6% slower). Not a header: no include guard.
+
 /// Column j of a row-wise factorisation in place: for every row i > j,
 /// A_ij ← (A_ij − Σ_{k<j} A_ik c_k) · inv, with c the pivot row's multipliers (Cholesky:
 /// L_jk; LDLᵀ: L_jk D_kk) and inv = 1/pivot. Four rows at a time: their sums are

@@ -195,7 +195,7 @@ bool ldlt_fixed(double* A, double mu, const double* b, double* p, double* dd) {
 /// Compile-time sizes 0 … 12: the contact-space and dense Gauss–Newton systems up to
 /// N = 6 (2N coordinates, m < 2N rows). The unrolled code grows as n²: 9 KB at n = 11,
 /// 35 KB at n = 18, more than the 32 KB instruction cache, and a table up to 24 made the
-/// N = 10 LM minimizations 10–15% slower (bench_sim BM_MinimizeLM/10) for 25% fewer
+/// N = 10 LM minimizations ~10% slower (bench_sim BM_MinimizeLM/10) for 25% fewer
 /// instructions; larger systems take the loop version.
 template <Eigen::Index... n>
 constexpr std::array<LdltSolver, sizeof...(n)> ldlt_table(std::integer_sequence<Eigen::Index, n...>) {

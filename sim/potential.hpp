@@ -71,8 +71,8 @@ class Potential {
   /// are bit for bit those of the scalar loop; only the few overlapping pairs leave the
   /// registers. Most pairs are apart, so this is where an evaluation spends its time.
   ///
-  /// grow > 1 visits the pair images closer than σ_ij·grow instead (near_contacts); the
-  /// s passed to f is σ_ij either way.
+  /// grow > 1 visits the pair images closer than σ_ij·grow instead (near_contacts,
+  /// closest_approach); the s passed to f is σ_ij either way.
   template <class F>
   void for_each_contact(const Cell& cell, const Vec& x, F&& f, double grow = 1.0) const {
     const int N = n();
