@@ -32,7 +32,9 @@ EnumerationOptions options(int n, double gamma, std::int64_t trials, std::uint64
 void expect_matches_reference(const EnumerationResult& r, int n) {
   std::ifstream in(std::string(MSFAM_DATA_DIR) + "/reference/ms_packings_gamma0.json");
   ASSERT_TRUE(in.good()) << "missing golden data";
-  const auto ref = nlohmann::json::parse(in).at("N" + std::to_string(n)).at("classes");
+  std::string key = "N";  // built by +=: GCC 12's -Wrestrict misfires on "N" + std::string
+  key += std::to_string(n);
+  const auto ref = nlohmann::json::parse(in).at(key).at("classes");
   ASSERT_EQ(r.catalog.distinct(), static_cast<int>(ref.size()));
   for (std::size_t c = 0; c < ref.size(); ++c) {
     const auto& cls = r.catalog.classes()[c];
