@@ -8,7 +8,7 @@
 // neighbour lists: these systems are tiny.
 //
 // Sign conventions: a contact stores the separation v = x_j + m·a1 + n·a2 − x_i from
-// particle i to the touching image of j, r = |v|, δ = 1 − r/σ_ij > 0.
+// particle i to the touching image of j, r = |v|, δ = (σ_ij − r)/σ_ij > 0.
 // Hessian 2×2 blocks per contact, with n̂ = v/r, t = dV2/dr, c = d²V2/dr²:
 //   K = c n̂n̂ᵀ + (t/r)(I − n̂n̂ᵀ);  H_ii += K, H_jj += K, H_ij −= K, H_ji −= K
 // which is the dynamical matrix of SPEC §3 (M_ij = −K).
@@ -27,7 +27,9 @@ struct Contact {
   double vx = 0, vy = 0;
   double r = 0;        ///< centre distance
   double sigma = 0;    ///< contact distance σ_ij
-  [[nodiscard]] double delta() const { return 1.0 - r / sigma; }
+  /// δ = (σ − r)/σ: σ − r is exact for r ≥ σ/2, so δ is accurate to ~1 ulp relative, as
+  /// in the pair loops of Potential (1 − r/σ carried an absolute error of ~1e-16).
+  [[nodiscard]] double delta() const { return (sigma - r) / sigma; }
 };
 
 /// One overlapping pair image as the Hessian sees it: the 2×2 block K = c n̂n̂ᵀ +
