@@ -46,6 +46,26 @@ ProtocolOptions ProtocolOptions::named(const std::string& name) {
   return o;
 }
 
+void ProtocolOptions::set_minimizer(const std::string& minimizer_name) {
+  if (minimizer_name == "gn") {
+    minimizer = MinimizerKind::LM;
+    minimize.gauss_newton = true;
+    return;
+  }
+  try {
+    minimizer = minimizer_from_string(minimizer_name);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("unknown minimizer '" + minimizer_name + "' (cg, fire, lm, gn)");
+  }
+}
+
+ProtocolOptions ProtocolOptions::from_spec(const std::string& spec) {
+  const auto colon = spec.find(':');
+  ProtocolOptions o = named(spec.substr(0, colon));
+  if (colon != std::string::npos) o.set_minimizer(spec.substr(colon + 1));
+  return o;
+}
+
 std::string ProtocolOptions::validate() const {
   const auto names = protocol_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) return unknown_protocol(name);
@@ -82,8 +102,18 @@ struct Tally {
 /// as the protocol would — the same additions to φ and the same rescale() of the
 /// positions, so the trajectory is bit for bit the one of stepping — but without the
 /// minimizations; the caller then takes the first step that may overlap.
+///
+/// Most calls skip nothing: the minimizer has just left some pairs touching (ρ ≈ 1). So
+/// ρ is first sought among the pair images closer than ρ_next = sqrt((φ + Δφ)/φ)·σ, the
+/// bound below which not even one step is free; that scan is a near-contact loop (one
+/// image per pair, SSE2) instead of the wide one up to sqrt(1/φ)·σ, which only runs when
+/// no pair is that close. A minimum found below ρ_next(1 − 1e-12) is the global one (any
+/// pair left out is at ≥ ρ_next up to rounding), so the result is that of the wide scan.
 void skip_free_steps(const Potential& pot, Cell& cell, Vec& x, double& phi, double dphi) {
-  const double rho = pot.closest_approach(cell, x, std::sqrt(1.0 / phi));
+  const double rho_wide = std::sqrt(1.0 / phi);
+  const double rho_next = std::min(rho_wide, std::sqrt((phi + dphi) / phi));
+  double rho = pot.closest_approach(cell, x, rho_next);
+  if (!(rho < rho_next * (1.0 - 1e-12))) rho = pot.closest_approach(cell, x, rho_wide);
   const double phi_touch = phi * rho * rho * (1.0 - 1e-9);
   while (phi + dphi < phi_touch) {
     phi += dphi;

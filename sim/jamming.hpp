@@ -63,6 +63,17 @@ struct ProtocolOptions {
 
   /// Defaults of a protocol by name; throws std::invalid_argument for unknown names.
   static ProtocolOptions named(const std::string& name);
+  /// Choose the minimizer by name (the CLI's --minimizer): "cg", "fire", "lm" (also
+  /// "newton": Levenberg–Marquardt on the protocol's model matrix, the full Hessian for
+  /// "reference" and the Gauss–Newton one for the fast protocols) or "gn" (Levenberg–
+  /// Marquardt on the Gauss–Newton matrix whatever the protocol). "reference" with "gn"
+  /// is the published Δφ schedule with a Newton-type minimizer: from a compression step's
+  /// small overlaps (an unjammed, zero-residual problem) Gauss–Newton reaches V/N < 1e-16
+  /// in ~2 evaluations where CG needs ~11, one CG iteration per overlapping contact
+  /// (bench/RESULTS.md). Throws std::invalid_argument for other names.
+  void set_minimizer(const std::string& minimizer_name);
+  /// "NAME" or "NAME:MINIMIZER" (e.g. "reference:gn"): named(NAME), then set_minimizer.
+  static ProtocolOptions from_spec(const std::string& spec);
   [[nodiscard]] std::string validate() const;
 };
 

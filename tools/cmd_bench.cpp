@@ -47,22 +47,23 @@ void run_bench(const BenchArgs& a) {
     if (n < 2 || n % 2) throw UsageError("--n: sizes must be even and >= 2, got " + s);
     sizes.push_back(n);
   }
-  std::vector<sim::ProtocolOptions> protocols;
+  // "NAME" or "NAME:MINIMIZER" (e.g. reference:gn), labelled as given.
+  std::vector<std::pair<std::string, sim::ProtocolOptions>> protocols;
   for (const auto& p : split(a.protocols)) {
     try {
-      protocols.push_back(sim::ProtocolOptions::named(p));
+      protocols.emplace_back(p, sim::ProtocolOptions::from_spec(p));
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }
   }
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
-    std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12} {:>10}\n", "N",
+    std::cout << fmt::format("{:>4} {:>14} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12} {:>10}\n", "N",
                              "protocol", "trials", "MS yield", "trials/cpu-s", "MS/cpu-s", "evals/MS",
                              "hessians/MS", "mins/MS");
   for (int n : sizes) {
     const sim::Potential pot(sim::Disks::bidisperse(n));
-    for (const auto& proto : protocols) {
+    for (const auto& [label, proto] : protocols) {
       std::int64_t trials = 0, ms = 0, evals = 0, hess = 0, mins = 0;
       const double t0 = cli::now_seconds(), c0 = cli::thread_cpu_seconds();
       double elapsed = 0;
@@ -78,7 +79,7 @@ void run_bench(const BenchArgs& a) {
       const double cpu = cli::thread_cpu_seconds() - c0;
       const double per_ms = ms ? 1.0 / static_cast<double>(ms) : 0.0;
       nlohmann::json row = {{"n", n},
-                            {"protocol", proto.name},
+                            {"protocol", label},
                             {"trials", trials},
                             {"ms_packings", ms},
                             {"ms_yield", static_cast<double>(ms) / static_cast<double>(trials)},
@@ -91,8 +92,8 @@ void run_bench(const BenchArgs& a) {
                             {"minimizations_per_ms", static_cast<double>(mins) * per_ms}};
       rows.push_back(row);
       if (!a.json)
-        std::cout << fmt::format("{:>4} {:>10} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f} {:>10.0f}\n",
-                                 n, proto.name, trials, row["ms_yield"].get<double>(),
+        std::cout << fmt::format("{:>4} {:>14} {:>7} {:>10.4f} {:>12.1f} {:>11.1f} {:>12.0f} {:>12.0f} {:>10.0f}\n",
+                                 n, label, trials, row["ms_yield"].get<double>(),
                                  row["trials_per_cpu_second"].get<double>(),
                                  row["ms_per_cpu_second"].get<double>(),
                                  row["evaluations_per_ms"].get<double>(),
@@ -108,7 +109,7 @@ void setup_bench(CLI::App& app) {
   CLI::App* p = app.add_subcommand("protocols", "jamming-protocol speed on one core");
   auto a = std::make_shared<BenchArgs>();
   p->add_option("--n", a->sizes, "comma-separated system sizes")->default_val("6,10,16,32");
-  p->add_option("--protocols", a->protocols, "comma-separated protocols")->default_val("fast,reference");
+  p->add_option("--protocols", a->protocols, "comma-separated protocols, each NAME or NAME:MINIMIZER (e.g. reference:gn)")->default_val("fast,reference");
   p->add_option("--trials", a->max_trials, "at most this many trials per row")->default_val(2000);
   p->add_option("--seconds", a->seconds, "at most this long (wall) per row")->default_val(5.0);
   p->add_option("--seed", a->seed, "random seed")->default_val(1);

@@ -129,7 +129,7 @@ void run_enumerate(const EnumerateArgs& a) {
   sim::EnumerationOptions opt;
   try {
     opt.protocol = sim::ProtocolOptions::named(a.protocol);
-    if (!a.minimizer.empty()) opt.protocol.minimizer = sim::minimizer_from_string(a.minimizer);
+    if (!a.minimizer.empty()) opt.protocol.set_minimizer(a.minimizer);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -201,7 +201,7 @@ void setup_enumerate(CLI::App& app) {
   app.add_option("--seed", a->seed, "random seed")->default_val(1);
   cli::add_threads_option(app, a->threads);
   app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast | fast-adaptive | fast-coarse")->default_val("fast");
-  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm");
+  app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm | gn (lm on the Gauss-Newton matrix)");
   app.add_option("--alpha", a->alpha, "pair-law exponent (2 = harmonic, 2.5 = Hertz)")->default_val(2.0);
   app.add_option("--phi-start", a->phi_start, "packing fraction of the random start")->default_val(0.5);
   app.add_option("--fingerprint-tol", a->fingerprint_tolerance,

@@ -334,7 +334,7 @@ void run_shear(const ShearArgs& a) {
   sim::ShearOptions opt;
   try {
     opt = sim::ShearOptions::for_protocol(a.protocol);
-    if (!a.minimizer.empty()) opt.protocol.minimizer = sim::minimizer_from_string(a.minimizer);
+    if (!a.minimizer.empty()) opt.protocol.set_minimizer(a.minimizer);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -460,7 +460,7 @@ void setup_shear(CLI::App& app) {
   app.add_option("--gamma-max", a->gamma_max, "final strain")->default_val(1.0);
   app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
   app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("reference");
-  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm (cg = the published reference protocol)")->default_val("lm");
+  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm | gn (cg = the published reference protocol; gn = lm on the Gauss-Newton matrix)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--seed", a->seed, "noise seed")->default_val(1);
   app.add_option("--frame-stride", a->frame_stride, "store positions every K steps (0: never)")->default_val(10);

@@ -53,7 +53,7 @@ void run_transitions(const TransitionsArgs& a) {
   sim::TransitionOptions opt;
   try {
     opt.shear = sim::ShearOptions::for_protocol(a.protocol);
-    if (!a.minimizer.empty()) opt.shear.protocol.minimizer = sim::minimizer_from_string(a.minimizer);
+    if (!a.minimizer.empty()) opt.shear.protocol.set_minimizer(a.minimizer);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -255,7 +255,7 @@ void setup_transitions(CLI::App& app) {
   app.add_option("-o,--output", a->output, "output map (HDF5, data/schema/map.md)")->required();
   app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
   app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("reference");
-  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm (cg = the published reference protocol)")->default_val("lm");
+  app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm | gn (cg = the published reference protocol; gn = lm on the Gauss-Newton matrix)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--repeats", a->repeats, "noisy runs per start")->default_val(1);
   app.add_option("--seed", a->seed, "noise seed")->default_val(1);

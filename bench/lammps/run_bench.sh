@@ -38,7 +38,7 @@ OUT="$WORK/rows.jsonl"
 emit() { echo "$1" | tee -a "$OUT"; }
 msfam_rows() {
   local tag=$1
-  "$MSFAM" bench protocols --n 6,32 --protocols reference,fast,fast-adaptive,fast-coarse --trials "${MSFAM_TRIALS:-200}" --seconds "${MSFAM_SECONDS:-60}" --json \
+  "$MSFAM" bench protocols --n 6,32 --protocols reference,reference:gn,fast,fast-adaptive,fast-coarse --trials "${MSFAM_TRIALS:-200}" --seconds "${MSFAM_SECONDS:-60}" --json \
     | "$PY" -c "import json,sys; d=json.load(sys.stdin)
 for r in d['rows']:
     r['code']='msfam'; r['pass']='$tag'
@@ -83,7 +83,7 @@ for r in rows:
 for r in rows:
     if r.get("code") != "lammps" or not r.get("cpu_seconds_per_ms_packing"):
         continue
-    for proto in ("reference", "fast", "fast-adaptive", "fast-coarse"):
+    for proto in ("reference", "reference:gn", "fast", "fast-adaptive", "fast-coarse"):
         v = ms.get((r["n"], proto))
         if v:
             m = sum(v) / len(v)

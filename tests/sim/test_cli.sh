@@ -19,6 +19,8 @@ expect_usage_error "families odd N"   families --n 5 -o "$dir/a.h5"
 expect_usage_error "families bad EPS" families --n 4 --until-complete 2 -o "$dir/a.h5"
 expect_usage_error "families bad refine" families --n 4 --refine-rounds -1 -o "$dir/a.h5"
 expect_usage_error "misspelt protocol" enumerate --n 6 --trials 10 --protocol fast-adaptiv -o "$dir/a.h5"
+expect_usage_error "unknown minimizer" enumerate --n 6 --trials 10 --minimizer bfgs -o "$dir/a.h5"
+expect_usage_error "bench minimizer"   bench protocols --n 4 --protocols reference:bfgs
 expect_usage_error "families unwritable" families --n 4 -o /nonexistent/dir/a.h5
 if ls "$dir"/a.h5* >/dev/null 2>&1; then echo "FAIL: usage errors left files"; fail=1; fi
 

@@ -23,7 +23,7 @@ EnumerationOptions options(int n, double gamma, std::int64_t trials, std::uint64
   o.trial_end = trials;
   o.seed = seed;
   o.threads = threads;
-  o.protocol = ProtocolOptions::named(protocol);
+  o.protocol = ProtocolOptions::from_spec(protocol);
   return o;
 }
 
@@ -89,6 +89,16 @@ TEST(Enumeration, FastAdaptiveFindsTheSixDiskCatalogWithFewerEvaluations) {
     ef += fixed.trials[t].evaluations;
   }
   EXPECT_LT(ea, ef / 2) << ea << " against " << ef << " evaluations over 300 trials";
+}
+
+TEST(Enumeration, ReferenceScheduleWithGaussNewtonFindsTheSixDiskCatalog) {
+  // The published Δφ schedule with Gauss–Newton minimizations instead of CG: other
+  // frequencies (bench/RESULTS.md), the same set. Seed 1 reaches its last state at trial
+  // 5,114, as the fast protocols do.
+  const auto r = enumerate(options(6, 0.0, 6000, 1, "reference:gn"));
+  EXPECT_EQ(r.catalog.distinct(), 20);
+  EXPECT_EQ(r.catalog.distinct_polarized(), 68);
+  expect_matches_reference(r, 6);
 }
 
 TEST(Enumeration, WideBracketJamsKeepEveryClass) {

@@ -70,7 +70,7 @@ class Protocols : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Protocols, ReachTheTargetWindowAtAGenuineMSPacking) {
   const Potential pot(Disks::bidisperse(4));
-  const ProtocolOptions opt = ProtocolOptions::named(GetParam());
+  const ProtocolOptions opt = ProtocolOptions::from_spec(GetParam());
   int ms = 0;
   for (int t = 0; t < 20; ++t) {
     const Packing p = run_trial(pot, 0.0, opt, 17, t);
@@ -87,10 +87,31 @@ TEST_P(Protocols, ReachTheTargetWindowAtAGenuineMSPacking) {
   EXPECT_GE(ms, 18);
 }
 
-INSTANTIATE_TEST_SUITE_P(ByName, Protocols, ::testing::Values("reference", "fast"));
+INSTANTIATE_TEST_SUITE_P(ByName, Protocols, ::testing::Values("reference", "fast", "reference:gn"));
 
 TEST(Protocols, UnknownNameIsRejected) {
   EXPECT_THROW(ProtocolOptions::named("lammps"), std::invalid_argument);
+  EXPECT_THROW(ProtocolOptions::from_spec("reference:bfgs"), std::invalid_argument);
+}
+
+TEST(Protocols, MinimizerNamesChooseTheModelMatrix) {
+  // "lm" keeps the protocol's model matrix (full Hessian for the reference protocol,
+  // Gauss–Newton for the fast ones); "gn" asks for Gauss–Newton whatever the protocol.
+  ProtocolOptions ref = ProtocolOptions::named("reference");
+  EXPECT_EQ(ref.minimizer, MinimizerKind::CG);
+  ref.set_minimizer("lm");
+  EXPECT_EQ(ref.minimizer, MinimizerKind::LM);
+  EXPECT_FALSE(ref.minimize.gauss_newton);
+  const ProtocolOptions gn = ProtocolOptions::from_spec("reference:gn");
+  EXPECT_EQ(gn.name, "reference");
+  EXPECT_EQ(gn.minimizer, MinimizerKind::LM);
+  EXPECT_TRUE(gn.minimize.gauss_newton);
+  EXPECT_EQ(gn.dphi_initial, ref.dphi_initial);
+  ProtocolOptions fast = ProtocolOptions::named("fast");
+  fast.set_minimizer("lm");
+  EXPECT_TRUE(fast.minimize.gauss_newton);
+  fast.set_minimizer("cg");
+  EXPECT_EQ(fast.minimizer, MinimizerKind::CG);
 }
 
 TEST(Stability, MSThresholdSeparatesTranslationModes) {

@@ -142,6 +142,37 @@ TEST(Potential, ClosestApproachGivesTheFirstTouchUnderRescaling) {
   }
 }
 
+TEST(Potential, ClosestApproachFoundWithinANarrowBoundIsTheWideScansMinimum) {
+  // The reference protocol first looks for ρ among the pair images closer than a narrow
+  // bound b (the one-image SSE2 loop) and trusts a minimum found below b(1 − 1e-12);
+  // only otherwise does it scan out to sqrt(1/φ). That minimum must be the wide scan's,
+  // bit for bit, and "nothing below the bound" must mean the wide minimum is not below.
+  int trusted = 0, rescanned = 0;
+  for (int n : {4, 6, 10}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (double phi : {0.05, 0.3, 0.6}) {
+      for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+        const Cell cell{pot.disks().side_for_phi(phi), 0.37};
+        const Vec x = random_state(pot, cell, seed);
+        const double wide = pot.closest_approach(cell, x, std::sqrt(1.0 / phi));
+        for (double b : {wide * (1 - 1e-7), wide * (1 + 1e-13), wide * (1 + 1e-7), 1.0001, 1.01}) {
+          const double bound = std::min(b, std::sqrt(1.0 / phi));
+          const double narrow = pot.closest_approach(cell, x, bound);
+          if (narrow < bound * (1 - 1e-12)) {
+            EXPECT_EQ(narrow, wide) << "n=" << n << " phi=" << phi << " seed=" << seed;
+            ++trusted;
+          } else {
+            EXPECT_GE(wide, bound * (1 - 1e-12)) << "n=" << n << " phi=" << phi << " seed=" << seed;
+            ++rescanned;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(trusted, 50);
+  EXPECT_GT(rescanned, 50);
+}
+
 TEST(Potential, NearContactsCountPairImagesWithinTheTolerance) {
   // Two disks of a 2-disk cell at separation σ(1 + 5e-5) along x, and a small cell
   // (N = 4, φ = 0.9) where a pair touches through two images: near_contacts with the
