@@ -70,7 +70,9 @@ struct ProtocolOptions {
   /// is the published Δφ schedule with a Newton-type minimizer: from a compression step's
   /// small overlaps (an unjammed, zero-residual problem) Gauss–Newton reaches V/N < 1e-16
   /// in ~2 evaluations where CG needs ~11, one CG iteration per overlapping contact
-  /// (bench/RESULTS.md). Throws std::invalid_argument for other names.
+  /// (bench/RESULTS.md). It reaches other frequencies than CG, and can stop at a saddle
+  /// (the Gauss–Newton matrix drops the negative tangential curvature): 2 of 1,000 N = 10
+  /// trials, which the MS test rejects. Throws std::invalid_argument for other names.
   void set_minimizer(const std::string& minimizer_name);
   /// "NAME" or "NAME:MINIMIZER" (e.g. "reference:gn"): named(NAME), then set_minimizer.
   static ProtocolOptions from_spec(const std::string& spec);
