@@ -314,6 +314,35 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     e_last = e;
     kappa *= std::pow(target / e, 1.0 / alpha);
   }
+  // 5. Fallback when the placement fails (N = 32: ~2% of trials, whose solved networks
+  //    stay incomplete after the re-solves, bench/RESULTS.md): bisect φ on [φ_lo, φ_hi]
+  //    from the unjammed state, as the main loop does, until a relaxed state lands in the
+  //    window — the reference protocol's end game without the Newton placement. The
+  //    analysis then Newton-solves φ_J on the window state's own contact network. Trials
+  //    that were placed above do not reach this.
+  for (int k = 0; opt.fast_window_fallback && k < 80 && phi_hi - phi_lo > 1e-15 * phi_lo; ++k) {
+    const double phi_try = 0.5 * (phi_lo + phi_hi);
+    xt = x_lo;
+    Cell ct = cell;
+    rescale(disks, ct, xt, phi_try);
+    const MinimizeSummary s = relax(xt, ct, opt.minimize);
+    const double e = s.energy / n;
+    if (e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged) {
+      r.success = true;
+      r.cell = ct;
+      r.x = std::move(xt);
+      r.phi = phi_try;
+      r.energy_per_particle = e;
+      return r;
+    }
+    if (e <= opt.window_lo) {
+      x_lo.swap(xt);
+      cell = ct;
+      phi_lo = phi_try;
+    } else {
+      phi_hi = phi_try;
+    }
+  }
   r.failure = "could not place the packing in the target window";
   return r;
 }

@@ -58,6 +58,10 @@ struct ProtocolOptions {
   double fast_near_tolerance = 1e-4;   ///< pairs within σ(1 + this) count as touching
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
   double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
+  /// When the Newton placement into the window fails, bisect φ down to the window from
+  /// the unjammed state instead of giving the trial up (jam_fast step 5; ~2% of the
+  /// N = 32 trials). false reproduces the binaries before it.
+  bool fast_window_fallback = true;
   MinimizeOptions minimize;            ///< per-minimization options
   int max_minimizations = 200000;
 

@@ -391,6 +391,27 @@ TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
   EXPECT_GE(def_off.recoveries, 1);
 }
 
+TEST(FailureModes, IncompleteSolvedNetworkFallsBackToBisectionIntoTheWindow) {
+  // N = 32, fast-adaptive, seed 1, trial 16: the Newton-solved network of the jammed
+  // state misses a load-bearing disk even after the re-solves, so no compression of the
+  // solved jamming point lands in the window and the trial was lost (7 of 300 trials).
+  // Bisecting φ down to the window from the unjammed state recovers it as a genuine MS
+  // packing just above its exact jamming point.
+  const Potential pot(Disks::bidisperse(32));
+  ProtocolOptions opt = ProtocolOptions::named("fast-adaptive");
+  opt.fast_window_fallback = false;
+  const Packing lost = run_trial(pot, 0.0, opt, 1, 16);
+  EXPECT_FALSE(lost.mechanically_stable);
+  EXPECT_EQ(lost.failure, "could not place the packing in the target window");
+  const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast-adaptive"), 1, 16);
+  ASSERT_TRUE(p.mechanically_stable) << p.failure;
+  EXPECT_GT(p.energy_per_particle, 1e-16);
+  EXPECT_LT(p.energy_per_particle, 2e-16);
+  EXPECT_EQ(p.stability.positive_modes, 2 * (p.backbone_size - 1));
+  EXPECT_GT(p.phi_protocol - p.phi_j, 0);
+  EXPECT_LT(p.phi_protocol - p.phi_j, 1e-7);
+}
+
 TEST(FailureModes, StalledLMReferenceRejamFallsBackToCG) {
   // A reference re-jam whose LM minimizations stall (here forced: one iteration each)
   // ends the step with no packing unless it falls back; the fallback is the same
