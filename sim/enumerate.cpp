@@ -38,6 +38,7 @@ EnumerationResult enumerate(const EnumerationOptions& opt) {
       rec.minimizations = p.minimizations;
       rec.evaluations = p.evaluations;
       rec.hessian_evaluations = p.hessian_evaluations;
+      rec.recoveries = p.recoveries;
       rec.phi_bias = std::numeric_limits<double>::quiet_NaN();
       if (p.mechanically_stable) {
         rec.phi_bias = p.phi_protocol - p.phi_j;

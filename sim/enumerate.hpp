@@ -48,6 +48,7 @@ struct TrialRecord {
   std::int64_t trial = 0;
   int state = -1;
   double phi_bias = 0;  ///< φ_protocol − φ_J (NaN if not MS)
+  int recoveries = 0;   ///< nudge + re-jam attempts (Packing::recoveries)
   int minimizations = 0;
   std::int64_t evaluations = 0;
   std::int64_t hessian_evaluations = 0;

@@ -74,6 +74,7 @@ std::string ProtocolOptions::validate() const {
   if (!(window_lo > 0 && window_hi > window_lo)) return "need 0 < window_lo < window_hi";
   if (!(fast_dphi_initial > 0) || !(fast_bracket > 0)) return "fast protocol steps must be > 0";
   if (!(fast_dphi_max >= 0) || !(fast_near_tolerance > 0)) return "fast protocol step schedule: need dphi_max >= 0, near_tolerance > 0";
+  if (trial_recoveries < 0 || !(trial_nudge > 0)) return "trial recoveries: need recoveries >= 0, nudge > 0";
   return minimize.validate();
 }
 

@@ -62,6 +62,13 @@ struct ProtocolOptions {
   /// the unjammed state instead of giving the trial up (jam_fast step 5; ~2% of the
   /// N = 32 trials). false reproduces the binaries before it.
   bool fast_window_fallback = true;
+  /// A random-start trial (run_trial) that stops in the window at a state that is not MS
+  /// — a saddle with one negative mode of ~1e-8 relative, which Gauss–Newton cannot see,
+  /// or a chain (SPEC §10.9) — is nudged along its softest mode by ±trial_nudge σ_s,
+  /// ±2·trial_nudge, … and re-jammed (jam_from), at most trial_recoveries times; 0 = off.
+  /// (The shear stage has its own: ShearOptions::max_recoveries, nudge.)
+  int trial_recoveries = 6;
+  double trial_nudge = 1e-4;
   MinimizeOptions minimize;            ///< per-minimization options
   int max_minimizations = 200000;
 

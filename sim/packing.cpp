@@ -1,5 +1,7 @@
 #include "sim/packing.hpp"
 
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 #include "sim/rng.hpp"
@@ -72,7 +74,33 @@ Packing run_trial(const Potential& pot, double gamma, const ProtocolOptions& pro
   Stream rng(seed, static_cast<std::uint64_t>(trial));
   const Cell start{pot.disks().side_for_phi(protocol.phi_start), gamma};
   Vec x = random_positions(pot.n(), start, rng);
-  return analyze(pot, jam(pot, gamma, std::move(x), protocol), opt);
+  Packing p = analyze(pot, jam(pot, gamma, std::move(x), protocol), opt);
+  if (p.mechanically_stable || p.x.size() == 0 || protocol.trial_recoveries == 0) return p;
+  // SPEC §10.9: the protocol stopped in the window at a state that is not MS. Nudge it
+  // along its softest mode, ±nudge, ±2 nudge, ±4 nudge …, and re-jam from there.
+  const Vec mode = softest_mode(pot, p.cell, p.x);
+  if (mode.size() == 0) return p;
+  int minimizations = p.minimizations;
+  std::int64_t evaluations = p.evaluations, hessians = p.hessian_evaluations;
+  for (int attempt = 0; attempt < protocol.trial_recoveries; ++attempt) {
+    const double amp = protocol.trial_nudge * std::ldexp(1.0, attempt / 2) * (attempt % 2 == 0 ? 1.0 : -1.0);
+    Packing q = analyze(pot, jam_from(pot, p.cell, p.x + amp * mode, protocol), opt);
+    minimizations += q.minimizations;
+    evaluations += q.evaluations;
+    hessians += q.hessian_evaluations;
+    if (q.mechanically_stable) {
+      q.recoveries = attempt + 1;
+      q.minimizations = minimizations;
+      q.evaluations = evaluations;
+      q.hessian_evaluations = hessians;
+      return q;
+    }
+  }
+  p.recoveries = protocol.trial_recoveries;  // none reached an MS packing: the first stop stays
+  p.minimizations = minimizations;
+  p.evaluations = evaluations;
+  p.hessian_evaluations = hessians;
+  return p;
 }
 
 }  // namespace msfam::sim

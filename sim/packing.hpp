@@ -36,7 +36,8 @@ struct Packing {
   std::vector<double> forces;    ///< contact forces at jamming (normalised), per contact
   double jam_residual = 0;
   Eigen::VectorXd fingerprint;   ///< ascending eigenvalues of the jamming-point stiffness matrix
-  // cost
+  int recoveries = 0;             ///< nudge + re-jam attempts that run_trial needed (ProtocolOptions::trial_recoveries)
+  // cost (recoveries included)
   int minimizations = 0;
   std::int64_t evaluations = 0;
   std::int64_t hessian_evaluations = 0;
@@ -50,7 +51,8 @@ void wrap_positions(const Cell& cell, Vec& x);
 /// Newton jamming point, fingerprint.
 Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions& opt = {});
 
-/// One enumeration trial: random start from stream (seed, trial), protocol, analysis.
+/// One enumeration trial: random start from stream (seed, trial), protocol, analysis; a
+/// stop at a non-MS state is nudged and re-jammed (ProtocolOptions::trial_recoveries).
 Packing run_trial(const Potential& pot, double gamma, const ProtocolOptions& protocol,
                   std::uint64_t seed, std::int64_t trial, const AnalysisOptions& opt = {});
 

@@ -119,4 +119,48 @@ StabilityReport check_stability(const Mat& dynamical, int backbone_size, double 
   return r;
 }
 
+Vec softest_mode(const Potential& pot, const Cell& cell, const Vec& x) {
+  Backbone b = find_backbone(pot.contacts(cell, x), pot.n());
+  Mat M;
+  if (b.size >= 2) {
+    M = dynamical_matrix(pot, b);
+  } else {
+    // No backbone: a chain state (every disk has two contacts, SPEC §10.9). Use the
+    // Hessian of all disks, so the nudge bends the chain.
+    Vec g;
+    pot.hessian(cell, x, g, M);
+    b.rattler.assign(static_cast<std::size_t>(pot.n()), 0);
+    b.size = pot.n();
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> es(M);
+  const auto idx = b.index();
+  const int nb = b.size;
+  for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) {
+    Vec v = es.eigenvectors().col(k);
+    double mx = 0, my = 0;
+    for (int p = 0; p < nb; ++p) {
+      mx += v[2 * p];
+      my += v[2 * p + 1];
+    }
+    mx /= nb;
+    my /= nb;
+    for (int p = 0; p < nb; ++p) {
+      v[2 * p] -= mx;
+      v[2 * p + 1] -= my;
+    }
+    if (v.norm() < 0.5) continue;  // (mostly) a translation
+    Vec full = Vec::Zero(2 * pot.n());
+    double largest = 0;
+    for (int i = 0; i < pot.n(); ++i) {
+      const int p = idx[static_cast<std::size_t>(i)];
+      if (p < 0) continue;
+      full[2 * i] = v[2 * p];
+      full[2 * i + 1] = v[2 * p + 1];
+      largest = std::max(largest, std::hypot(v[2 * p], v[2 * p + 1]));
+    }
+    if (largest > 0) return full / largest;
+  }
+  return {};
+}
+
 }  // namespace msfam::sim

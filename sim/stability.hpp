@@ -53,4 +53,11 @@ struct StabilityReport {
 StabilityReport check_stability(const Mat& dynamical, int backbone_size,
                                 double relative_threshold = 1e-10);
 
+/// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
+/// as a 2N displacement with largest particle displacement 1 (empty if none); with no
+/// backbone (a chain state, SPEC §10.9) the Hessian of all disks, so that a nudge along
+/// it bends the chain. Nudging a non-MS state along it and re-jamming is SPEC §10.9's
+/// remedy (the shear stage, and run_trial in sim/packing).
+Vec softest_mode(const Potential& pot, const Cell& cell, const Vec& x);
+
 }  // namespace msfam::sim

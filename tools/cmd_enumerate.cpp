@@ -55,14 +55,21 @@ std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int
   }
 }
 
+/// Trials that reached an MS packing only after a nudge and re-jam (SPEC §10.9).
+std::int64_t recovered_trials(const io::CatalogRun& run) {
+  std::int64_t k = 0;
+  for (const auto& t : run.result.trials) k += t.recoveries > 0 && t.state >= 0 ? 1 : 0;
+  return k;
+}
+
 void print_table(const io::CatalogRun& run, double seconds) {
   const auto& cat = run.result.catalog;
   std::cout << fmt::format(
       "N = {}  gamma = {}  protocol = {}  seed = {}\n"
-      "trials {}  MS packings {}  distinct N_s = {}  distinct polarized N_s^p = {}  "
+      "trials {}  MS packings {} ({} after a nudge)  distinct N_s = {}  distinct polarized N_s^p = {}  "
       "(predicted from symmetry: {})  {:.2f} s\n\n",
       run.n, run.gamma, run.protocol, run.seed, run.result.trials.size(), run.result.ms_packings,
-      cat.distinct(), cat.distinct_polarized(), cat.predicted_polarized(), seconds);
+      recovered_trials(run), cat.distinct(), cat.distinct_polarized(), cat.predicted_polarized(), seconds);
   const sim::Richness rs = sim::state_richness(cat), rc = sim::class_richness(cat);
   std::cout << fmt::format(
       "completeness: Good-Turing unseen mass {:.3g} (states) {:.3g} (classes); Chao1 total "
@@ -106,6 +113,7 @@ nlohmann::json summary(const io::CatalogRun& run, double seconds) {
           {"gamma", run.gamma},
           {"trials", run.result.trials.size()},
           {"ms_packings", run.result.ms_packings},
+          {"recovered", recovered_trials(run)},
           {"distinct", cat.distinct()},
           {"distinct_polarized", cat.distinct_polarized()},
           {"predicted_polarized", cat.predicted_polarized()},

@@ -412,6 +412,29 @@ TEST(FailureModes, IncompleteSolvedNetworkFallsBackToBisectionIntoTheWindow) {
   EXPECT_LT(p.phi_protocol - p.phi_j, 1e-7);
 }
 
+TEST(FailureModes, SaddleStopIsNudgedIntoAnMSPacking) {
+  // N = 10, fast, seed 1, trial 9876: the protocol stops in the target window at a saddle
+  // (one negative eigenvalue of ~ −7e-9 λ_max; the Gauss–Newton minimizer cannot see
+  // that curvature), SPEC §10.9. Without recoveries the trial is lost; the default nudges
+  // it along the softest mode and re-jams it into a genuine MS packing.
+  const Potential pot(Disks::bidisperse(10));
+  ProtocolOptions opt = ProtocolOptions::named("fast");
+  opt.trial_recoveries = 0;
+  const Packing saddle = run_trial(pot, 0.0, opt, 1, 9876);
+  ASSERT_FALSE(saddle.mechanically_stable);
+  EXPECT_EQ(saddle.failure, "not mechanically stable");
+  EXPECT_LT(saddle.stability.eigenvalues.minCoeff(), -1e-9 * saddle.stability.lambda_max);
+  const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), 1, 9876);
+  ASSERT_TRUE(p.mechanically_stable) << p.failure;
+  EXPECT_EQ(p.recoveries, 1);
+  EXPECT_GT(p.energy_per_particle, 1e-16);
+  EXPECT_LT(p.energy_per_particle, 2e-16);
+  EXPECT_EQ(p.stability.positive_modes, 2 * (p.backbone_size - 1));
+  EXPECT_GT(p.phi_protocol - p.phi_j, 0);
+  EXPECT_LT(p.phi_protocol - p.phi_j, 1e-7);
+  EXPECT_GT(p.evaluations, saddle.evaluations);  // the recovery's cost is counted
+}
+
 TEST(FailureModes, StalledLMReferenceRejamFallsBackToCG) {
   // A reference re-jam whose LM minimizations stall (here forced: one iteration each)
   // ends the step with no packing unless it falls back; the fallback is the same

@@ -101,7 +101,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   out.write("/classes/states", cls_states);
   out.write("/classes/predicted_states", cls_pred);
   out.write("/classes/representative", cls_rep);
-  std::vector<std::int64_t> t_trial, t_state, t_min, t_eval, t_hess;
+  std::vector<std::int64_t> t_trial, t_state, t_min, t_eval, t_hess, t_rec;
   std::vector<double> t_bias;
   for (const auto& r : run.result.trials) {
     t_trial.push_back(r.trial);
@@ -109,6 +109,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     t_min.push_back(r.minimizations);
     t_eval.push_back(r.evaluations);
     t_hess.push_back(r.hessian_evaluations);
+    t_rec.push_back(r.recoveries);
     t_bias.push_back(r.phi_bias);
   }
   out.write("/trials/trial", t_trial);
@@ -117,6 +118,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   out.write("/trials/minimizations", t_min);
   out.write("/trials/evaluations", t_eval);
   out.write("/trials/hessian_evaluations", t_hess);
+  out.write("/trials/recoveries", t_rec);
   cli::write_provenance(out, stage, run.parameters);
   out.attr("/", "n", static_cast<std::int64_t>(run.n));
   out.attr("/", "gamma", run.gamma);
@@ -263,6 +265,9 @@ CatalogRun read_catalog(const std::string& path) {
   const auto t_min = in.read_int("/trials/minimizations");
   const auto t_eval = in.read_int("/trials/evaluations");
   const auto t_hess = in.read_int("/trials/hessian_evaluations");
+  // Catalogs written before recoveries existed have no /trials/recoveries (all 0).
+  io::Array<std::int64_t> t_rec;
+  if (in.exists("/trials/recoveries")) t_rec = in.read_int("/trials/recoveries");
   for (std::size_t t = 0; t < t_trial.size(); ++t) {
     sim::TrialRecord r;
     r.trial = t_trial.data[t];
@@ -272,6 +277,7 @@ CatalogRun read_catalog(const std::string& path) {
     r.minimizations = static_cast<int>(t_min.data[t]);
     r.evaluations = t_eval.data[t];
     r.hessian_evaluations = t_hess.data[t];
+    r.recoveries = t < t_rec.size() ? static_cast<int>(t_rec.data[t]) : 0;
     if (r.state >= 0) ++run.result.ms_packings;
     run.result.trials.push_back(r);
   }

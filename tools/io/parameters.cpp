@@ -11,6 +11,8 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"fast_dphi_max", p.fast_dphi_max},
           {"fast_near_tolerance", p.fast_near_tolerance},
           {"fast_window_fallback", p.fast_window_fallback},
+          {"trial_recoveries", p.trial_recoveries},
+          {"trial_nudge", p.trial_nudge},
           {"window_lo", p.window_lo},
           {"window_hi", p.window_hi},
           {"force_tolerance", p.minimize.force_tolerance},
