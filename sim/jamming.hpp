@@ -83,7 +83,8 @@ struct ProtocolOptions {
   /// in ~2 evaluations where CG needs ~11, one CG iteration per overlapping contact
   /// (bench/RESULTS.md). It reaches other frequencies than CG, and can stop at a saddle
   /// (the Gauss–Newton matrix drops the negative tangential curvature): 2 of 1,000 N = 10
-  /// trials, which the MS test rejects. Throws std::invalid_argument for other names.
+  /// trials, which run_trial nudges off (trial_recoveries below). Throws
+  /// std::invalid_argument for other names.
   void set_minimizer(const std::string& minimizer_name);
   /// "NAME" or "NAME:MINIMIZER" (e.g. "reference:gn"): named(NAME), then set_minimizer.
   static ProtocolOptions from_spec(const std::string& spec);
