@@ -277,6 +277,17 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   //    window for any κ. Then re-solve the jamming point on the backbone of that relaxed
   //    state (which has the missing contacts) and place again, at most twice. Trials
   //    that reached the window before are not affected.
+  // A force-converged state inside the window is the result (r filled, true).
+  auto in_window = [&](const MinimizeSummary& s, Vec& pos, const Cell& c) {
+    const double e = s.energy / n;
+    if (!(e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged)) return false;
+    r.success = true;
+    r.cell = c;
+    r.x = std::move(pos);
+    r.phi = disks.phi(c.L);
+    r.energy_per_particle = e;
+    return true;
+  };
   double kappa = (phi_hi - jp.phi_j) / jp.phi_j * std::pow(target * n / energy_hi, 1.0 / alpha);
   double e_last = -1;
   int resolves = 0;
@@ -286,14 +297,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     rescale(disks, cw, xw, jp.phi_j * (1.0 + kappa));
     const MinimizeSummary s = relax(xw, cw, opt.minimize);
     const double e = s.energy / n;
-    if (e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged) {
-      r.success = true;
-      r.cell = cw;
-      r.x = std::move(xw);
-      r.phi = disks.phi(cw.L);
-      r.energy_per_particle = e;
-      return r;
-    }
+    if (in_window(s, xw, cw)) return r;
     if (!(e > 0)) {
       kappa *= 2.0;
       e_last = -1;
@@ -327,16 +331,8 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     Cell ct = cell;
     rescale(disks, ct, xt, phi_try);
     const MinimizeSummary s = relax(xt, ct, opt.minimize);
-    const double e = s.energy / n;
-    if (e > opt.window_lo && e < opt.window_hi && s.reason == StopReason::ForceConverged) {
-      r.success = true;
-      r.cell = ct;
-      r.x = std::move(xt);
-      r.phi = phi_try;
-      r.energy_per_particle = e;
-      return r;
-    }
-    if (e <= opt.window_lo) {
+    if (in_window(s, xt, ct)) return r;
+    if (s.energy / n <= opt.window_lo) {
       x_lo.swap(xt);
       cell = ct;
       phi_lo = phi_try;
