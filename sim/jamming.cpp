@@ -266,17 +266,6 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     r.failure = "fast protocol found no jamming point";
     return r;
   }
-  // 4. Compress the exact jamming point into the target window. Near the onset V/N
-  //    grows as (φ − φ_J)^α, so scale from the jammed state at φ_hi to the geometric
-  //    middle of the window; measure, and correct κ = φ/φ_J − 1 once or twice.
-  const double target = std::sqrt(opt.window_lo * opt.window_hi);
-  const double alpha = pot.law().alpha;
-  //    If V/N stays put while κ shrinks (N = 32: ~7% of trials), the solved network was
-  //    not the whole jammed structure — a disk counted as a rattler at φ_hi overlaps at
-  //    the solved φ_J and carries load — so the state at φ_J(1+κ) is jammed above the
-  //    window for any κ. Then re-solve the jamming point on the backbone of that relaxed
-  //    state (which has the missing contacts) and place again, at most twice. Trials
-  //    that reached the window before are not affected.
   // A force-converged state inside the window is the result (r filled, true).
   auto in_window = [&](const MinimizeSummary& s, Vec& pos, const Cell& c) {
     const double e = s.energy / n;
@@ -288,6 +277,17 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     r.energy_per_particle = e;
     return true;
   };
+  // 4. Compress the exact jamming point into the target window. Near the onset V/N
+  //    grows as (φ − φ_J)^α, so scale from the jammed state at φ_hi to the geometric
+  //    middle of the window; measure, and correct κ = φ/φ_J − 1 once or twice.
+  const double target = std::sqrt(opt.window_lo * opt.window_hi);
+  const double alpha = pot.law().alpha;
+  //    If V/N stays put while κ shrinks (N = 32: ~7% of trials), the solved network was
+  //    not the whole jammed structure — a disk counted as a rattler at φ_hi overlaps at
+  //    the solved φ_J and carries load — so the state at φ_J(1+κ) is jammed above the
+  //    window for any κ. Then re-solve the jamming point on the backbone of that relaxed
+  //    state (which has the missing contacts) and place again, at most twice. Trials
+  //    that reached the window before are not affected.
   double kappa = (phi_hi - jp.phi_j) / jp.phi_j * std::pow(target * n / energy_hi, 1.0 / alpha);
   double e_last = -1;
   int resolves = 0;
