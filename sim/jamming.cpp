@@ -105,16 +105,16 @@ struct Tally {
 /// minimizations; the caller then takes the first step that may overlap.
 ///
 /// Most calls skip nothing: the minimizer has just left some pairs touching (ρ ≈ 1). So
-/// ρ is first sought among the pair images closer than ρ_next = sqrt((φ + Δφ)/φ)·σ, the
-/// bound below which not even one step is free; that scan is a near-contact loop (one
-/// image per pair, SSE2) instead of the wide one up to sqrt(1/φ)·σ, which only runs when
-/// no pair is that close. A minimum found below ρ_next(1 − 1e-12) is the global one (any
-/// pair left out is at ≥ ρ_next up to rounding), so the result is that of the wide scan.
+/// the first question is whether any pair image is closer than ρ_next(1 − 1e-12), with
+/// ρ_next = sqrt((φ + Δφ)/φ): then φ·ρ²(1 − 1e-9) < φ + Δφ with a margin of ~1e-9 that
+/// no rounding reaches, not even one step is free, and the loop below would not run. That
+/// test is a near-contact loop (one image per pair, SSE2) that stops at the first such
+/// pair; the wide scan up to sqrt(1/φ)·σ only runs when no pair is that close.
 void skip_free_steps(const Potential& pot, Cell& cell, Vec& x, double& phi, double dphi) {
   const double rho_wide = std::sqrt(1.0 / phi);
   const double rho_next = std::min(rho_wide, std::sqrt((phi + dphi) / phi));
-  double rho = pot.closest_approach(cell, x, rho_next);
-  if (!(rho < rho_next * (1.0 - 1e-12))) rho = pot.closest_approach(cell, x, rho_wide);
+  if (pot.any_closer_than(cell, x, rho_next * (1.0 - 1e-12))) return;
+  const double rho = pot.closest_approach(cell, x, rho_wide);
   const double phi_touch = phi * rho * rho * (1.0 - 1e-9);
   while (phi + dphi < phi_touch) {
     phi += dphi;

@@ -89,6 +89,16 @@ double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_ma
   return std::sqrt(best2);
 }
 
+bool Potential::any_closer_than(const Cell& cell, const Vec& x, double rho) const {
+  const double rho2 = rho * rho;
+  bool found = false;
+  for_each_contact(cell, x, [&](int, int, double, double, double r2, double s) {
+    found = r2 * (1.0 / (s * s)) < rho2;
+    return found;
+  }, rho);
+  return found;
+}
+
 int Potential::near_contacts(const Cell& cell, const Vec& x, double tolerance) const {
   int count = 0;
   for_each_contact(cell, x, [&](int, int, double, double, double, double) { ++count; }, 1.0 + tolerance);

@@ -12,6 +12,7 @@
 // Hessian 2×2 blocks per contact, with n̂ = v/r, t = dV2/dr, c = d²V2/dr²:
 //   K = c n̂n̂ᵀ + (t/r)(I − n̂n̂ᵀ);  H_ii += K, H_jj += K, H_ij −= K, H_ji −= K
 // which is the dynamical matrix of SPEC §3 (M_ij = −K).
+#include <type_traits>
 #include <vector>
 
 #include "sim/cell.hpp"
@@ -74,9 +75,11 @@ class Potential {
   /// registers. Most pairs are apart, so this is where an evaluation spends its time.
   ///
   /// grow > 1 visits the pair images closer than σ_ij·grow instead (near_contacts,
-  /// closest_approach); the s passed to f is σ_ij either way.
+  /// closest_approach); the s passed to f is σ_ij either way. If f returns bool, true
+  /// ends the loop (any_closer_than); for a void f the checks compile away.
   template <class F>
   void for_each_contact(const Cell& cell, const Vec& x, F&& f, double grow = 1.0) const {
+    constexpr bool can_stop = std::is_same_v<std::invoke_result_t<F&, int, int, double, double, double, double>, bool>;
     const int N = n();
     const Cell::ImageLoop images = cell.image_loop(largest_ * grow);
     const double* px = x.data();
@@ -108,25 +111,38 @@ class Potential {
           _mm_store_pd(ay, dy);
           _mm_store_pd(ar2, r2);
           _mm_store_pd(as, s);
-          if (hit & 1) f(i, j, ax[0], ay[0], ar2[0], as[0]);
-          if (hit & 2) f(i, j + 1, ax[1], ay[1], ar2[1], as[1]);
+          if constexpr (can_stop) {
+            if ((hit & 1) && f(i, j, ax[0], ay[0], ar2[0], as[0])) return;
+            if ((hit & 2) && f(i, j + 1, ax[1], ay[1], ar2[1], as[1])) return;
+          } else {
+            if (hit & 1) f(i, j, ax[0], ay[0], ar2[0], as[0]);
+            if (hit & 2) f(i, j + 1, ax[1], ay[1], ar2[1], as[1]);
+          }
         }
-        for (; j < N; ++j) {
-          const double s = 0.5 * (si + diam[j]);
-          images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * grow,
-                       [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
-        }
+        for (; j < N; ++j)
+          if (visit_pair_images(images, px, i, j, 0.5 * (si + diam[j]), grow, f)) return;
       }
       return;
     }
 #endif
-    for (int i = 0; i < N; ++i) {
-      const double xi = px[2 * i], yi = px[2 * i + 1], si = diam[i];
-      for (int j = i + 1; j < N; ++j) {
-        const double s = 0.5 * (si + diam[j]);
-        images.visit(px[2 * j] - xi, px[2 * j + 1] - yi, s * grow,
-                     [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
-      }
+    for (int i = 0; i < N; ++i)
+      for (int j = i + 1; j < N; ++j)
+        if (visit_pair_images(images, px, i, j, 0.5 * (diam[i] + diam[j]), grow, f)) return;
+  }
+
+  /// The images of one pair (i, j) with contact distance s for for_each_contact's scalar
+  /// path; true if f returned true (stop).
+  template <class F>
+  static bool visit_pair_images(const Cell::ImageLoop& images, const double* px, int i, int j, double s,
+                                double grow, F& f) {
+    const double dx = px[2 * j] - px[2 * i], dy = px[2 * j + 1] - px[2 * i + 1];
+    if constexpr (std::is_same_v<std::invoke_result_t<F&, int, int, double, double, double, double>, bool>) {
+      bool stop = false;
+      images.visit(dx, dy, s * grow, [&](double vx, double vy, double r2, int, int) { stop = stop || f(i, j, vx, vy, r2, s); });
+      return stop;
+    } else {
+      images.visit(dx, dy, s * grow, [&](double vx, double vy, double r2, int, int) { f(i, j, vx, vy, r2, s); });
+      return false;
     }
   }
 
@@ -152,6 +168,9 @@ class Potential {
   /// with the cell (rescale) to φ' keeps every pair apart as long as φ' < φ·ρ²: the first
   /// touch is at φ·ρ². Used to skip compression steps that create no overlap (SPEC §10.8).
   [[nodiscard]] double closest_approach(const Cell& cell, const Vec& x, double rho_max) const;
+  /// Whether some pair image has (r/σ_ij)², computed as closest_approach does, below rho²;
+  /// stops at the first one.
+  [[nodiscard]] bool any_closer_than(const Cell& cell, const Vec& x, double rho) const;
 
   /// Number of pair images closer than σ_ij(1 + tolerance): the contacts of a packing
   /// relaxed to (nearly) zero energy, whose touching pairs sit within rounding of σ_ij.
