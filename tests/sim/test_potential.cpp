@@ -142,12 +142,11 @@ TEST(Potential, ClosestApproachGivesTheFirstTouchUnderRescaling) {
   }
 }
 
-TEST(Potential, ClosestApproachFoundWithinANarrowBoundIsTheWideScansMinimum) {
-  // The reference protocol first looks for ρ among the pair images closer than a narrow
-  // bound b (the one-image SSE2 loop) and trusts a minimum found below b(1 − 1e-12);
-  // only otherwise does it scan out to sqrt(1/φ). That minimum must be the wide scan's,
-  // bit for bit, and "nothing below the bound" must mean the wide minimum is not below.
-  int trusted = 0, rescanned = 0;
+TEST(Potential, AnyCloserThanAgreesWithTheClosestApproach) {
+  // The reference protocol asks any_closer_than(b) (a one-image loop that stops at the
+  // first hit) before it scans for the closest approach out to sqrt(1/φ): "yes" must mean
+  // that the wide scan's ρ is below b, "no" that it is not, up to rounding.
+  int yes = 0, no = 0;
   for (int n : {4, 6, 10}) {
     const Potential pot(Disks::bidisperse(n));
     for (double phi : {0.05, 0.3, 0.6}) {
@@ -155,22 +154,23 @@ TEST(Potential, ClosestApproachFoundWithinANarrowBoundIsTheWideScansMinimum) {
         const Cell cell{pot.disks().side_for_phi(phi), 0.37};
         const Vec x = random_state(pot, cell, seed);
         const double wide = pot.closest_approach(cell, x, std::sqrt(1.0 / phi));
-        for (double b : {wide * (1 - 1e-7), wide * (1 + 1e-13), wide * (1 + 1e-7), 1.0001, 1.01}) {
-          const double bound = std::min(b, std::sqrt(1.0 / phi));
-          const double narrow = pot.closest_approach(cell, x, bound);
-          if (narrow < bound * (1 - 1e-12)) {
-            EXPECT_EQ(narrow, wide) << "n=" << n << " phi=" << phi << " seed=" << seed;
-            ++trusted;
+        if (!(wide < std::sqrt(1.0 / phi))) continue;  // no pair within the wide scan
+        EXPECT_TRUE(pot.any_closer_than(cell, x, wide * (1 + 1e-13))) << "n=" << n << " seed=" << seed;
+        EXPECT_FALSE(pot.any_closer_than(cell, x, wide * (1 - 1e-13))) << "n=" << n << " seed=" << seed;
+        for (double b : {1.0001, 1.01, 1.1}) {
+          if (pot.any_closer_than(cell, x, b)) {
+            EXPECT_LT(wide, b * (1 + 1e-15)) << "n=" << n << " phi=" << phi << " seed=" << seed;
+            ++yes;
           } else {
-            EXPECT_GE(wide, bound * (1 - 1e-12)) << "n=" << n << " phi=" << phi << " seed=" << seed;
-            ++rescanned;
+            EXPECT_GE(wide, b * (1 - 1e-15)) << "n=" << n << " phi=" << phi << " seed=" << seed;
+            ++no;
           }
         }
       }
     }
   }
-  EXPECT_GT(trusted, 50);
-  EXPECT_GT(rescanned, 50);
+  EXPECT_GT(yes, 20);
+  EXPECT_GT(no, 20);
 }
 
 TEST(Potential, NearContactsCountPairImagesWithinTheTolerance) {
