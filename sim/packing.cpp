@@ -82,25 +82,23 @@ Packing run_trial(const Potential& pot, double gamma, const ProtocolOptions& pro
   if (mode.size() == 0) return p;
   int minimizations = p.minimizations;
   std::int64_t evaluations = p.evaluations, hessians = p.hessian_evaluations;
+  // The result carries the cost of the first stop and of every attempt.
+  auto charged = [&](Packing r, int recoveries) {
+    r.recoveries = recoveries;
+    r.minimizations = minimizations;
+    r.evaluations = evaluations;
+    r.hessian_evaluations = hessians;
+    return r;
+  };
   for (int attempt = 0; attempt < protocol.trial_recoveries; ++attempt) {
     const double amp = protocol.trial_nudge * std::ldexp(1.0, attempt / 2) * (attempt % 2 == 0 ? 1.0 : -1.0);
     Packing q = analyze(pot, jam_from(pot, p.cell, p.x + amp * mode, protocol), opt);
     minimizations += q.minimizations;
     evaluations += q.evaluations;
     hessians += q.hessian_evaluations;
-    if (q.mechanically_stable) {
-      q.recoveries = attempt + 1;
-      q.minimizations = minimizations;
-      q.evaluations = evaluations;
-      q.hessian_evaluations = hessians;
-      return q;
-    }
+    if (q.mechanically_stable) return charged(std::move(q), attempt + 1);
   }
-  p.recoveries = protocol.trial_recoveries;  // none reached an MS packing: the first stop stays
-  p.minimizations = minimizations;
-  p.evaluations = evaluations;
-  p.hessian_evaluations = hessians;
-  return p;
+  return charged(std::move(p), protocol.trial_recoveries);  // none reached MS: the first stop stays
 }
 
 }  // namespace msfam::sim

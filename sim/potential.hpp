@@ -79,7 +79,7 @@ class Potential {
   /// ends the loop (any_closer_than); for a void f the checks compile away.
   template <class F>
   void for_each_contact(const Cell& cell, const Vec& x, F&& f, double grow = 1.0) const {
-    constexpr bool can_stop = std::is_same_v<std::invoke_result_t<F&, int, int, double, double, double, double>, bool>;
+    constexpr bool can_stop = stops_on_true<F>;
     const int N = n();
     const Cell::ImageLoop images = cell.image_loop(largest_ * grow);
     const double* px = x.data();
@@ -130,13 +130,18 @@ class Potential {
         if (visit_pair_images(images, px, i, j, 0.5 * (diam[i] + diam[j]), grow, f)) return;
   }
 
+  /// Whether a for_each_contact visitor returns bool (true = stop the loop).
+  template <class F>
+  static constexpr bool stops_on_true =
+      std::is_same_v<std::invoke_result_t<F&, int, int, double, double, double, double>, bool>;
+
   /// The images of one pair (i, j) with contact distance s for for_each_contact's scalar
   /// path; true if f returned true (stop).
   template <class F>
   static bool visit_pair_images(const Cell::ImageLoop& images, const double* px, int i, int j, double s,
                                 double grow, F& f) {
     const double dx = px[2 * j] - px[2 * i], dy = px[2 * j + 1] - px[2 * i + 1];
-    if constexpr (std::is_same_v<std::invoke_result_t<F&, int, int, double, double, double, double>, bool>) {
+    if constexpr (stops_on_true<F>) {
       bool stop = false;
       images.visit(dx, dy, s * grow, [&](double vx, double vy, double r2, int, int) { stop = stop || f(i, j, vx, vy, r2, s); });
       return stop;
