@@ -17,6 +17,7 @@ target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam
 set(MSFAM_COMMAND_SOURCES
   cmd_bench.cpp
   bench_accuracy.cpp
+  bench_saturation.cpp
   cmd_enumerate.cpp
   cmd_master.cpp
   cmd_orbits.cpp

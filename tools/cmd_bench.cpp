@@ -1,5 +1,6 @@
 // msfam bench protocols — speed of the jamming protocols on one core: trials and MS
 // packings per second, energy/gradient and Hessian evaluations per MS packing, MS yield.
+// (bench accuracy: tools/bench_accuracy.cpp; bench saturation: tools/bench_saturation.cpp.)
 // (Figures go into bench/RESULTS.md; speed is never asserted in tests.)
 #include <iostream>
 #include <sstream>
@@ -10,7 +11,8 @@
 #include "sim/packing.hpp"
 
 namespace msfam {
-void setup_bench_accuracy(CLI::App& bench);  // `bench accuracy`, tools/bench_accuracy.cpp
+void setup_bench_accuracy(CLI::App& bench);    // `bench accuracy`, tools/bench_accuracy.cpp
+void setup_bench_saturation(CLI::App& bench);  // `bench saturation`, tools/bench_saturation.cpp
 namespace {
 
 using cli::UsageError;
@@ -117,9 +119,10 @@ void setup_bench(CLI::App& app) {
   p->add_flag("--json", a->json, "print JSON on stdout");
   p->callback([a] { run_bench(*a); });
   setup_bench_accuracy(app);
+  setup_bench_saturation(app);
 }
 
-const bool registered = cli::register_command({"bench", "benchmarks (protocols)", setup_bench});
+const bool registered = cli::register_command({"bench", "benchmarks (protocols, accuracy, saturation)", setup_bench});
 
 }  // namespace
 }  // namespace msfam

@@ -21,6 +21,9 @@ expect_usage_error "families bad refine" families --n 4 --refine-rounds -1 -o "$
 expect_usage_error "misspelt protocol" enumerate --n 6 --trials 10 --protocol fast-adaptiv -o "$dir/a.h5"
 expect_usage_error "unknown minimizer" enumerate --n 6 --trials 10 --minimizer bfgs -o "$dir/a.h5"
 expect_usage_error "bench minimizer"   bench protocols --n 4 --protocols reference:bfgs
+expect_usage_error "saturation target" bench saturation --n 8 --seeds 1
+expect_usage_error "saturation seeds"  bench saturation --n 4 --seeds 0
+expect_usage_error "saturation proto"  bench saturation --n 4 --protocols magic
 expect_usage_error "families unwritable" families --n 4 -o /nonexistent/dir/a.h5
 if ls "$dir"/a.h5* >/dev/null 2>&1; then echo "FAIL: usage errors left files"; fail=1; fi
 
@@ -38,4 +41,26 @@ for key in n gamma trials ms_packings distinct distinct_polarized seconds protoc
   grep -q "\"$key\"" "$dir/json" || { echo "FAIL: JSON lacks $key"; fail=1; }
 done
 [ -f "$dir/good.h5" ] || { echo "FAIL: no output file"; fail=1; }
+
+# bench saturation stops at the first trial that completes the published N = 4 catalog
+# (3 classes, 6 states): enumerate with the same seed has 3/6 after that many trials
+# and fewer after one trial less.
+"$msfam" bench saturation --n 4 --seeds 2 --first-seed 5 --protocols fast-adaptive --json >"$dir/sat.json" 2>/dev/null || { echo "FAIL bench saturation run"; fail=1; }
+while read -r seed trials; do
+  "$msfam" enumerate --n 4 --trials "$trials" --seed "$seed" --protocol fast-adaptive --threads 1 -o "$dir/s.h5" --json >"$dir/s.json" 2>/dev/null
+  "$msfam" enumerate --n 4 --trials $((trials - 1)) --seed "$seed" --protocol fast-adaptive --threads 1 -o "$dir/s1.h5" --json >"$dir/s1.json" 2>/dev/null
+  if /usr/bin/python3 - "$dir/s.json" "$dir/s1.json" <<'PY'
+import json, sys
+full, short = (json.load(open(f)) for f in sys.argv[1:3])
+sys.exit(0 if (full["distinct"], full["distinct_polarized"]) == (3, 6) and
+         (short["distinct"], short["distinct_polarized"]) != (3, 6) else 1)
+PY
+  then echo "ok   saturation seed $seed: 3/6 first complete after $trials trials"
+  else echo "FAIL saturation seed $seed: enumerate disagrees with $trials trials"; fail=1; fi
+done < <(/usr/bin/python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+rows = d["rows"][0]["per_seed"]
+assert len(rows) == 2 and all(r["reached"] and (r["classes"], r["states"]) == (3, 6) for r in rows), rows
+for r in rows: print(r["seed"], r["trials"])' "$dir/sat.json" || { echo "FAIL: saturation JSON"; fail=1; })
 exit $fail

@@ -1,0 +1,168 @@
+// msfam bench saturation — time to a complete catalog on one core (SPEC §10.14: "judge a
+// protocol by time to a complete catalog, not by packings per second").
+//
+// For each seed, trials 0, 1, 2, … of `msfam enumerate --seed S --threads 1` run one
+// after another (run_trial, then Catalog::add, exactly as enumerate does) until the
+// catalog holds the target numbers of eigenvalue classes and states — by default the
+// published counts (SPEC §4: N = 4 → 3/6, N = 6 → 20/68 at integer strain) — or
+// --max-trials is reached. Reported per seed: the trials it took and the thread CPU time
+// they took; per protocol: median, mean and largest of those over the seeds. The time
+// is the catalog's making only (no HDF5 file, no finalize), i.e. what
+// `enumerate --trials T --threads 1` spends in its trials for the T reported.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "io/cli.hpp"
+#include "sim/catalog.hpp"
+#include "sim/packing.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct SaturationArgs {
+  int n = 6;
+  double gamma = 0;
+  std::string protocols = "fast-adaptive";
+  int seeds = 12;
+  std::uint64_t first_seed = 1;
+  int classes = 0;  ///< 0: the published count for (n, gamma)
+  int states = 0;
+  std::int64_t max_trials = 200000;
+  bool json = false;
+};
+
+/// Published (N_s, N_s^p) at integer strain (SPEC §4), the default targets.
+std::optional<std::pair<int, int>> published_counts(int n, double gamma) {
+  if (gamma != std::round(gamma)) return std::nullopt;
+  if (n == 4) return std::pair{3, 6};
+  if (n == 6) return std::pair{20, 68};
+  return std::nullopt;
+}
+
+struct SeedRun {
+  std::uint64_t seed = 0;
+  bool reached = false;
+  std::int64_t trials = 0;  ///< trials run (the last one completed the catalog if reached)
+  int classes = 0, states = 0;
+  double cpu_seconds = 0;
+};
+
+SeedRun run_seed(const sim::Potential& pot, double gamma, const sim::ProtocolOptions& proto,
+                 std::uint64_t seed, int classes, int states, std::int64_t max_trials) {
+  SeedRun r;
+  r.seed = seed;
+  sim::CatalogOptions catalog_options;
+  catalog_options.ms_threshold = sim::AnalysisOptions{}.ms_threshold;  // as enumerate()
+  sim::Catalog catalog(catalog_options);
+  const double c0 = cli::thread_cpu_seconds();
+  while (r.trials < max_trials && !r.reached) {
+    sim::Packing p = sim::run_trial(pot, gamma, proto, seed, r.trials);
+    if (p.mechanically_stable) catalog.add(std::move(p), r.trials);
+    ++r.trials;
+    r.reached = catalog.distinct() >= classes && catalog.distinct_polarized() >= states;
+  }
+  r.cpu_seconds = cli::thread_cpu_seconds() - c0;
+  r.classes = catalog.distinct();
+  r.states = catalog.distinct_polarized();
+  return r;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t k = v.size() / 2;
+  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
+void run_saturation(const SaturationArgs& a) {
+  if (a.n < 2 || a.n % 2) throw UsageError("--n must be even and >= 2");
+  if (a.seeds < 1) throw UsageError("--seeds must be >= 1");
+  if (a.max_trials < 1) throw UsageError("--max-trials must be >= 1");
+  if (a.classes < 0 || a.states < 0) throw UsageError("--classes and --states must be >= 0");
+  int classes = a.classes, states = a.states;
+  if (classes == 0 || states == 0) {
+    const auto published = published_counts(a.n, a.gamma);
+    if (!published)
+      throw UsageError(fmt::format("no published counts for N = {} at gamma = {}: give --classes and --states", a.n, a.gamma));
+    if (classes == 0) classes = published->first;
+    if (states == 0) states = published->second;
+  }
+  std::vector<std::pair<std::string, sim::ProtocolOptions>> protocols;
+  std::stringstream ss(a.protocols);
+  for (std::string p; std::getline(ss, p, ',');) {
+    if (p.empty()) continue;
+    try {
+      protocols.emplace_back(p, sim::ProtocolOptions::from_spec(p));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  if (protocols.empty()) throw UsageError("--protocols is empty");
+  const sim::Potential pot(sim::Disks::bidisperse(a.n));
+  nlohmann::json rows = nlohmann::json::array();
+  if (!a.json)
+    std::cout << fmt::format("target: {} classes, {} states (N = {}, gamma = {}); one core\n", classes, states, a.n, a.gamma)
+              << fmt::format("{:>14} {:>6} {:>8} {:>9} {:>10}\n", "protocol", "seed", "trials", "found", "cpu-s");
+  for (const auto& [label, proto] : protocols) {
+    std::vector<double> seconds, trials;
+    nlohmann::json per_seed = nlohmann::json::array();
+    int reached = 0;
+    for (int k = 0; k < a.seeds; ++k) {
+      const SeedRun r = run_seed(pot, a.gamma, proto, a.first_seed + static_cast<std::uint64_t>(k), classes, states, a.max_trials);
+      cli::note("bench saturation", fmt::format("{} seed {}: {} trials, {:.3f} s", label, r.seed, r.trials, r.cpu_seconds));
+      reached += r.reached ? 1 : 0;
+      // A seed that did not get there within --max-trials counts with its budget: the
+      // median and mean are then lower bounds, and the output says so (reached < seeds).
+      seconds.push_back(r.cpu_seconds);
+      trials.push_back(static_cast<double>(r.trials));
+      per_seed.push_back({{"seed", r.seed}, {"reached", r.reached}, {"trials", r.trials},
+                          {"classes", r.classes}, {"states", r.states}, {"cpu_seconds", r.cpu_seconds}});
+      if (!a.json)
+        std::cout << fmt::format("{:>14} {:>6} {:>8} {:>4}/{:<4} {:>10.3f}{}\n", label, r.seed, r.trials, r.classes,
+                                 r.states, r.cpu_seconds, r.reached ? "" : "  (not reached)");
+    }
+    double sum = 0;
+    for (double s : seconds) sum += s;
+    const nlohmann::json row = {{"protocol", label},
+                                {"seeds", a.seeds},
+                                {"reached", reached},
+                                {"median_trials", median(trials)},
+                                {"median_cpu_seconds", median(seconds)},
+                                {"mean_cpu_seconds", sum / static_cast<double>(seconds.size())},
+                                {"max_cpu_seconds", *std::max_element(seconds.begin(), seconds.end())},
+                                {"per_seed", per_seed}};
+    rows.push_back(row);
+    if (!a.json)
+      std::cout << fmt::format("{:>14} reached {}/{}; median {:.0f} trials, {:.3f} s; mean {:.3f} s; max {:.3f} s\n", label,
+                               reached, a.seeds, median(trials), median(seconds), row["mean_cpu_seconds"].get<double>(),
+                               row["max_cpu_seconds"].get<double>());
+  }
+  if (a.json)
+    cli::print_json({{"benchmark", "saturation"}, {"n", a.n}, {"gamma", a.gamma}, {"classes", classes},
+                     {"states", states}, {"threads", 1}, {"first_seed", a.first_seed}, {"rows", rows}});
+}
+
+}  // namespace
+
+void setup_bench_saturation(CLI::App& bench) {
+  CLI::App* s = bench.add_subcommand("saturation", "time to a complete catalog on one core, over seeds");
+  auto a = std::make_shared<SaturationArgs>();
+  s->add_option("--n", a->n, "number of disks")->default_val(6);
+  s->add_option("--gamma", a->gamma, "strain")->default_val(0.0);
+  s->add_option("--protocols", a->protocols, "comma-separated protocols, each NAME or NAME:MINIMIZER")->default_val("fast-adaptive");
+  s->add_option("--seeds", a->seeds, "number of seeds (first-seed, first-seed + 1, ...)")->default_val(12);
+  s->add_option("--first-seed", a->first_seed, "first seed")->default_val(1);
+  s->add_option("--classes", a->classes, "target eigenvalue classes N_s (default: the published count)");
+  s->add_option("--states", a->states, "target states N_s^p (default: the published count)");
+  s->add_option("--max-trials", a->max_trials, "give a seed up after this many trials")->default_val(200000);
+  s->add_flag("--json", a->json, "print JSON on stdout");
+  s->callback([a] { run_saturation(*a); });
+}
+
+}  // namespace msfam
