@@ -9,6 +9,9 @@
 // they took; per protocol: median, mean and largest of those over the seeds. The time
 // is the catalog's making only (no HDF5 file, no finalize), i.e. what
 // `enumerate --trials T --threads 1` spends in its trials for the T reported.
+// --threads K runs K seeds at once, each on one thread with its own CPU clock; the
+// trials do not depend on K, the times may (two busy hardware threads can share a core),
+// so the default is 1.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -35,6 +38,7 @@ struct SaturationArgs {
   int classes = 0;  ///< 0: the published count for (n, gamma)
   int states = 0;
   std::int64_t max_trials = 200000;
+  int threads = 1;
   bool json = false;
 };
 
@@ -104,18 +108,23 @@ void run_saturation(const SaturationArgs& a) {
     }
   }
   if (protocols.empty()) throw UsageError("--protocols is empty");
+  const int threads = cli::resolve_threads(a.threads);
   const sim::Potential pot(sim::Disks::bidisperse(a.n));
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
-    std::cout << fmt::format("target: {} classes, {} states (N = {}, gamma = {}); one core\n", classes, states, a.n, a.gamma)
+    std::cout << fmt::format("target: {} classes, {} states (N = {}, gamma = {}); each seed on one thread\n", classes, states, a.n, a.gamma)
               << fmt::format("{:>14} {:>6} {:>8} {:>9} {:>10}\n", "protocol", "seed", "trials", "found", "cpu-s");
+  cli::note("bench saturation", fmt::format("{} seeds × {} protocols on {} threads", a.seeds, protocols.size(), threads));
   for (const auto& [label, proto] : protocols) {
+    std::vector<SeedRun> runs(static_cast<std::size_t>(a.seeds));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int k = 0; k < a.seeds; ++k)
+      runs[static_cast<std::size_t>(k)] = run_seed(pot, a.gamma, proto, a.first_seed + static_cast<std::uint64_t>(k),
+                                                   classes, states, a.max_trials);
     std::vector<double> seconds, trials;
     nlohmann::json per_seed = nlohmann::json::array();
     int reached = 0;
-    for (int k = 0; k < a.seeds; ++k) {
-      const SeedRun r = run_seed(pot, a.gamma, proto, a.first_seed + static_cast<std::uint64_t>(k), classes, states, a.max_trials);
-      cli::note("bench saturation", fmt::format("{} seed {}: {} trials, {:.3f} s", label, r.seed, r.trials, r.cpu_seconds));
+    for (const SeedRun& r : runs) {
       reached += r.reached ? 1 : 0;
       // A seed that did not get there within --max-trials counts with its budget: the
       // median and mean are then lower bounds, and the output says so (reached < seeds).
@@ -145,7 +154,7 @@ void run_saturation(const SaturationArgs& a) {
   }
   if (a.json)
     cli::print_json({{"benchmark", "saturation"}, {"n", a.n}, {"gamma", a.gamma}, {"classes", classes},
-                     {"states", states}, {"threads", 1}, {"first_seed", a.first_seed}, {"rows", rows}});
+                     {"states", states}, {"threads", threads}, {"first_seed", a.first_seed}, {"rows", rows}});
 }
 
 }  // namespace
@@ -161,6 +170,7 @@ void setup_bench_saturation(CLI::App& bench) {
   s->add_option("--classes", a->classes, "target eigenvalue classes N_s (default: the published count)");
   s->add_option("--states", a->states, "target states N_s^p (default: the published count)");
   s->add_option("--max-trials", a->max_trials, "give a seed up after this many trials")->default_val(200000);
+  s->add_option("--threads", a->threads, "seeds run at once, one per thread (0 = all cores; times are per thread, default 1 = a quiet core)")->default_val(1);
   s->add_flag("--json", a->json, "print JSON on stdout");
   s->callback([a] { run_saturation(*a); });
 }
