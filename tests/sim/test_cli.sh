@@ -63,4 +63,12 @@ d = json.load(open(sys.argv[1]))
 rows = d["rows"][0]["per_seed"]
 assert len(rows) == 2 and all(r["reached"] and (r["classes"], r["states"]) == (3, 6) for r in rows), rows
 for r in rows: print(r["seed"], r["trials"])' "$dir/sat.json" || { echo "FAIL: saturation JSON"; fail=1; })
+# Seeds run in parallel with --threads 2 take the same trials.
+"$msfam" bench saturation --n 4 --seeds 2 --first-seed 5 --protocols fast-adaptive --threads 2 --json >"$dir/sat2.json" 2>/dev/null
+if /usr/bin/python3 -c '
+import json, sys
+a, b = (json.load(open(f))["rows"][0]["per_seed"] for f in sys.argv[1:3])
+sys.exit(0 if [(r["seed"], r["trials"]) for r in a] == [(r["seed"], r["trials"]) for r in b] else 1)' "$dir/sat.json" "$dir/sat2.json"
+then echo "ok   saturation: same trials with --threads 2"
+else echo "FAIL saturation: --threads 2 changed the trials"; fail=1; fi
 exit $fail
