@@ -48,6 +48,7 @@ std::string MinimizeOptions::validate() const {
   if (!(force_floor >= 0)) return "force_floor must be >= 0";
   if (!(energy_change_per_particle >= 0)) return "energy_change_per_particle must be >= 0";
   if (!(max_step > 0)) return "max_step must be > 0";
+  if (!(lm_rejection_damping >= 0)) return "lm_rejection_damping must be >= 0";
   return {};
 }
 
@@ -571,6 +572,7 @@ MinimizeSummary lm_loop(Objective& f, Vec& x, const MinimizeOptions& opt, Model&
   double mu = 1e-8 * std::max(A.max_diagonal(), 1e-12), nu = 2.0;
   double e_prev = std::numeric_limits<double>::infinity();
   int failures = 0;
+  bool rejected_before = false;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
     if (converged(f, g, e, e_prev, opt, s, scale_at_x)) return s;
     // Cholesky of H + μI; if H + μI is not positive definite, raise μ (the step is then
@@ -612,6 +614,11 @@ MinimizeSummary lm_loop(Objective& f, Vec& x, const MinimizeOptions& opt, Model&
       nu = 2.0;
       failures = 0;
     } else {
+      // The first rejection of the minimization: jump to a damping that changes the
+      // step (MinimizeOptions::lm_rejection_damping), then double as usual.
+      if (!rejected_before && opt.lm_rejection_damping > 0)
+        mu = std::max(mu, opt.lm_rejection_damping * std::max(A.max_diagonal(), 1e-12));
+      rejected_before = true;
       mu *= nu;
       nu *= 2.0;
       if (++failures > 60) {

@@ -109,6 +109,17 @@ struct MinimizeOptions {
   /// packing) it converges only linearly, so the fast protocols use it (their jammed
   /// states are within ~1e-3 of φ_J) and the default stays the full Hessian.
   bool gauss_newton = false;
+  /// LM damping after the first rejected step of a minimization: μ is raised to at least
+  /// this fraction of the largest diagonal entry of the model matrix (then doubled with a
+  /// doubling factor, as after any rejection); 0 = plain doubling. The first step (μ =
+  /// 1e-8 of that diagonal) is a Gauss–Newton step, exact enough for 88% of the fast
+  /// protocol's unjammed steps (2 evaluations). When it is rejected the model is poor at
+  /// that scale (a rearrangement); doubling from 1e-8 changes the step only once μ
+  /// reaches the small eigenvalues of the model, so 6–7 rejections in a row were typical:
+  /// 20% of all evaluations of a `fast-adaptive` trial. 1e-2 is about where they ended up;
+  /// it saves 15% of the evaluations at N = 6, and 1.1% of the trials end in another
+  /// class (bench/RESULTS.md).
+  double lm_rejection_damping = 1e-2;
   /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
   std::function<void(int, double)> observer;
   /// Empty when valid, else a one-line reason.

@@ -396,14 +396,18 @@ TEST(FailureModes, IncompleteSolvedNetworkFallsBackToBisectionIntoTheWindow) {
   // state misses a load-bearing disk even after the re-solves, so no compression of the
   // solved jamming point lands in the window and the trial was lost (7 of 300 trials).
   // Bisecting φ down to the window from the unjammed state recovers it as a genuine MS
-  // packing just above its exact jamming point.
+  // packing just above its exact jamming point. (The trial was found with the LM damping
+  // of the binaries before MinimizeOptions::lm_rejection_damping, which takes it along
+  // another path; that damping is kept here.)
   const Potential pot(Disks::bidisperse(32));
-  ProtocolOptions opt = ProtocolOptions::named("fast-adaptive");
+  ProtocolOptions with_fallback = ProtocolOptions::named("fast-adaptive");
+  with_fallback.minimize.lm_rejection_damping = 0;
+  ProtocolOptions opt = with_fallback;
   opt.fast_window_fallback = false;
   const Packing lost = run_trial(pot, 0.0, opt, 1, 16);
   EXPECT_FALSE(lost.mechanically_stable);
   EXPECT_EQ(lost.failure, "could not place the packing in the target window");
-  const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast-adaptive"), 1, 16);
+  const Packing p = run_trial(pot, 0.0, with_fallback, 1, 16);
   ASSERT_TRUE(p.mechanically_stable) << p.failure;
   EXPECT_GT(p.energy_per_particle, 1e-16);
   EXPECT_LT(p.energy_per_particle, 2e-16);

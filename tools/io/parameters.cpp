@@ -19,6 +19,7 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"force_floor", p.minimize.force_floor},
           {"max_step", p.minimize.max_step},
           {"lm_gauss_newton", p.minimize.gauss_newton},
+          {"lm_rejection_damping", p.minimize.lm_rejection_damping},
           {"max_iterations", p.minimize.max_iterations}};
 }
 
