@@ -19,7 +19,7 @@
 //      Δφ = 2e-2 from φ0 = 0.5 never reach 5 of the 26 classes at γ = 0.23 in 3e4
 //      trials (the reference protocol finds them in 2e3); 5e-3 finds those 26 but
 //      misses 3 of 29 at γ = 0.5; 1e-3 finds 29 at γ = 0.5 like the reference
-//      protocol. "fast" uses 1e-3 (≈645 Gauss–Newton evaluations per trial at N = 6);
+//      protocol. "fast" uses 1e-3 (≈610 Gauss–Newton evaluations per trial at N = 6);
 //      "fast-coarse" a fixed 5e-3 (complete at γ = 0 and 0.23 only).
 //  "fast-adaptive" — "fast" with a step schedule from a random start: the step need
 //      only be fine once the packing is close to rigid. Counting the touching pairs m
@@ -29,7 +29,7 @@
 //      so at N = 6 it doubles for every touching pair fewer than 10: 1e-3 at m ≥ 10,
 //      2e-3 at 9, 4e-3 at 8, 8e-3 below. Over 300 N = 6 trials, states with m ≤ 7 were
 //      at least 0.03 below their φ_J in 99% of the steps (median 0.15), m = 10 within
-//      0.0003 in 1%. It costs 263 evaluations per trial against 645 and reaches the
+//      0.0003 in 1%. It costs 222 evaluations per trial against 610 and reaches the
 //      N = 6, γ = 0 classes with the same frequencies as "fast"; but at γ = 1/2 three
 //      narrow-basin states become 2–5× rarer (the big early steps, not the last ones,
 //      decide: starting the doubling two pairs later still halves one of them), so a
