@@ -1,6 +1,8 @@
 // Minimizers: monotone energy, honest stop reasons, convergence on both sides of jamming.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "sim/jamming.hpp"
 #include "sim/packing_objective.hpp"
 #include "sim/rng.hpp"
@@ -172,3 +174,36 @@ TEST(Minimizers, NewtonConvergesWhereCGNeedsManyMoreEvaluations) {
 }
 
 }  // namespace
+
+TEST(Minimizers, RejectionDampingEndsTheRunOfRejectedFirstSteps) {
+  // Relaxing random N = 6 starts at φ = 0.5 (the first minimization of every trial) is a
+  // rearrangement: for about one start in ten the first Gauss–Newton step is rejected. With plain doubling
+  // from μ = 1e-8 of the diagonal it took 6–7 rejections in a row; jumping to
+  // lm_rejection_damping = 1e-2 of it after the first (MinimizeOptions) cuts the
+  // rejected steps by more than half, and the relaxations still reach zero energy.
+  const Potential pot(Disks::bidisperse(6));
+  const Cell cell{pot.disks().side_for_phi(0.5), 0.0};
+  auto rejected_steps = [&](double damping) {
+    int rejected = 0, relaxations_with_rejections = 0;
+    for (std::uint64_t t = 0; t < 100; ++t) {
+      Stream rng(7, t);
+      Vec x = random_positions(6, cell, rng);
+      PackingObjective f(pot, cell);
+      MinimizeOptions opt = ProtocolOptions::named("fast-adaptive").minimize;
+      opt.lm_rejection_damping = damping;
+      int accepted = 0;
+      opt.observer = [&](int, double) { ++accepted; };
+      const MinimizeSummary s = minimize(MinimizerKind::LM, f, x, opt);
+      EXPECT_EQ(s.reason, StopReason::ZeroEnergy) << "start " << t << ": " << s.brief();
+      // Every LM iteration evaluates one trial step (the first evaluation is the start).
+      const int r = s.evaluations - 1 - accepted;
+      rejected += r;
+      relaxations_with_rejections += r > 0 ? 1 : 0;
+    }
+    EXPECT_GT(relaxations_with_rejections, 5);  // the case exists in this sample
+    return rejected;
+  };
+  const int plain = rejected_steps(0.0), jump = rejected_steps(1e-2);
+  std::printf("rejected steps over 100 relaxations: %d with plain doubling, %d with the jump\n", plain, jump);
+  EXPECT_LT(2 * jump, plain) << "rejected steps: plain doubling " << plain << ", with the jump " << jump;
+}
