@@ -5,8 +5,9 @@
 // after another (run_trial, then Catalog::add, exactly as enumerate does) until the
 // catalog holds the target numbers of eigenvalue classes and states — by default the
 // published counts (SPEC §4: N = 4 → 3/6, N = 6 → 20/68 at integer strain) — or
-// --max-trials is reached. Reported per seed: the trials it took and the thread CPU time
-// they took; per protocol: median, mean and largest of those over the seeds. The time
+// --max-trials is reached. Reported per seed: the trials it took, their energy/gradient
+// evaluations (deterministic, so comparable across the VM's speed swings) and the thread
+// CPU time they took; per protocol: median, mean and largest of those over the seeds. The time
 // is the catalog's making only (no HDF5 file, no finalize), i.e. what
 // `enumerate --trials T --threads 1` spends in its trials for the T reported.
 // --threads K runs K seeds at once, each on one thread with its own CPU clock; the
@@ -57,6 +58,7 @@ struct SeedRun {
   bool reached = false;
   std::int64_t trials = 0;  ///< trials run (the last one completed the catalog if reached)
   int classes = 0, states = 0;
+  std::int64_t evaluations = 0;  ///< energy/gradient evaluations of those trials
   double cpu_seconds = 0;
 };
 
@@ -70,6 +72,7 @@ SeedRun run_seed(const sim::Potential& pot, double gamma, const sim::ProtocolOpt
   const double c0 = cli::thread_cpu_seconds();
   while (r.trials < max_trials && !r.reached) {
     sim::Packing p = sim::run_trial(pot, gamma, proto, seed, r.trials);
+    r.evaluations += p.evaluations;
     if (p.mechanically_stable) catalog.add(std::move(p), r.trials);
     ++r.trials;
     r.reached = catalog.distinct() >= classes && catalog.distinct_polarized() >= states;
@@ -115,7 +118,7 @@ void run_saturation(const SaturationArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
     std::cout << fmt::format("target: {} classes, {} states (N = {}, gamma = {}); each seed on one thread\n", classes, states, a.n, a.gamma)
-              << fmt::format("{:>14} {:>6} {:>8} {:>9} {:>10}\n", "protocol", "seed", "trials", "found", "cpu-s");
+              << fmt::format("{:>14} {:>6} {:>8} {:>9} {:>12} {:>10}\n", "protocol", "seed", "trials", "found", "evaluations", "cpu-s");
   cli::note("bench saturation", fmt::format("{} seeds × {} protocols on {} threads", a.seeds, protocols.size(), threads));
   for (const auto& [label, proto] : protocols) {
     std::vector<SeedRun> runs(static_cast<std::size_t>(a.seeds));
@@ -123,7 +126,7 @@ void run_saturation(const SaturationArgs& a) {
     for (int k = 0; k < a.seeds; ++k)
       runs[static_cast<std::size_t>(k)] = run_seed(pot, a.gamma, proto, a.first_seed + static_cast<std::uint64_t>(k),
                                                    classes, states, a.max_trials);
-    std::vector<double> seconds, trials;
+    std::vector<double> seconds, trials, evaluations;
     nlohmann::json per_seed = nlohmann::json::array();
     int reached = 0;
     for (const SeedRun& r : runs) {
@@ -132,11 +135,13 @@ void run_saturation(const SaturationArgs& a) {
       // median and mean are then lower bounds, and the output says so (reached < seeds).
       seconds.push_back(r.cpu_seconds);
       trials.push_back(static_cast<double>(r.trials));
+      evaluations.push_back(static_cast<double>(r.evaluations));
       per_seed.push_back({{"seed", r.seed}, {"reached", r.reached}, {"trials", r.trials},
-                          {"classes", r.classes}, {"states", r.states}, {"cpu_seconds", r.cpu_seconds}});
+                          {"classes", r.classes}, {"states", r.states}, {"evaluations", r.evaluations},
+                          {"cpu_seconds", r.cpu_seconds}});
       if (!a.json)
-        std::cout << fmt::format("{:>14} {:>6} {:>8} {:>4}/{:<4} {:>10.3f}{}\n", label, r.seed, r.trials, r.classes,
-                                 r.states, r.cpu_seconds, r.reached ? "" : "  (not reached)");
+        std::cout << fmt::format("{:>14} {:>6} {:>8} {:>4}/{:<4} {:>12} {:>10.3f}{}\n", label, r.seed, r.trials, r.classes,
+                                 r.states, r.evaluations, r.cpu_seconds, r.reached ? "" : "  (not reached)");
     }
     double sum = 0;
     for (double s : seconds) sum += s;
@@ -144,15 +149,16 @@ void run_saturation(const SaturationArgs& a) {
                                 {"seeds", a.seeds},
                                 {"reached", reached},
                                 {"median_trials", median(trials)},
+                                {"median_evaluations", median(evaluations)},
                                 {"median_cpu_seconds", median(seconds)},
                                 {"mean_cpu_seconds", sum / static_cast<double>(seconds.size())},
                                 {"max_cpu_seconds", *std::max_element(seconds.begin(), seconds.end())},
                                 {"per_seed", per_seed}};
     rows.push_back(row);
     if (!a.json)
-      std::cout << fmt::format("{:>14} reached {}/{}; median {:.0f} trials, {:.3f} s; mean {:.3f} s; max {:.3f} s\n", label,
-                               reached, a.seeds, median(trials), median(seconds), row["mean_cpu_seconds"].get<double>(),
-                               row["max_cpu_seconds"].get<double>());
+      std::cout << fmt::format("{:>14} reached {}/{}; median {:.0f} trials, {:.0f} evaluations, {:.3f} s; mean {:.3f} s; max {:.3f} s\n",
+                               label, reached, a.seeds, median(trials), median(evaluations), median(seconds),
+                               row["mean_cpu_seconds"].get<double>(), row["max_cpu_seconds"].get<double>());
   }
   if (a.json)
     cli::print_json({{"benchmark", "saturation"}, {"n", a.n}, {"gamma", a.gamma}, {"classes", classes},

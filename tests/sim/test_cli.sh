@@ -44,16 +44,17 @@ done
 
 # bench saturation stops at the first trial that completes the published N = 4 catalog
 # (3 classes, 6 states): enumerate with the same seed has 3/6 after that many trials
-# and fewer after one trial less.
+# and fewer after one trial less, and its /trials/evaluations sum to the bench's count.
 "$msfam" bench saturation --n 4 --seeds 2 --first-seed 5 --protocols fast-adaptive --json >"$dir/sat.json" 2>/dev/null || { echo "FAIL bench saturation run"; fail=1; }
-while read -r seed trials; do
+while read -r seed trials evaluations; do
   "$msfam" enumerate --n 4 --trials "$trials" --seed "$seed" --protocol fast-adaptive --threads 1 -o "$dir/s.h5" --json >"$dir/s.json" 2>/dev/null
   "$msfam" enumerate --n 4 --trials $((trials - 1)) --seed "$seed" --protocol fast-adaptive --threads 1 -o "$dir/s1.h5" --json >"$dir/s1.json" 2>/dev/null
-  if /usr/bin/python3 - "$dir/s.json" "$dir/s1.json" <<'PY'
-import json, sys
+  if /usr/bin/python3 - "$dir/s.json" "$dir/s1.json" "$dir/s.h5" "$evaluations" <<'PY'
+import json, sys, h5py
 full, short = (json.load(open(f)) for f in sys.argv[1:3])
+evaluations = int(h5py.File(sys.argv[3])["trials/evaluations"][()].sum())
 sys.exit(0 if (full["distinct"], full["distinct_polarized"]) == (3, 6) and
-         (short["distinct"], short["distinct_polarized"]) != (3, 6) else 1)
+         (short["distinct"], short["distinct_polarized"]) != (3, 6) and evaluations == int(sys.argv[4]) else 1)
 PY
   then echo "ok   saturation seed $seed: 3/6 first complete after $trials trials"
   else echo "FAIL saturation seed $seed: enumerate disagrees with $trials trials"; fail=1; fi
@@ -62,7 +63,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 rows = d["rows"][0]["per_seed"]
 assert len(rows) == 2 and all(r["reached"] and (r["classes"], r["states"]) == (3, 6) for r in rows), rows
-for r in rows: print(r["seed"], r["trials"])' "$dir/sat.json" || { echo "FAIL: saturation JSON"; fail=1; })
+for r in rows: print(r["seed"], r["trials"], r["evaluations"])' "$dir/sat.json" || { echo "FAIL: saturation JSON"; fail=1; })
 # Seeds run in parallel with --threads 2 take the same trials.
 "$msfam" bench saturation --n 4 --seeds 2 --first-seed 5 --protocols fast-adaptive --threads 2 --json >"$dir/sat2.json" 2>/dev/null
 if /usr/bin/python3 -c '
