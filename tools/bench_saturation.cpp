@@ -17,7 +17,6 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +27,10 @@
 #include "sim/packing.hpp"
 
 namespace msfam {
+/// "NAME" or "NAME:MINIMIZER" items of a comma-separated list, labelled as given
+/// (tools/cmd_bench.cpp); UsageError for an unknown one.
+std::vector<std::pair<std::string, sim::ProtocolOptions>> bench_protocols(const std::string& list);
+
 namespace {
 
 using cli::UsageError;
@@ -102,16 +105,7 @@ void run_saturation(const SaturationArgs& a) {
     if (classes == 0) classes = published->first;
     if (states == 0) states = published->second;
   }
-  std::vector<std::pair<std::string, sim::ProtocolOptions>> protocols;
-  std::stringstream ss(a.protocols);
-  for (std::string p; std::getline(ss, p, ',');) {
-    if (p.empty()) continue;
-    try {
-      protocols.emplace_back(p, sim::ProtocolOptions::from_spec(p));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
-  }
+  const auto protocols = bench_protocols(a.protocols);
   if (protocols.empty()) throw UsageError("--protocols is empty");
   const int threads = cli::resolve_threads(a.threads);
   const sim::Potential pot(sim::Disks::bidisperse(a.n));

@@ -13,9 +13,34 @@
 namespace msfam {
 void setup_bench_accuracy(CLI::App& bench);    // `bench accuracy`, tools/bench_accuracy.cpp
 void setup_bench_saturation(CLI::App& bench);  // `bench saturation`, tools/bench_saturation.cpp
-namespace {
 
+namespace {
 using cli::UsageError;
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+/// "NAME" or "NAME:MINIMIZER" (e.g. reference:gn) items of a comma-separated list, labelled
+/// as given; UsageError for an unknown one. Shared with `bench saturation`.
+std::vector<std::pair<std::string, sim::ProtocolOptions>> bench_protocols(const std::string& list) {
+  std::vector<std::pair<std::string, sim::ProtocolOptions>> protocols;
+  for (const auto& p : split(list)) {
+    try {
+      protocols.emplace_back(p, sim::ProtocolOptions::from_spec(p));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return protocols;
+}
+
+namespace {
 
 struct BenchArgs {
   std::string sizes = "6,10,16,32";
@@ -26,14 +51,6 @@ struct BenchArgs {
   double gamma = 0;
   bool json = false;
 };
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 void run_bench(const BenchArgs& a) {
   if (a.max_trials < 1) throw UsageError("--trials must be >= 1");
@@ -49,15 +66,7 @@ void run_bench(const BenchArgs& a) {
     if (n < 2 || n % 2) throw UsageError("--n: sizes must be even and >= 2, got " + s);
     sizes.push_back(n);
   }
-  // "NAME" or "NAME:MINIMIZER" (e.g. reference:gn), labelled as given.
-  std::vector<std::pair<std::string, sim::ProtocolOptions>> protocols;
-  for (const auto& p : split(a.protocols)) {
-    try {
-      protocols.emplace_back(p, sim::ProtocolOptions::from_spec(p));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
-  }
+  const auto protocols = bench_protocols(a.protocols);
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
     std::cout << fmt::format("{:>4} {:>14} {:>7} {:>10} {:>12} {:>11} {:>12} {:>12} {:>10}\n", "N",
