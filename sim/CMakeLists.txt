@@ -11,6 +11,7 @@ add_library(msfam_sim
   symmetry.cpp
   catalog.cpp
   enumerate.cpp
+  explore.cpp
   richness.cpp
   shear.cpp
   transitions.cpp

@@ -32,12 +32,18 @@
 //    the jamming point, ascending, the two translation modes first) — whether it is MS
 //    at all hangs on that threshold (SPEC §10.3).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "sim/packing.hpp"
 #include "sim/symmetry.hpp"
 
 namespace msfam::sim {
+
+/// first_trial of a state no trial has reached (found by exploration, sim/explore.hpp):
+/// sorts after every trial, and add(p, kNoTrial, 0) leaves an existing state unchanged.
+/// Files store it as −1.
+inline constexpr std::int64_t kNoTrial = std::numeric_limits<std::int64_t>::max();
 
 struct CatalogOptions {
   double phi_tolerance = 1e-10;         ///< |Δφ_J| for the same class

@@ -1,5 +1,7 @@
 // msfam enumerate — distinct MS packings at one strain from random starts.
 // msfam merge     — combine trial slices of one run into the file the whole run gives.
+// msfam explore   — kick every known packing of a catalog and re-jam, until nothing new
+//                   turns up (sim/explore.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -247,6 +249,8 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
   const nlohmann::json base = strip(runs.front().parameters);
   std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
   for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (runs[k].stage == "explore")
+      throw UsageError(inputs[k] + " was written by explore: merge the trial slices first, then explore the merged catalog");
     if (strip(runs[k].parameters) != base)
       throw UsageError(inputs[k] + " was made with other parameters than " + inputs[0]);
     ranges.emplace_back(runs[k].parameters.value("trial_begin", 0), runs[k].parameters.value("trial_end", 0));
@@ -280,10 +284,115 @@ void setup_merge(CLI::App& app) {
   app.callback([=] { run_merge(*inputs, *output, *json); });
 }
 
+struct ExploreArgs {
+  std::string catalog;
+  std::string output;
+  std::string protocol;  // empty: the catalog's
+  sim::ExploreOptions explore;
+  int threads = 0;
+  bool no_images = false;
+  bool json = false;
+};
+
+void print_rounds(const sim::ExploreResult& x) {
+  std::cout << fmt::format("exploration: {} classes / {} states before; {}\n", x.classes_before, x.states_before,
+                           x.closed ? "closed (the last rounds' kicks found nothing new)" : "NOT closed (stopped at --max-rounds)");
+  std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>8}\n", "round", "kicks", "new states",
+                           "new classes", "new images", "classes", "states", "seconds");
+  for (const auto& r : x.rounds)
+    std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>8.1f}\n", r.round, r.kicks, r.new_states,
+                             r.new_classes, r.new_images, r.classes, r.states, r.seconds);
+  std::cout << "\n";
+}
+
+void run_explore(const ExploreArgs& a) {
+  if (const std::string why = a.explore.validate(); !why.empty()) throw UsageError(why);
+  cli::check_output_path(a.output);
+  io::CatalogRun run;
+  try {
+    run = io::read_catalog(a.catalog);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("cannot read catalog: ") + e.what());
+  }
+  if (run.result.catalog.distinct_polarized() == 0) throw UsageError("catalog has no states");
+  const std::string protocol_spec = a.protocol.empty() ? run.protocol : a.protocol;
+  sim::ProtocolOptions protocol;
+  try {
+    protocol = sim::ProtocolOptions::from_spec(protocol_spec);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  sim::ExploreOptions opt = a.explore;
+  opt.images = !a.no_images;
+  opt.threads = cli::resolve_threads(a.threads);
+  opt.on_round = [](const sim::ExploreRound& r) {
+    cli::note("explore", fmt::format("round {}: {} kicks, {} new states ({} images), {} new classes -> {} / {}, {:.1f} s",
+                                     r.round, r.kicks, r.new_states, r.new_images, r.new_classes, r.classes, r.states, r.seconds));
+  };
+  sim::AnalysisOptions analysis;
+  analysis.ms_threshold = run.parameters.value("ms_threshold", analysis.ms_threshold);
+  const sim::Potential pot(sim::Disks{run.result.catalog.states().front().packing.diameter}, sim::PairLaw{run.alpha});
+  sim::ExploreResult prior = run.exploration.value_or(sim::ExploreResult{});
+  run.exploration = sim::explore(run.result, pot, protocol, analysis, opt, std::move(prior));
+  run.parameters["explore"] = {{"catalog", a.catalog},
+                               {"protocol", protocol_spec},
+                               {"kicks", opt.kicks},
+                               {"decompress", opt.decompress},
+                               {"amplitude", opt.amplitude},
+                               {"quiet_rounds", opt.quiet_rounds},
+                               {"max_rounds", opt.max_rounds},
+                               {"images", opt.images},
+                               {"seed", opt.seed},
+                               {"protocol_parameters", io::protocol_parameters(protocol)}};
+  io::write_catalog(a.output, "explore", run);
+  const sim::ExploreResult& x = *run.exploration;
+  if (a.json) {
+    nlohmann::json j = summary(run, x.seconds);
+    nlohmann::json rounds = nlohmann::json::array();
+    for (const auto& r : x.rounds)
+      rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"new_states", r.new_states},
+                        {"new_classes", r.new_classes}, {"new_images", r.new_images}, {"states", r.states},
+                        {"classes", r.classes}, {"seconds", r.seconds}});
+    std::int64_t by[3] = {0, 0, 0};
+    for (const sim::FoundBy f : x.found_by) ++by[static_cast<int>(f)];
+    j["explore"] = {{"closed", x.closed},
+                    {"states_before", x.states_before},
+                    {"classes_before", x.classes_before},
+                    {"states_found_by_trials", by[0]},
+                    {"states_found_by_kicks", by[1]},
+                    {"states_found_as_images", by[2]},
+                    {"seed", opt.seed},
+                    {"rounds", rounds}};
+    cli::print_json(j);
+  } else {
+    print_rounds(x);
+    print_table(run, x.seconds);
+  }
+}
+
+void setup_explore(CLI::App& app) {
+  auto a = std::make_shared<ExploreArgs>();
+  app.add_option("--catalog", a->catalog, "catalog to explore (enumerate, merge or an earlier explore)")->required();
+  app.add_option("-o,--output", a->output, "explored catalog (HDF5)")->required();
+  app.add_option("--protocol", a->protocol, "re-jam protocol NAME[:MINIMIZER] (default: the catalog's)");
+  app.add_option("--kicks", a->explore.kicks, "kicks per class (per state with --no-images) and round")->default_val(50);
+  app.add_option("--decompress", a->explore.decompress, "start each re-jam at phi_J - this")->default_val(0.1);
+  app.add_option("--amplitude", a->explore.amplitude, "largest random displacement per disk (small diameters)")->default_val(0.5);
+  app.add_option("--quiet-rounds", a->explore.quiet_rounds, "stop after this many rounds in a row whose kicks found nothing new")->default_val(5);
+  app.add_option("--max-rounds", a->explore.max_rounds, "cap on the rounds (the file says whether it closed)")->default_val(50);
+  app.add_flag("--no-images", a->no_images, "do not add the lattice-symmetry images of the states");
+  app.add_option("--seed", a->explore.seed, "random seed of the kicks")->default_val(1);
+  cli::add_threads_option(app, a->threads);
+  app.add_flag("--json", a->json, "print a JSON summary on stdout");
+  app.callback([a] { run_explore(*a); });
+}
+
 const bool registered_enumerate = cli::register_command(
     {"enumerate", "enumerate distinct MS packings at one strain", setup_enumerate});
 const bool registered_merge = cli::register_command(
     {"merge", "merge catalog slices of one enumeration run", setup_merge});
+const bool registered_explore = cli::register_command(
+    {"explore", "kick and re-jam every known packing until no new one turns up", setup_explore});
 
 }  // namespace
 }  // namespace msfam

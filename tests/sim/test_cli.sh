@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Command-line behaviour of `msfam enumerate`/`merge` (and `families`' input checks): usage errors exit 2 with one line
+# Command-line behaviour of `msfam enumerate`/`merge`/`explore` (and `families`' input checks): usage errors exit 2 with one line
 # on stderr and leave no output file; a killed run leaves no half-written file.
 set -u
 msfam="$1"
@@ -41,6 +41,34 @@ for key in n gamma trials ms_packings distinct distinct_polarized seconds protoc
   grep -q "\"$key\"" "$dir/json" || { echo "FAIL: JSON lacks $key"; fail=1; }
 done
 [ -f "$dir/good.h5" ] || { echo "FAIL: no output file"; fail=1; }
+
+# explore: a 300-trial N = 6 catalog (18 / 55) is completed to the published 20 / 68;
+# the file is a catalog (stage explore) that explore continues (round numbers go on)
+# and merge refuses; bad options are usage errors.
+expect_usage_error "explore missing"  explore --catalog "$dir/missing.h5" -o "$dir/e.h5"
+expect_usage_error "explore kicks"    explore --catalog "$dir/good.h5" --kicks 0 -o "$dir/e.h5"
+expect_usage_error "explore protocol" explore --catalog "$dir/good.h5" --protocol magic -o "$dir/e.h5"
+if ls "$dir"/e.h5* >/dev/null 2>&1; then echo "FAIL: explore usage errors left files"; fail=1; fi
+"$msfam" enumerate --n 6 --trials 300 --threads 2 -o "$dir/c6.h5" >/dev/null 2>&1
+"$msfam" explore --catalog "$dir/c6.h5" --threads 2 -o "$dir/e6.h5" --json >"$dir/e6.json" 2>/dev/null || { echo "FAIL explore run"; fail=1; }
+"$msfam" explore --catalog "$dir/e6.h5" --threads 2 --max-rounds 1 -o "$dir/e6b.h5" --json >"$dir/e6b.json" 2>/dev/null || { echo "FAIL explore continued"; fail=1; }
+if /usr/bin/python3 - "$dir/e6.json" "$dir/e6b.json" "$dir/e6b.h5" <<'PY'
+import json, sys, h5py
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+f = h5py.File(sys.argv[3])
+ok = ((a["distinct"], a["distinct_polarized"]) == (20, 68) and a["explore"]["closed"]
+      and (a["explore"]["classes_before"], a["explore"]["states_before"]) == (18, 55)
+      and a["trials"] == 300 and a["ms_packings"] == 300
+      and (b["distinct"], b["distinct_polarized"]) == (20, 68)
+      and [r["round"] for r in b["explore"]["rounds"]] == [r["round"] for r in a["explore"]["rounds"]] + [len(a["explore"]["rounds"])]
+      and f.attrs["stage"] == "explore" and int(f["packings/count"][()].sum()) == 300
+      and all((f["packings/count"][()] > 0) == (f["packings/found_by"][()] == 0))
+      and all((f["packings/first_trial"][()] == -1) == (f["packings/found_by"][()] != 0)))
+sys.exit(0 if ok else 1)
+PY
+then echo "ok   explore: 18/55 -> 20/68, continued, counts are the trials'"
+else echo "FAIL explore: summary or file wrong"; cat "$dir/e6.json"; fail=1; fi
+expect_usage_error "merge explored"   merge "$dir/e6.h5" -o "$dir/m.h5"
 
 # bench saturation stops at the first trial that completes the published N = 4 catalog
 # (3 classes, 6 states): enumerate with the same seed has 3/6 after that many trials

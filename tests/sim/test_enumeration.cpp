@@ -1,7 +1,8 @@
 // Enumeration: published counts, determinism, slices, and an independent check of every
-// stored packing (issue 2).
+// stored packing (issue 2); exploration of a catalog (kicks and symmetry images).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/enumerate.hpp"
+#include "sim/explore.hpp"
 #include "sim/jamming_point.hpp"
 
 using namespace msfam::sim;
@@ -187,6 +189,93 @@ TEST(Enumeration, SamePackingFromDifferentSeedsHasTheSameJammingPoint) {
         ++matched;
       }
   EXPECT_GE(matched, 50);
+}
+
+// --- Exploration (sim/explore.hpp) -----------------------------------------------------
+
+// 300 trials at N = 6 find 18 classes / 55 states; kicks and symmetry images must bring
+// the catalog to the published 20 / 68 (the golden classes, φ_J to 1e-12) without
+// touching what the trials found.
+TEST(Explore, CompletesAShortSixDiskRunWithoutChangingTheTrials) {
+  auto run = enumerate(options(6, 0.0, 300, 1));
+  ASSERT_LT(run.catalog.distinct(), 20) << "the short run must leave something to find";
+  ASSERT_LT(run.catalog.distinct_polarized(), 68);
+  std::vector<Vec> trial_positions;
+  std::vector<std::int64_t> trial_counts;
+  for (const auto& t : run.trials) trial_positions.push_back(run.catalog.states()[static_cast<std::size_t>(t.state)].packing.x);
+  for (const auto& st : run.catalog.states()) trial_counts.push_back(st.count);
+  const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
+  ExploreOptions e;
+  e.threads = 2;
+  const ExploreResult x = explore(run, pot, ProtocolOptions::named("fast"), {}, e);
+  EXPECT_TRUE(x.closed);
+  EXPECT_EQ(x.states_before, 55);
+  EXPECT_EQ(run.catalog.distinct_polarized(), 68);
+  expect_matches_reference(run, 6);
+  // Every trial still points at the packing it reached, and the counts are the trials'.
+  for (std::size_t t = 0; t < run.trials.size(); ++t)
+    EXPECT_EQ(run.catalog.states()[static_cast<std::size_t>(run.trials[t].state)].packing.x, trial_positions[t]) << "trial " << t;
+  std::int64_t total = 0, hits = 0, kick_ms = 0;
+  std::vector<std::int64_t> counts_after;
+  for (std::size_t s = 0; s < run.catalog.states().size(); ++s) {
+    const CatalogState& st = run.catalog.states()[s];
+    total += st.count;
+    hits += x.hits[s];
+    if (st.count > 0) counts_after.push_back(st.count);
+    const bool by_trial = x.found_by[s] == FoundBy::Trial;
+    EXPECT_EQ(by_trial, st.count > 0) << "state " << s;
+    EXPECT_EQ(by_trial, st.first_trial != kNoTrial) << "state " << s;
+  }
+  EXPECT_EQ(total, 300);
+  std::sort(trial_counts.begin(), trial_counts.end());
+  std::sort(counts_after.begin(), counts_after.end());
+  EXPECT_EQ(counts_after, trial_counts);
+  for (const auto& r : x.rounds) kick_ms += r.ms_packings;
+  EXPECT_EQ(hits, kick_ms);
+  EXPECT_GT(std::count(x.found_by.begin(), x.found_by.end(), FoundBy::Kick), 0);
+  EXPECT_GT(std::count(x.found_by.begin(), x.found_by.end(), FoundBy::Image), 0);
+}
+
+TEST(Explore, IdenticalForOneAndTwoThreads) {
+  const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
+  ExploreOptions e;
+  e.kicks = 20;
+  e.max_rounds = 2;
+  e.quiet_rounds = 5;
+  auto run1 = enumerate(options(6, 0.0, 300, 3));
+  auto run2 = run1;
+  e.threads = 1;
+  const ExploreResult x1 = explore(run1, pot, ProtocolOptions::named("fast"), {}, e);
+  e.threads = 2;
+  const ExploreResult x2 = explore(run2, pot, ProtocolOptions::named("fast"), {}, e);
+  ASSERT_EQ(run1.catalog.states().size(), run2.catalog.states().size());
+  EXPECT_EQ(x1.hits, x2.hits);
+  EXPECT_EQ(x1.found_by, x2.found_by);
+  for (std::size_t s = 0; s < run1.catalog.states().size(); ++s)
+    EXPECT_EQ(run1.catalog.states()[s].packing.x, run2.catalog.states()[s].packing.x) << "state " << s;
+}
+
+// The lattice images of an MS packing are MS packings of its class, and at γ = 0 they
+// make exactly the predicted number of states.
+TEST(Explore, SymmetryImagesAreMechanicallyStableMembersOfTheClass) {
+  const auto run = enumerate(options(6, 0.0, 2000, 1));
+  const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
+  for (const auto& cls : run.catalog.classes()) {
+    const CatalogState& st = run.catalog.states()[static_cast<std::size_t>(cls.states.front())];
+    const std::vector<Packing> images = symmetry_images(pot, st.packing, {});
+    EXPECT_EQ(images.size(), 6u);  // the 8 square symmetries less ±I
+    Catalog own;
+    own.add(st.packing, 0);
+    for (const Packing& p : images) {
+      ASSERT_TRUE(p.mechanically_stable) << p.failure;
+      EXPECT_TRUE(run.catalog.same_class(st.packing, p));
+      EXPECT_NEAR(p.phi_j, st.packing.phi_j, 1e-13);
+      own.add(p, 1);
+    }
+    own.finalize();
+    EXPECT_EQ(own.distinct(), 1);
+    EXPECT_EQ(own.distinct_polarized(), cls.predicted_states);
+  }
 }
 
 }  // namespace

@@ -11,7 +11,50 @@ namespace msfam::io {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// /packings/explore_hits, /packings/found_by and the /explore round table.
+void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
+  std::vector<std::uint8_t> found_by;
+  std::int64_t by_trial = 0, by_kick = 0, by_image = 0;
+  for (const sim::FoundBy f : x.found_by) {
+    found_by.push_back(static_cast<std::uint8_t>(f));
+    by_trial += f == sim::FoundBy::Trial ? 1 : 0;
+    by_kick += f == sim::FoundBy::Kick ? 1 : 0;
+    by_image += f == sim::FoundBy::Image ? 1 : 0;
+  }
+  out.write("/packings/explore_hits", x.hits, {static_cast<hsize_t>(x.hits.size())});
+  out.write("/packings/found_by", found_by, {static_cast<hsize_t>(found_by.size())});
+  std::vector<std::int64_t> round, kicks, ms, new_states, new_classes, new_images, states, classes;
+  std::vector<double> seconds;
+  for (const auto& r : x.rounds) {
+    round.push_back(r.round);
+    kicks.push_back(r.kicks);
+    ms.push_back(r.ms_packings);
+    new_states.push_back(r.new_states);
+    new_classes.push_back(r.new_classes);
+    new_images.push_back(r.new_images);
+    states.push_back(r.states);
+    classes.push_back(r.classes);
+    seconds.push_back(r.seconds);
+  }
+  out.write("/explore/round", round);
+  out.write("/explore/kicks", kicks);
+  out.write("/explore/ms_packings", ms);
+  out.write("/explore/new_states", new_states);
+  out.write("/explore/new_classes", new_classes);
+  out.write("/explore/new_images", new_images);
+  out.write("/explore/states", states);
+  out.write("/explore/classes", classes);
+  out.write("/explore/seconds", seconds);
+  out.attr("/", "explore_closed", static_cast<std::int64_t>(x.closed ? 1 : 0));
+  out.attr("/", "explore_seconds", x.seconds);
+  out.attr("/", "states_before_exploration", static_cast<std::int64_t>(x.states_before));
+  out.attr("/", "classes_before_exploration", static_cast<std::int64_t>(x.classes_before));
+  out.attr("/", "states_found_by_trials", by_trial);
+  out.attr("/", "states_found_by_kicks", by_kick);
+  out.attr("/", "states_found_as_images", by_image);
 }
+}  // namespace
 
 void write_catalog(const std::string& path, const std::string& stage, const CatalogRun& run) {
   const auto& cat = run.result.catalog;
@@ -43,7 +86,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     for (int i = 0; i < 2 * n; ++i)
       fingerprint.push_back(i < p.fingerprint.size() ? p.fingerprint[i] : kNaN);
     count.push_back(s.count);
-    first_trial.push_back(s.first_trial);
+    first_trial.push_back(s.first_trial == sim::kNoTrial ? -1 : s.first_trial);
     class_id.push_back(s.class_id);
     polarization.push_back(s.polarization);
     backbone.push_back(p.backbone_size);
@@ -141,6 +184,7 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     out.attr("/", "chao1_lower_" + suffix, r.chao1_lower);
     out.attr("/", "chao1_upper_" + suffix, r.chao1_upper);
   }
+  if (run.exploration) write_exploration(out, *run.exploration);
   out.attr("/", "uncertain", static_cast<std::int64_t>(cat.uncertain()));
   out.attr("/", "complete", static_cast<std::int64_t>(run.result.complete ? 1 : 0));
   // The same estimates along the run (what an adaptive stop saw), every check interval.
@@ -175,9 +219,9 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
 CatalogRun read_catalog(const std::string& path) {
   H5Reader in(path);
   CatalogRun run;
-  if (!in.has_attr("/", "stage") ||
-      (in.attr_string("/", "stage") != "enumerate" && in.attr_string("/", "stage") != "merge"))
-    throw std::runtime_error(path + " is not a catalog file (written by enumerate or merge)");
+  run.stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
+  if (run.stage != "enumerate" && run.stage != "merge" && run.stage != "explore")
+    throw std::runtime_error(path + " is not a catalog file (written by enumerate, merge or explore)");
   run.n = static_cast<int>(in.attr_int("/", "n"));
   run.gamma = in.attr_double("/", "gamma");
   run.alpha = in.attr_double("/", "alpha");
@@ -204,7 +248,9 @@ CatalogRun read_catalog(const std::string& path) {
   const auto lmax = in.read_double("/packings/lambda_max");
   const auto fp = in.read_double("/packings/fingerprint");
   const auto count = in.read_int("/packings/count");
-  const auto first = in.read_int("/packings/first_trial");
+  auto first = in.read_int("/packings/first_trial");
+  for (auto& t : first.data)
+    if (t < 0) t = sim::kNoTrial;  // a state no trial reached (explore)
   const auto backbone = in.read_int("/packings/backbone_size");
   const auto ratt = in.read_uint8("/packings/rattler");
   const auto cp = in.read_int("/contacts/packing");
@@ -280,6 +326,38 @@ CatalogRun read_catalog(const std::string& path) {
     r.recoveries = t < t_rec.size() ? static_cast<int>(t_rec.data[t]) : 0;
     if (r.state >= 0) ++run.result.ms_packings;
     run.result.trials.push_back(r);
+  }
+  if (run.stage == "explore") {
+    // The per-state exploration records, in the order of the re-built catalog.
+    sim::ExploreResult x;
+    const auto hits = in.read_int("/packings/explore_hits");
+    const auto found = in.read_uint8("/packings/found_by");
+    x.hits.assign(K, 0);
+    x.found_by.assign(K, sim::FoundBy::Trial);
+    for (std::size_t k = 0; k < K; ++k) {
+      const auto s = static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])]);
+      x.hits[s] = hits.data[k];
+      x.found_by[s] = static_cast<sim::FoundBy>(found.data[k]);
+    }
+    const auto round = in.read_int("/explore/round");
+    const auto kicks = in.read_int("/explore/kicks");
+    const auto ms = in.read_int("/explore/ms_packings");
+    const auto new_states = in.read_int("/explore/new_states");
+    const auto new_classes = in.read_int("/explore/new_classes");
+    const auto new_images = in.read_int("/explore/new_images");
+    const auto states = in.read_int("/explore/states");
+    const auto classes = in.read_int("/explore/classes");
+    const auto seconds = in.read_double("/explore/seconds");
+    for (std::size_t r = 0; r < round.size(); ++r)
+      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r],
+                          static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
+                          static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
+                          static_cast<int>(classes.data[r]), seconds.data[r]});
+    x.closed = in.attr_int("/", "explore_closed") != 0;
+    x.seconds = in.attr_double("/", "explore_seconds");
+    x.states_before = static_cast<int>(in.attr_int("/", "states_before_exploration"));
+    x.classes_before = static_cast<int>(in.attr_int("/", "classes_before_exploration"));
+    run.exploration = std::move(x);
   }
   return run;
 }

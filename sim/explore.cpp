@@ -1,0 +1,186 @@
+#include "sim/explore.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include <omp.h>
+
+#include "sim/rng.hpp"
+#include "sim/symmetry.hpp"
+
+namespace msfam::sim {
+
+std::string ExploreOptions::validate() const {
+  if (kicks < 1) return "kicks must be >= 1";
+  if (!(decompress >= 0 && decompress < 0.5)) return "decompress must be in [0, 0.5)";
+  if (!(amplitude >= 0)) return "amplitude must be >= 0";
+  if (quiet_rounds < 1) return "quiet rounds must be >= 1";
+  if (max_rounds < 1) return "max rounds must be >= 1";
+  return {};
+}
+
+namespace {
+/// The random stream of kick k of state s in round r: distinct from every trial's stream
+/// (those are Stream(seed, t)) because the seed is mixed with a constant first.
+Stream kick_stream(std::uint64_t seed, std::uint64_t key) {
+  return Stream(splitmix64(seed ^ 0x6578706C6F726521ULL), key);  // "explore!"
+}
+std::uint64_t kick_key(int round, std::size_t state, int kick) {
+  return splitmix64(splitmix64(static_cast<std::uint64_t>(round)) ^ static_cast<std::uint64_t>(state)) +
+         static_cast<std::uint64_t>(kick);
+}
+}  // namespace
+
+Packing kick_and_rejam(const Potential& pot, const Packing& packing, const ProtocolOptions& protocol,
+                       const AnalysisOptions& analysis, const ExploreOptions& opt, std::uint64_t rng_stream) {
+  Stream rng = kick_stream(opt.seed, rng_stream);
+  Cell cell = packing.cell;
+  Vec x = packing.x;
+  // Affine decompression: positions scale with the box at fixed strain, so every pair
+  // image vector scales by the same factor.
+  const double side = pot.disks().side_for_phi(packing.phi_j - opt.decompress);
+  x *= side / cell.L;
+  cell.L = side;
+  for (int i = 0; i < pot.n(); ++i) {
+    // Uniform in the disk of radius `amplitude`: r = a sqrt(u) (area element r dr dθ).
+    const double r = opt.amplitude * std::sqrt(rng.uniform());
+    const double theta = 2.0 * std::numbers::pi * rng.uniform();
+    x[2 * i] += r * std::cos(theta);
+    x[2 * i + 1] += r * std::sin(theta);
+  }
+  return analyze(pot, jam_from(pot, cell, std::move(x), protocol), analysis);
+}
+
+std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packing, const AnalysisOptions& analysis) {
+  std::vector<Packing> out;
+  const std::vector<Mat2> symmetries = lattice_symmetries(packing.cell);
+  for (std::size_t k = 0; k < symmetries.size(); ++k) {
+    const Mat2& R = symmetries[k];
+    if (R == Mat2::Identity() || R == -Mat2::Identity()) continue;  // the same state (symmetry.hpp)
+    JamResult image;
+    image.success = true;
+    image.cell = packing.cell;
+    image.x = packing.x;
+    for (int i = 0; i < pot.n(); ++i) {
+      const Vec2 r = R * Vec2(packing.x[2 * i], packing.x[2 * i + 1]);
+      image.x[2 * i] = r.x();
+      image.x[2 * i + 1] = r.y();
+    }
+    wrap_positions(image.cell, image.x);
+    image.phi = packing.phi_protocol;
+    image.energy_per_particle = packing.energy_per_particle;  // pair distances are unchanged
+    out.push_back(analyze(pot, image, analysis));
+  }
+  return out;
+}
+
+ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
+                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Catalog& cat = run.catalog;
+  const auto states_at_start = cat.states().size();
+  ExploreResult out = std::move(prior);
+  out.closed = false;
+  if (out.rounds.empty()) {
+    out.states_before = cat.distinct_polarized();
+    out.classes_before = cat.distinct();
+  }
+  out.hits.resize(states_at_start, 0);
+  out.found_by.resize(states_at_start, FoundBy::Trial);
+  std::vector<char> imaged(states_at_start, 0);
+  // Per-state bookkeeping follows every insertion (new index) and finalize (remap).
+  auto grow = [&](std::size_t s, FoundBy how) {
+    if (s < out.hits.size()) return;
+    out.hits.resize(s + 1, 0);
+    out.found_by.resize(s + 1, how);
+    imaged.resize(s + 1, 0);
+  };
+  // Work is done in blocks (bounded memory) and inserted in index order.
+  constexpr std::int64_t block = 4096;
+  std::vector<Packing> results;
+  const int first_round = out.rounds.empty() ? 0 : out.rounds.back().round + 1;
+  int quiet = 0;
+  for (int round = first_round; round < first_round + opt.max_rounds && quiet < opt.quiet_rounds; ++round) {
+    const auto tr = std::chrono::steady_clock::now();
+    ExploreRound rec;
+    rec.round = round;
+    const int states0 = cat.distinct_polarized(), classes0 = cat.distinct();
+    // 1. Kicks, `kicks` times each, of every state present at the start of the round;
+    //    with images on, of one state per class: the kicks of a class's other states are
+    //    the symmetry images of its kicks, and their outcomes' images are added below.
+    std::vector<std::size_t> kicked;
+    for (std::size_t s = 0; s < cat.states().size(); ++s)
+      if (!opt.images || cat.states()[s].polarization == 0) kicked.push_back(s);
+    const auto total = static_cast<std::int64_t>(kicked.size()) * opt.kicks;
+    for (std::int64_t b0 = 0; b0 < total; b0 += block) {
+      const std::int64_t b1 = std::min(total, b0 + block);
+      results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+      for (std::int64_t j = b0; j < b1; ++j) {
+        const std::size_t s = kicked[static_cast<std::size_t>(j / opt.kicks)];
+        const int k = static_cast<int>(j % opt.kicks);
+        results[static_cast<std::size_t>(j - b0)] =
+            kick_and_rejam(pot, cat.states()[s].packing, protocol, analysis, opt, kick_key(round, s, k));
+      }
+      for (Packing& p : results) {
+        if (!p.mechanically_stable) continue;
+        ++rec.ms_packings;
+        // A kick is not a trial: count 0, and kNoTrial leaves first_trial as it was.
+        const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
+        grow(s, FoundBy::Kick);
+        ++out.hits[s];
+      }
+    }
+    rec.kicks = total;
+    // 2. Symmetry images of the states not imaged yet (those found this round included).
+    if (opt.images) {
+      std::vector<std::size_t> todo;
+      for (std::size_t s = 0; s < cat.states().size(); ++s)
+        if (!imaged[s]) todo.push_back(s);
+      std::vector<std::vector<Packing>> images(todo.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+      for (std::size_t k = 0; k < todo.size(); ++k)
+        images[k] = symmetry_images(pot, cat.states()[todo[k]].packing, analysis);
+      const int before_images = cat.distinct_polarized();
+      for (std::size_t k = 0; k < todo.size(); ++k) {
+        imaged[todo[k]] = 1;
+        for (Packing& p : images[k]) {
+          if (!p.mechanically_stable) continue;
+          const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
+          grow(s, FoundBy::Image);
+          imaged[s] = 1;  // its images are those of the state it came from
+        }
+      }
+      rec.new_images = cat.distinct_polarized() - before_images;
+    }
+    // 3. Re-sort (new states take their place among the classes) and follow the indices.
+    const std::vector<int> remap = cat.finalize();
+    auto follow = [&](auto& per_state) {
+      auto moved = per_state;
+      for (std::size_t s = 0; s < per_state.size(); ++s) moved[static_cast<std::size_t>(remap[s])] = per_state[s];
+      per_state = std::move(moved);
+    };
+    follow(out.hits);
+    follow(out.found_by);
+    follow(imaged);
+    for (auto& t : run.trials)
+      if (t.state >= 0) t.state = remap[static_cast<std::size_t>(t.state)];
+    rec.states = cat.distinct_polarized();
+    rec.classes = cat.distinct();
+    rec.new_states = rec.states - states0;
+    rec.new_classes = rec.classes - classes0;
+    rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
+    out.rounds.push_back(rec);
+    if (opt.on_round) opt.on_round(rec);
+    // Images alone do not keep the exploration going: a round is quiet when its kicks
+    // found nothing new.
+    quiet = rec.new_states == rec.new_images ? quiet + 1 : 0;
+  }
+  out.closed = quiet >= opt.quiet_rounds;
+  out.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace msfam::sim

@@ -1,0 +1,101 @@
+#pragma once
+// Exploration of a catalog's neighbourhood: re-jams from perturbed copies of every known
+// packing, to find the states that random starts reach too rarely to be sampled.
+//
+// Random trials find a state with its basin probability p under the protocol; the last
+// states of an enumeration have p ~ 1e-6 (N = 8) to 1e-7 (N = 10) per trial, so closing
+// a catalog by trials alone needs ~10/p trials (bench/RESULTS.md "N = 8 and N = 10").
+// But a rare packing is a neighbour of other packings in configuration space: a kick
+// from a known state lands in it far more often than a random start does.
+//
+// One kick of state s: take s's packing at the protocol's stop (φ ≈ φ_J, inside the
+// target window), scale it affinely to φ_J − decompress (positions with the box, at the
+// same strain), displace every disk by a vector drawn uniformly from the disk of radius
+// `amplitude` (σ_s units), and run the protocol from there (jam_from: the fixed step from
+// the start, no random-start schedule), then analyse the stop as a trial's (MS test,
+// Newton jamming point, fingerprint). A round kicks every state of the catalog (with
+// `images` on: the first state of every class) `kicks` times; each kick draws from its own random stream (seed, round, state, kick), and the
+// results are inserted in (state, kick) order, so the outcome does not depend on the
+// thread count. Exploration stops when `quiet_rounds` rounds in a row add no state (the
+// catalog is closed under kicks: complete in the sense that no known packing leads to an
+// unknown one), or after max_rounds (then `closed` is false). Images (below) added in a
+// round do not count against its quietness.
+//
+// Polarizations (SPEC §4): at integer and half-integer strain the lattice symmetries
+// (symmetry.hpp) map an MS packing onto MS packings with the same eigenvalues. With
+// `images` on, every state's images are built directly after each round: the window
+// state rotated or mirrored (R·x, same cell, wrapped), then analysed from scratch like a
+// trial's stop, so an image is in the catalog only if it passes the MS test itself.
+// Random trials reach the images of a class equally often at γ = 0 (the protocol is
+// symmetric), so a class seen a few times misses some of its images by chance only; this
+// fills them in, and the exploration's question becomes which classes exist.
+//
+// Frequencies stay those of the trials: a kick adds 0 to a state's trial count, and a
+// state first found by a kick has count 0 and first_trial −1 (never reached by a trial).
+// The kicks that landed in each state are counted separately (`hits`). The richness
+// estimates (Good–Turing, Chao1) therefore still describe the random trials alone; the
+// explored catalog says which states exist.
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sim/enumerate.hpp"
+
+namespace msfam::sim {
+
+struct ExploreRound;
+
+struct ExploreOptions {
+  int kicks = 50;            ///< kicks per kicked state and round (every state; one per class with images)
+  double decompress = 0.1;   ///< start the re-jam at φ_J − decompress
+  double amplitude = 0.5;    ///< largest displacement of a disk (σ_s), uniform in a disk
+  int quiet_rounds = 5;      ///< stop after this many rounds in a row without a new state
+  int max_rounds = 50;       ///< cap on the rounds
+  bool images = true;        ///< add the lattice-symmetry images of every state
+  std::function<void(const ExploreRound&)> on_round;  ///< called after every round (progress)
+  std::uint64_t seed = 1;
+  int threads = 1;
+  /// Empty if valid, else what is wrong.
+  [[nodiscard]] std::string validate() const;
+};
+
+struct ExploreRound {
+  int round = 0;
+  std::int64_t kicks = 0;
+  std::int64_t ms_packings = 0;  ///< kicks that ended in an MS packing
+  int new_states = 0, new_classes = 0;  ///< added by the kicks and images of this round
+  int new_images = 0;            ///< of new_states, added as symmetry images
+  int states = 0, classes = 0;   ///< catalog size after the round
+  double seconds = 0;            ///< wall time of the round
+};
+
+/// How a state entered the catalog.
+enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2 };
+
+struct ExploreResult {
+  std::vector<ExploreRound> rounds;
+  std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
+  std::vector<FoundBy> found_by;   ///< per state
+  int states_before = 0, classes_before = 0;
+  bool closed = false;             ///< stopped by quiet_rounds (not by max_rounds)
+  double seconds = 0;
+};
+
+/// Explore around every state of `run.catalog` (a finalized enumeration at the strain of
+/// its packings) with `protocol`; new states are added to run.catalog (count 0,
+/// first_trial kNoTrial), which is finalized again and run.trials remapped. `prior` is
+/// an earlier exploration of the same catalog to continue (its hits, found_by and rounds;
+/// round numbers, and so the random streams, go on from its last); empty for a catalog
+/// of trials only.
+ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
+                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior = {});
+
+/// The lattice-symmetry images of `packing` other than ±I (symmetry.hpp), each analysed
+/// as a protocol stop; those that are not MS come back with mechanically_stable false.
+std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packing, const AnalysisOptions& analysis);
+
+/// One kick of `packing` (see above) with the random stream `rng_stream` of `seed`.
+Packing kick_and_rejam(const Potential& pot, const Packing& packing, const ProtocolOptions& protocol,
+                       const AnalysisOptions& analysis, const ExploreOptions& opt, std::uint64_t rng_stream);
+
+}  // namespace msfam::sim
