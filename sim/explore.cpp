@@ -16,7 +16,7 @@ std::string ExploreOptions::validate() const {
   if (kicks < 1) return "kicks must be >= 1";
   if (!(decompress >= 0 && decompress < 0.5)) return "decompress must be in [0, 0.5)";
   if (!(amplitude >= 0)) return "amplitude must be >= 0";
-  if (quiet_rounds < 1) return "quiet rounds must be >= 1";
+  if (!(until_complete > 0 && until_complete < 1)) return "until-complete must be in (0, 1)";
   if (max_rounds < 1) return "max rounds must be >= 1";
   return {};
 }
@@ -101,8 +101,7 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
   constexpr std::int64_t block = 4096;
   std::vector<Packing> results;
   const int first_round = out.rounds.empty() ? 0 : out.rounds.back().round + 1;
-  int quiet = 0;
-  for (int round = first_round; round < first_round + opt.max_rounds && quiet < opt.quiet_rounds; ++round) {
+  for (int round = first_round; round < first_round + opt.max_rounds && !out.closed; ++round) {
     const auto tr = std::chrono::steady_clock::now();
     ExploreRound rec;
     rec.round = round;
@@ -172,13 +171,20 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
     rec.new_states = rec.states - states0;
     rec.new_classes = rec.classes - classes0;
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
+    // With images, the question is which classes exist (their states follow): count
+    // kicks per class. Without, per state.
+    std::vector<std::int64_t> species = out.hits;
+    if (opt.images) {
+      species.assign(cat.classes().size(), 0);
+      for (std::size_t s = 0; s < out.hits.size(); ++s)
+        species[static_cast<std::size_t>(cat.states()[s].class_id)] += out.hits[s];
+    }
+    const Richness kicks = richness(species);
+    rec.unseen_mass = kicks.unseen_mass;
+    out.closed = static_cast<double>(kicks.sample) * opt.until_complete >= 1.0 && kicks.unseen_mass < opt.until_complete;
     out.rounds.push_back(rec);
     if (opt.on_round) opt.on_round(rec);
-    // Images alone do not keep the exploration going: a round is quiet when its kicks
-    // found nothing new.
-    quiet = rec.new_states == rec.new_images ? quiet + 1 : 0;
   }
-  out.closed = quiet >= opt.quiet_rounds;
   out.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -16,10 +16,15 @@
 // Newton jamming point, fingerprint). A round kicks every state of the catalog (with
 // `images` on: the first state of every class) `kicks` times; each kick draws from its own random stream (seed, round, state, kick), and the
 // results are inserted in (state, kick) order, so the outcome does not depend on the
-// thread count. Exploration stops when `quiet_rounds` rounds in a row add no state (the
-// catalog is closed under kicks: complete in the sense that no known packing leads to an
-// unknown one), or after max_rounds (then `closed` is false). Images (below) added in a
-// round do not count against its quietness.
+// thread count.
+//
+// When to stop (as `enumerate --until-complete`, SPEC §9): after each round, the
+// Good–Turing estimate over the kicks, f1/n (n kicks that ended in an MS packing, f1
+// classes — with images off: states — that exactly one of them reached), is the
+// probability that the next kick lands in a class (state) no kick has reached yet. That
+// bounds the chance that it lands in one the catalog lacks, so the catalog is closed under kicks to that level once f1/n <
+// until_complete (with n ≥ 1/until_complete, since f1/n cannot resolve less). Otherwise
+// exploration stops after max_rounds and `closed` is false.
 //
 // Polarizations (SPEC §4): at integer and half-integer strain the lattice symmetries
 // (symmetry.hpp) map an MS packing onto MS packings with the same eigenvalues. With
@@ -49,7 +54,7 @@ struct ExploreOptions {
   int kicks = 50;            ///< kicks per kicked state and round (every state; one per class with images)
   double decompress = 0.1;   ///< start the re-jam at φ_J − decompress
   double amplitude = 0.5;    ///< largest displacement of a disk (σ_s), uniform in a disk
-  int quiet_rounds = 5;      ///< stop after this many rounds in a row without a new state
+  double until_complete = 1e-4;  ///< stop when the kicks' Good–Turing unseen mass is below this
   int max_rounds = 50;       ///< cap on the rounds
   bool images = true;        ///< add the lattice-symmetry images of every state
   std::function<void(const ExploreRound&)> on_round;  ///< called after every round (progress)
@@ -66,6 +71,7 @@ struct ExploreRound {
   int new_states = 0, new_classes = 0;  ///< added by the kicks and images of this round
   int new_images = 0;            ///< of new_states, added as symmetry images
   int states = 0, classes = 0;   ///< catalog size after the round
+  double unseen_mass = 1;        ///< Good–Turing f1/n over all kicks so far, per class (images) or state (see above)
   double seconds = 0;            ///< wall time of the round
 };
 
@@ -77,7 +83,7 @@ struct ExploreResult {
   std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
   std::vector<FoundBy> found_by;   ///< per state
   int states_before = 0, classes_before = 0;
-  bool closed = false;             ///< stopped by quiet_rounds (not by max_rounds)
+  bool closed = false;             ///< stopped by until_complete (not by max_rounds)
   double seconds = 0;
 };
 

@@ -296,12 +296,12 @@ struct ExploreArgs {
 
 void print_rounds(const sim::ExploreResult& x) {
   std::cout << fmt::format("exploration: {} classes / {} states before; {}\n", x.classes_before, x.states_before,
-                           x.closed ? "closed (the last rounds' kicks found nothing new)" : "NOT closed (stopped at --max-rounds)");
-  std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>8}\n", "round", "kicks", "new states",
-                           "new classes", "new images", "classes", "states", "seconds");
+                           x.closed ? "closed (--until-complete reached)" : "NOT closed (stopped at --max-rounds)");
+  std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>12} {:>8}\n", "round", "kicks", "new states",
+                           "new classes", "new images", "classes", "states", "kick unseen", "seconds");
   for (const auto& r : x.rounds)
-    std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>8.1f}\n", r.round, r.kicks, r.new_states,
-                             r.new_classes, r.new_images, r.classes, r.states, r.seconds);
+    std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>12.3g} {:>8.1f}\n", r.round, r.kicks, r.new_states,
+                             r.new_classes, r.new_images, r.classes, r.states, r.unseen_mass, r.seconds);
   std::cout << "\n";
 }
 
@@ -326,8 +326,8 @@ void run_explore(const ExploreArgs& a) {
   opt.images = !a.no_images;
   opt.threads = cli::resolve_threads(a.threads);
   opt.on_round = [](const sim::ExploreRound& r) {
-    cli::note("explore", fmt::format("round {}: {} kicks, {} new states ({} images), {} new classes -> {} / {}, {:.1f} s",
-                                     r.round, r.kicks, r.new_states, r.new_images, r.new_classes, r.classes, r.states, r.seconds));
+    cli::note("explore", fmt::format("round {}: {} kicks, {} new states ({} images), {} new classes -> {} / {}, kick unseen mass {:.3g}, {:.1f} s",
+                                     r.round, r.kicks, r.new_states, r.new_images, r.new_classes, r.classes, r.states, r.unseen_mass, r.seconds));
   };
   sim::AnalysisOptions analysis;
   analysis.ms_threshold = run.parameters.value("ms_threshold", analysis.ms_threshold);
@@ -339,7 +339,7 @@ void run_explore(const ExploreArgs& a) {
                                {"kicks", opt.kicks},
                                {"decompress", opt.decompress},
                                {"amplitude", opt.amplitude},
-                               {"quiet_rounds", opt.quiet_rounds},
+                               {"until_complete", opt.until_complete},
                                {"max_rounds", opt.max_rounds},
                                {"images", opt.images},
                                {"seed", opt.seed},
@@ -352,7 +352,7 @@ void run_explore(const ExploreArgs& a) {
     for (const auto& r : x.rounds)
       rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"new_states", r.new_states},
                         {"new_classes", r.new_classes}, {"new_images", r.new_images}, {"states", r.states},
-                        {"classes", r.classes}, {"seconds", r.seconds}});
+                        {"classes", r.classes}, {"unseen_mass", r.unseen_mass}, {"seconds", r.seconds}});
     std::int64_t by[3] = {0, 0, 0};
     for (const sim::FoundBy f : x.found_by) ++by[static_cast<int>(f)];
     j["explore"] = {{"closed", x.closed},
@@ -378,7 +378,9 @@ void setup_explore(CLI::App& app) {
   app.add_option("--kicks", a->explore.kicks, "kicks per class (per state with --no-images) and round")->default_val(50);
   app.add_option("--decompress", a->explore.decompress, "start each re-jam at phi_J - this")->default_val(0.1);
   app.add_option("--amplitude", a->explore.amplitude, "largest random displacement per disk (small diameters)")->default_val(0.5);
-  app.add_option("--quiet-rounds", a->explore.quiet_rounds, "stop after this many rounds in a row whose kicks found nothing new")->default_val(5);
+  app.add_option("--until-complete", a->explore.until_complete,
+                 "stop when the Good-Turing estimate over the kicks (classes reached by exactly one kick / kicks; states with --no-images) is below EPS")
+      ->default_val(1e-4);
   app.add_option("--max-rounds", a->explore.max_rounds, "cap on the rounds (the file says whether it closed)")->default_val(50);
   app.add_flag("--no-images", a->no_images, "do not add the lattice-symmetry images of the states");
   app.add_option("--seed", a->explore.seed, "random seed of the kicks")->default_val(1);

@@ -241,7 +241,7 @@ TEST(Explore, IdenticalForOneAndTwoThreads) {
   ExploreOptions e;
   e.kicks = 20;
   e.max_rounds = 2;
-  e.quiet_rounds = 5;
+  e.until_complete = 1e-9;  // two full rounds
   auto run1 = enumerate(options(6, 0.0, 300, 3));
   auto run2 = run1;
   e.threads = 1;

@@ -25,8 +25,9 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.write("/packings/explore_hits", x.hits, {static_cast<hsize_t>(x.hits.size())});
   out.write("/packings/found_by", found_by, {static_cast<hsize_t>(found_by.size())});
   std::vector<std::int64_t> round, kicks, ms, new_states, new_classes, new_images, states, classes;
-  std::vector<double> seconds;
+  std::vector<double> seconds, unseen;
   for (const auto& r : x.rounds) {
+    unseen.push_back(r.unseen_mass);
     round.push_back(r.round);
     kicks.push_back(r.kicks);
     ms.push_back(r.ms_packings);
@@ -46,6 +47,7 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.write("/explore/states", states);
   out.write("/explore/classes", classes);
   out.write("/explore/seconds", seconds);
+  out.write("/explore/unseen_mass", unseen);
   out.attr("/", "explore_closed", static_cast<std::int64_t>(x.closed ? 1 : 0));
   out.attr("/", "explore_seconds", x.seconds);
   out.attr("/", "states_before_exploration", static_cast<std::int64_t>(x.states_before));
@@ -348,11 +350,12 @@ CatalogRun read_catalog(const std::string& path) {
     const auto states = in.read_int("/explore/states");
     const auto classes = in.read_int("/explore/classes");
     const auto seconds = in.read_double("/explore/seconds");
+    const auto unseen = in.read_double("/explore/unseen_mass");
     for (std::size_t r = 0; r < round.size(); ++r)
       x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r],
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
                           static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
-                          static_cast<int>(classes.data[r]), seconds.data[r]});
+                          static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r]});
     x.closed = in.attr_int("/", "explore_closed") != 0;
     x.seconds = in.attr_double("/", "explore_seconds");
     x.states_before = static_cast<int>(in.attr_int("/", "states_before_exploration"));
