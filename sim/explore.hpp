@@ -54,8 +54,8 @@ struct ExploreOptions {
   int kicks = 50;            ///< kicks per kicked state and round (every state; one per class with images)
   double decompress = 0.1;   ///< start the re-jam at φ_J − decompress
   double amplitude = 0.5;    ///< largest displacement of a disk (σ_s), uniform in a disk
-  double until_complete = 1e-4;  ///< stop when the kicks' Good–Turing unseen mass is below this
-  int max_rounds = 50;       ///< cap on the rounds
+  double until_complete = 1e-5;  ///< stop when the kicks' Good–Turing unseen mass is below this
+  int max_rounds = 200;      ///< cap on the rounds
   bool images = true;        ///< add the lattice-symmetry images of every state
   std::function<void(const ExploreRound&)> on_round;  ///< called after every round (progress)
   std::uint64_t seed = 1;

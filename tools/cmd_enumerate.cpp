@@ -380,8 +380,8 @@ void setup_explore(CLI::App& app) {
   app.add_option("--amplitude", a->explore.amplitude, "largest random displacement per disk (small diameters)")->default_val(0.5);
   app.add_option("--until-complete", a->explore.until_complete,
                  "stop when the Good-Turing estimate over the kicks (classes reached by exactly one kick / kicks; states with --no-images) is below EPS")
-      ->default_val(1e-4);
-  app.add_option("--max-rounds", a->explore.max_rounds, "cap on the rounds (the file says whether it closed)")->default_val(50);
+      ->default_val(1e-5);
+  app.add_option("--max-rounds", a->explore.max_rounds, "cap on the rounds (the file says whether it closed)")->default_val(200);
   app.add_flag("--no-images", a->no_images, "do not add the lattice-symmetry images of the states");
   app.add_option("--seed", a->explore.seed, "random seed of the kicks")->default_val(1);
   cli::add_threads_option(app, a->threads);

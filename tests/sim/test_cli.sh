@@ -50,7 +50,7 @@ expect_usage_error "explore kicks"    explore --catalog "$dir/good.h5" --kicks 0
 expect_usage_error "explore protocol" explore --catalog "$dir/good.h5" --protocol magic -o "$dir/e.h5"
 if ls "$dir"/e.h5* >/dev/null 2>&1; then echo "FAIL: explore usage errors left files"; fail=1; fi
 "$msfam" enumerate --n 6 --trials 300 --threads 2 -o "$dir/c6.h5" >/dev/null 2>&1
-"$msfam" explore --catalog "$dir/c6.h5" --threads 2 -o "$dir/e6.h5" --json >"$dir/e6.json" 2>/dev/null || { echo "FAIL explore run"; fail=1; }
+"$msfam" explore --catalog "$dir/c6.h5" --threads 2 --until-complete 1e-3 -o "$dir/e6.h5" --json >"$dir/e6.json" 2>/dev/null || { echo "FAIL explore run"; fail=1; }
 "$msfam" explore --catalog "$dir/e6.h5" --threads 2 --max-rounds 1 -o "$dir/e6b.h5" --json >"$dir/e6b.json" 2>/dev/null || { echo "FAIL explore continued"; fail=1; }
 if /usr/bin/python3 - "$dir/e6.json" "$dir/e6b.json" "$dir/e6b.h5" <<'PY'
 import json, sys, h5py

@@ -207,6 +207,7 @@ TEST(Explore, CompletesAShortSixDiskRunWithoutChangingTheTrials) {
   const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
   ExploreOptions e;
   e.threads = 2;
+  e.until_complete = 1e-3;  // ≥ 1,000 kicks (one round of 50 per class)
   const ExploreResult x = explore(run, pot, ProtocolOptions::named("fast"), {}, e);
   EXPECT_TRUE(x.closed);
   EXPECT_EQ(x.states_before, 55);
