@@ -50,7 +50,7 @@ Packing kick_and_rejam(const Potential& pot, const Packing& packing, const Proto
     x[2 * i] += r * std::cos(theta);
     x[2 * i + 1] += r * std::sin(theta);
   }
-  return analyze(pot, jam_from(pot, cell, std::move(x), protocol), analysis);
+  return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);
 }
 
 std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packing, const AnalysisOptions& analysis) {
@@ -124,6 +124,7 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
             kick_and_rejam(pot, cat.states()[s].packing, protocol, analysis, opt, kick_key(round, s, k));
       }
       for (Packing& p : results) {
+        rec.evaluations += p.evaluations;
         if (!p.mechanically_stable) continue;
         ++rec.ms_packings;
         // A kick is not a trial: count 0, and kNoTrial leaves first_trial as it was.

@@ -68,6 +68,7 @@ struct ExploreRound {
   int round = 0;
   std::int64_t kicks = 0;
   std::int64_t ms_packings = 0;  ///< kicks that ended in an MS packing
+  std::int64_t evaluations = 0;  ///< energy/gradient evaluations of the kicks' re-jams
   int new_states = 0, new_classes = 0;  ///< added by the kicks and images of this round
   int new_images = 0;            ///< of new_states, added as symmetry images
   int states = 0, classes = 0;   ///< catalog size after the round

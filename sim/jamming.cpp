@@ -358,6 +358,10 @@ JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   return run_protocol(pot, cell, std::move(x), opt, false);
 }
 
+JamResult jam_from_start(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt) {
+  return run_protocol(pot, cell, std::move(x), opt, true);
+}
+
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt) {
   return run_protocol(pot, Cell{pot.disks().side_for_phi(opt.phi_start), gamma}, std::move(x), opt, true);
 }

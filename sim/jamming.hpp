@@ -119,6 +119,11 @@ JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& 
 /// strain step set fast_dphi_initial to ~1e-4 (the start is close to jamming).
 JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt);
 
+/// As jam, from given positions in a given cell (e.g. a decompressed and displaced
+/// packing, sim/explore.hpp): the protocol starts at the cell's φ, and the fast
+/// protocols use their random-start step schedule.
+JamResult jam_from_start(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt);
+
 /// Uniform random positions in the cell (SPEC §2 step 1): x = L(u + γv), y = Lv.
 template <class Rng>
 Vec random_positions(int n, const Cell& cell, Rng& rng) {

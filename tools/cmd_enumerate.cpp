@@ -350,7 +350,7 @@ void run_explore(const ExploreArgs& a) {
     nlohmann::json j = summary(run, x.seconds);
     nlohmann::json rounds = nlohmann::json::array();
     for (const auto& r : x.rounds)
-      rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"new_states", r.new_states},
+      rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"evaluations", r.evaluations}, {"new_states", r.new_states},
                         {"new_classes", r.new_classes}, {"new_images", r.new_images}, {"states", r.states},
                         {"classes", r.classes}, {"unseen_mass", r.unseen_mass}, {"seconds", r.seconds}});
     std::int64_t by[3] = {0, 0, 0};

@@ -100,4 +100,16 @@ a, b = (json.load(open(f))["rows"][0]["per_seed"] for f in sys.argv[1:3])
 sys.exit(0 if [(r["seed"], r["trials"]) for r in a] == [(r["seed"], r["trials"]) for r in b] else 1)' "$dir/sat.json" "$dir/sat2.json"
 then echo "ok   saturation: same trials with --threads 2"
 else echo "FAIL saturation: --threads 2 changed the trials"; fail=1; fi
+# With exploration interleaved (--explore-every) every seed still completes, kicks are
+# counted, and --threads 2 gives the same trials and kicks.
+for threads in 1 2; do
+  "$msfam" bench saturation --n 6 --seeds 2 --explore-every 100 --kicks 5 --threads $threads --json >"$dir/satx$threads.json" 2>/dev/null || { echo "FAIL bench saturation --explore-every"; fail=1; }
+done
+if /usr/bin/python3 -c '
+import json, sys
+a, b = (json.load(open(f))["rows"][0]["per_seed"] for f in sys.argv[1:3])
+key = lambda rows: [(r["seed"], r["trials"], r["kicks"], r["evaluations"]) for r in rows]
+sys.exit(0 if all(r["reached"] and r["kicks"] > 0 and (r["classes"], r["states"]) == (20, 68) for r in a) and key(a) == key(b) else 1)' "$dir/satx1.json" "$dir/satx2.json"
+then echo "ok   saturation with exploration: complete, kicks counted, same for --threads 2"
+else echo "FAIL saturation with exploration"; cat "$dir/satx1.json"; fail=1; fi
 exit $fail

@@ -24,13 +24,14 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   }
   out.write("/packings/explore_hits", x.hits, {static_cast<hsize_t>(x.hits.size())});
   out.write("/packings/found_by", found_by, {static_cast<hsize_t>(found_by.size())});
-  std::vector<std::int64_t> round, kicks, ms, new_states, new_classes, new_images, states, classes;
+  std::vector<std::int64_t> round, kicks, ms, evaluations, new_states, new_classes, new_images, states, classes;
   std::vector<double> seconds, unseen;
   for (const auto& r : x.rounds) {
     unseen.push_back(r.unseen_mass);
     round.push_back(r.round);
     kicks.push_back(r.kicks);
     ms.push_back(r.ms_packings);
+    evaluations.push_back(r.evaluations);
     new_states.push_back(r.new_states);
     new_classes.push_back(r.new_classes);
     new_images.push_back(r.new_images);
@@ -41,6 +42,7 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.write("/explore/round", round);
   out.write("/explore/kicks", kicks);
   out.write("/explore/ms_packings", ms);
+  out.write("/explore/evaluations", evaluations);
   out.write("/explore/new_states", new_states);
   out.write("/explore/new_classes", new_classes);
   out.write("/explore/new_images", new_images);
@@ -344,6 +346,7 @@ CatalogRun read_catalog(const std::string& path) {
     const auto round = in.read_int("/explore/round");
     const auto kicks = in.read_int("/explore/kicks");
     const auto ms = in.read_int("/explore/ms_packings");
+    const auto evaluations = in.read_int("/explore/evaluations");
     const auto new_states = in.read_int("/explore/new_states");
     const auto new_classes = in.read_int("/explore/new_classes");
     const auto new_images = in.read_int("/explore/new_images");
@@ -352,7 +355,7 @@ CatalogRun read_catalog(const std::string& path) {
     const auto seconds = in.read_double("/explore/seconds");
     const auto unseen = in.read_double("/explore/unseen_mass");
     for (std::size_t r = 0; r < round.size(); ++r)
-      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r],
+      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], evaluations.data[r],
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
                           static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
                           static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r]});
