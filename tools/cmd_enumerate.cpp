@@ -295,7 +295,11 @@ struct ExploreArgs {
 };
 
 void print_rounds(const sim::ExploreResult& x) {
-  std::cout << fmt::format("exploration: {} classes / {} states before; {}\n", x.classes_before, x.states_before,
+  std::int64_t kicks = 0;
+  for (const auto& r : x.rounds) kicks += r.kicks;
+  std::cout << fmt::format("exploration: {} / {} (classes / states) before, {} / {} after; {} kicks in {} rounds, {:.1f} s; {}\n",
+                           x.classes_before, x.states_before, x.rounds.empty() ? x.classes_before : x.rounds.back().classes,
+                           x.rounds.empty() ? x.states_before : x.rounds.back().states, kicks, x.rounds.size(), x.seconds,
                            x.closed ? "closed (--until-complete reached)" : "NOT closed (stopped at --max-rounds)");
   std::cout << fmt::format("{:>5} {:>9} {:>10} {:>11} {:>10} {:>8} {:>8} {:>12} {:>8}\n", "round", "kicks", "new states",
                            "new classes", "new images", "classes", "states", "kick unseen", "seconds");

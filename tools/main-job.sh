@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # README command 1: install the dependencies, build, and run the main job — the N = 6
 # pipeline end to end:
-#   enumerate (γ = 0 catalog: 20 classes, 68 states) → transitions (shear every state
+#   enumerate (γ = 0 catalog: 20 classes, 68 states) → explore (kick every class and
+#   re-jam until the kicks rarely find anything new: an independent completeness check
+#   of the catalog) → transitions (shear every state
 #   by one strain unit, identify where it lands) → orbits (periodic orbits, transients,
 #   basins) → report folder out/n6/ with the tables (*.txt, *.json) and plots (PNG).
 # File schemas: data/SCHEMA.md.
@@ -13,7 +15,9 @@ msfam=./build/tools/msfam
 out=out/n6
 mkdir -p "$out"
 "$msfam" enumerate --n 6 --gamma 0 --trials 20000 --seed 1 -o "$out/catalog.h5" | tee "$out/catalog.txt"
+"$msfam" explore --catalog "$out/catalog.h5" -o "$out/explored.h5" > "$out/explore.txt"
+head -n 1 "$out/explore.txt"
 "$msfam" transitions --catalog "$out/catalog.h5" -o "$out/map.h5" --json > "$out/map.json"
 "$msfam" orbits --map "$out/map.h5" -o "$out/orbits.h5" | tee "$out/orbits.txt"
 /usr/bin/python3 tools/plot_orbits.py "$out/orbits.h5" -o "$out"
-echo "report: $out/ (catalog.txt, map.json, orbits.txt, PNG plots)"
+echo "report: $out/ (catalog.txt, explore.txt, map.json, orbits.txt, PNG plots)"
