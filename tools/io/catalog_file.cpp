@@ -346,7 +346,9 @@ CatalogRun read_catalog(const std::string& path) {
     const auto round = in.read_int("/explore/round");
     const auto kicks = in.read_int("/explore/kicks");
     const auto ms = in.read_int("/explore/ms_packings");
-    const auto evaluations = in.read_int("/explore/evaluations");
+    // Files of the first explore version (commit 030e391) lack the kicks' evaluations.
+    io::Array<std::int64_t> evaluations;
+    if (in.exists("/explore/evaluations")) evaluations = in.read_int("/explore/evaluations");
     const auto new_states = in.read_int("/explore/new_states");
     const auto new_classes = in.read_int("/explore/new_classes");
     const auto new_images = in.read_int("/explore/new_images");
@@ -355,7 +357,7 @@ CatalogRun read_catalog(const std::string& path) {
     const auto seconds = in.read_double("/explore/seconds");
     const auto unseen = in.read_double("/explore/unseen_mass");
     for (std::size_t r = 0; r < round.size(); ++r)
-      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], evaluations.data[r],
+      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], r < evaluations.size() ? evaluations.data[r] : 0,
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
                           static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
                           static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r]});
