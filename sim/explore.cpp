@@ -89,7 +89,8 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
   }
   out.hits.resize(states_at_start, 0);
   out.found_by.resize(states_at_start, FoundBy::Trial);
-  std::vector<char> imaged(states_at_start, 0);
+  std::vector<std::uint8_t>& imaged = out.imaged;
+  imaged.resize(states_at_start, 0);
   // Per-state bookkeeping follows every insertion (new index) and finalize (remap).
   auto grow = [&](std::size_t s, FoundBy how) {
     if (s < out.hits.size()) return;

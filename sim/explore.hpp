@@ -83,6 +83,7 @@ struct ExploreResult {
   std::vector<ExploreRound> rounds;
   std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
   std::vector<FoundBy> found_by;   ///< per state
+  std::vector<std::uint8_t> imaged;  ///< per state: its images were added (in memory only; a re-read file re-images)
   int states_before = 0, classes_before = 0;
   bool closed = false;             ///< stopped by until_complete (not by max_rounds)
   double seconds = 0;

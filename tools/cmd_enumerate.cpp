@@ -336,8 +336,6 @@ void run_explore(const ExploreArgs& a) {
   sim::AnalysisOptions analysis;
   analysis.ms_threshold = run.parameters.value("ms_threshold", analysis.ms_threshold);
   const sim::Potential pot(sim::Disks{run.result.catalog.states().front().packing.diameter}, sim::PairLaw{run.alpha});
-  sim::ExploreResult prior = run.exploration.value_or(sim::ExploreResult{});
-  run.exploration = sim::explore(run.result, pot, protocol, analysis, opt, std::move(prior));
   run.parameters["explore"] = {{"catalog", a.catalog},
                                {"protocol", protocol_spec},
                                {"kicks", opt.kicks},
@@ -348,8 +346,17 @@ void run_explore(const ExploreArgs& a) {
                                {"images", opt.images},
                                {"seed", opt.seed},
                                {"protocol_parameters", io::protocol_parameters(protocol)}};
-  io::write_catalog(a.output, "explore", run);
-  const sim::ExploreResult& x = *run.exploration;
+  // One round at a time, the file rewritten (atomically) after each: an interrupted
+  // exploration keeps its finished rounds, and `explore --catalog OUT` continues it.
+  sim::ExploreOptions one_round = opt;
+  one_round.max_rounds = 1;
+  sim::ExploreResult x = run.exploration.value_or(sim::ExploreResult{});
+  for (int r = 0; r < opt.max_rounds; ++r) {
+    x = sim::explore(run.result, pot, protocol, analysis, one_round, std::move(x));
+    run.exploration = x;
+    io::write_catalog(a.output, "explore", run);
+    if (x.closed) break;
+  }
   if (a.json) {
     nlohmann::json j = summary(run, x.seconds);
     nlohmann::json rounds = nlohmann::json::array();

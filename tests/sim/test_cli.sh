@@ -69,6 +69,18 @@ PY
 then echo "ok   explore: 18/55 -> 20/68, continued, counts are the trials'"
 else echo "FAIL explore: summary or file wrong"; cat "$dir/e6.json"; fail=1; fi
 expect_usage_error "merge explored"   merge "$dir/e6.h5" -o "$dir/m.h5"
+# The file is rewritten after every round: a killed exploration keeps its finished rounds.
+"$msfam" explore --catalog "$dir/c6.h5" --threads 1 --until-complete 1e-7 -o "$dir/killed_e.h5" >/dev/null 2>&1 &
+pid=$!
+sleep 3
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+if /usr/bin/python3 -c '
+import sys, h5py
+f = h5py.File(sys.argv[1])
+sys.exit(0 if f.attrs["stage"] == "explore" and len(f["explore/round"][()]) >= 1 and f.attrs["explore_closed"] == 0 else 1)' "$dir/killed_e.h5" 2>/dev/null
+then echo "ok   killed exploration kept its finished rounds"
+else echo "FAIL: killed exploration left no readable file"; fail=1; fi
 
 # bench saturation stops at the first trial that completes the published N = 4 catalog
 # (3 classes, 6 states): enumerate with the same seed has 3/6 after that many trials
