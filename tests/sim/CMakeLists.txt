@@ -22,5 +22,7 @@ add_test(NAME cli.shear COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_cli.
 set_tests_properties(cli.shear PROPERTIES LABELS "sim;cli")
 add_test(NAME long.shear_n20 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_long.sh $<TARGET_FILE:msfam> 200)
 set_tests_properties(long.shear_n20 PROPERTIES LABELS long TIMEOUT 14400)
+add_test(NAME long.explore_n8 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_explore_long.sh $<TARGET_FILE:msfam>)
+set_tests_properties(long.explore_n8 PROPERTIES LABELS long TIMEOUT 7200)
 add_test(NAME cli.family_graph COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_family_graph_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.family_graph PROPERTIES LABELS "sim;cli")
