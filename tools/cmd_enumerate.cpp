@@ -405,7 +405,7 @@ const bool registered_enumerate = cli::register_command(
 const bool registered_merge = cli::register_command(
     {"merge", "merge catalog slices of one enumeration run", setup_merge});
 const bool registered_explore = cli::register_command(
-    {"explore", "kick and re-jam every known packing until no new one turns up", setup_explore});
+    {"explore", "kick and re-jam every known packing, add its symmetry images, until kicks rarely find a new class", setup_explore});
 
 }  // namespace
 }  // namespace msfam
