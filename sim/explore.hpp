@@ -11,20 +11,23 @@
 // One kick of state s: take s's packing at the protocol's stop (φ ≈ φ_J, inside the
 // target window), scale it affinely to φ_J − decompress (positions with the box, at the
 // same strain), displace every disk by a vector drawn uniformly from the disk of radius
-// `amplitude` (σ_s units), and run the protocol from there (jam_from: the fixed step from
-// the start, no random-start schedule), then analyse the stop as a trial's (MS test,
-// Newton jamming point, fingerprint). A round kicks every state of the catalog (with
-// `images` on: the first state of every class) `kicks` times; each kick draws from its own random stream (seed, round, state, kick), and the
-// results are inserted in (state, kick) order, so the outcome does not depend on the
-// thread count.
+// `amplitude` (σ_s units), and run the protocol from there as from a random start
+// (jam_from_start: the fast protocols' step schedule on), then analyse the stop as a
+// trial's (MS test, Newton jamming point, fingerprint). A round kicks every state of the
+// catalog (with `images` on: the first state of every class) `kicks` times; each kick
+// draws from its own random stream (seed, round, state, kick), and the results are
+// inserted in (state, kick) order, so the outcome does not depend on the thread count.
+// A kick costs about half a trial (N = 10 `fast`: 424 against 869 evaluations).
 //
 // When to stop (as `enumerate --until-complete`, SPEC §9): after each round, the
 // Good–Turing estimate over the kicks, f1/n (n kicks that ended in an MS packing, f1
 // classes — with images off: states — that exactly one of them reached), is the
 // probability that the next kick lands in a class (state) no kick has reached yet. That
-// bounds the chance that it lands in one the catalog lacks, so the catalog is closed under kicks to that level once f1/n <
-// until_complete (with n ≥ 1/until_complete, since f1/n cannot resolve less). Otherwise
-// exploration stops after max_rounds and `closed` is false.
+// bounds the chance that it lands in one the catalog lacks, so the catalog is closed
+// under kicks to that level once f1/n < until_complete (with n ≥ 1/until_complete, since
+// f1/n cannot resolve less). Otherwise exploration stops after max_rounds and `closed`
+// is false. Measured (bench/RESULTS.md "Exploration"): 1e-4 stops N = 8 at 163–165
+// classes depending on the seed, 1e-5 at 165, 2e-6 at 166.
 //
 // Polarizations (SPEC §4): at integer and half-integer strain the lattice symmetries
 // (symmetry.hpp) map an MS packing onto MS packings with the same eigenvalues. With
@@ -36,7 +39,7 @@
 // fills them in, and the exploration's question becomes which classes exist.
 //
 // Frequencies stay those of the trials: a kick adds 0 to a state's trial count, and a
-// state first found by a kick has count 0 and first_trial −1 (never reached by a trial).
+// state first found by a kick has count 0 and first_trial kNoTrial (−1 in files).
 // The kicks that landed in each state are counted separately (`hits`). The richness
 // estimates (Good–Turing, Chao1) therefore still describe the random trials alone; the
 // explored catalog says which states exist.
