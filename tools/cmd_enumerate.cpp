@@ -1,7 +1,7 @@
 // msfam enumerate — distinct MS packings at one strain from random starts.
 // msfam merge     — combine trial slices of one run into the file the whole run gives.
-// msfam explore   — kick every known packing of a catalog and re-jam, until nothing new
-//                   turns up (sim/explore.hpp).
+// msfam explore   — kick every known packing of a catalog and re-jam, add the symmetry
+//                   images, until kicks rarely find a new class (sim/explore.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -336,6 +336,12 @@ void run_explore(const ExploreArgs& a) {
   sim::AnalysisOptions analysis;
   analysis.ms_threshold = run.parameters.value("ms_threshold", analysis.ms_threshold);
   const sim::Potential pot(sim::Disks{run.result.catalog.states().front().packing.diameter}, sim::PairLaw{run.alpha});
+  // A continued exploration keeps the settings of the earlier runs, oldest first.
+  if (run.parameters.contains("explore")) {
+    nlohmann::json& earlier = run.parameters["explore_earlier"];
+    if (!earlier.is_array()) earlier = nlohmann::json::array();
+    earlier.push_back(run.parameters["explore"]);
+  }
   run.parameters["explore"] = {{"catalog", a.catalog},
                                {"protocol", protocol_spec},
                                {"kicks", opt.kicks},
