@@ -67,7 +67,7 @@ std::optional<std::pair<int, int>> published_counts(int n, double gamma) {
 struct SeedRun {
   std::uint64_t seed = 0;
   bool reached = false;
-  std::int64_t trials = 0;  ///< trials run (the last one completed the catalog if reached, without exploration)
+  std::int64_t trials = 0;  ///< trials run (without exploration, the last one completed the catalog if reached)
   std::int64_t kicks = 0;   ///< exploration kicks run
   int classes = 0, states = 0;
   std::int64_t evaluations = 0;  ///< energy/gradient evaluations of those trials
