@@ -198,7 +198,7 @@ void setup_bench_saturation(CLI::App& bench) {
   s->add_option("--states", a->states, "target states N_s^p (default: the published count)");
   s->add_option("--max-trials", a->max_trials, "give a seed up after this many trials")->default_val(200000);
   s->add_option("--explore-every", a->explore_every, "after every T trials short of the target, one round of exploration kicks (0 = trials only)")->default_val(0);
-  s->add_option("--kicks", a->explore.kicks, "exploration kicks per class and round")->default_val(10);
+  s->add_option("--kicks", a->explore.kicks, "exploration kicks per class and round (2-5 measured best at N = 6, bench/RESULTS.md)")->default_val(3);
   s->add_option("--decompress", a->explore.decompress, "exploration: start each re-jam at phi_J - this")->default_val(0.1);
   s->add_option("--amplitude", a->explore.amplitude, "exploration: largest random displacement per disk")->default_val(0.5);
   s->add_option("--threads", a->threads, "seeds run at once, one per thread (0 = all cores; times are per thread, default 1 = a quiet core)")->default_val(1);
