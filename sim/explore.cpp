@@ -55,9 +55,7 @@ Packing kick_and_rejam(const Potential& pot, const Packing& packing, const Proto
 
 std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packing, const AnalysisOptions& analysis) {
   std::vector<Packing> out;
-  const std::vector<Mat2> symmetries = lattice_symmetries(packing.cell);
-  for (std::size_t k = 0; k < symmetries.size(); ++k) {
-    const Mat2& R = symmetries[k];
+  for (const Mat2& R : lattice_symmetries(packing.cell)) {
     if (R == Mat2::Identity() || R == -Mat2::Identity()) continue;  // the same state (symmetry.hpp)
     JamResult image;
     image.success = true;

@@ -43,6 +43,7 @@
 // The kicks that landed in each state are counted separately (`hits`). The richness
 // estimates (Good–Turing, Chao1) therefore still describe the random trials alone; the
 // explored catalog says which states exist.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -90,6 +91,10 @@ struct ExploreResult {
   int states_before = 0, classes_before = 0;
   bool closed = false;             ///< stopped by until_complete (not by max_rounds)
   double seconds = 0;
+  /// States that entered the catalog this way.
+  [[nodiscard]] std::int64_t states_found(FoundBy how) const {
+    return static_cast<std::int64_t>(std::count(found_by.begin(), found_by.end(), how));
+  }
 };
 
 /// Explore around every state of `run.catalog` (a finalized enumeration at the strain of

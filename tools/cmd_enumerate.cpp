@@ -370,14 +370,12 @@ void run_explore(const ExploreArgs& a) {
       rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"evaluations", r.evaluations}, {"new_states", r.new_states},
                         {"new_classes", r.new_classes}, {"new_images", r.new_images}, {"states", r.states},
                         {"classes", r.classes}, {"unseen_mass", r.unseen_mass}, {"seconds", r.seconds}});
-    std::int64_t by[3] = {0, 0, 0};
-    for (const sim::FoundBy f : x.found_by) ++by[static_cast<int>(f)];
     j["explore"] = {{"closed", x.closed},
                     {"states_before", x.states_before},
                     {"classes_before", x.classes_before},
-                    {"states_found_by_trials", by[0]},
-                    {"states_found_by_kicks", by[1]},
-                    {"states_found_as_images", by[2]},
+                    {"states_found_by_trials", x.states_found(sim::FoundBy::Trial)},
+                    {"states_found_by_kicks", x.states_found(sim::FoundBy::Kick)},
+                    {"states_found_as_images", x.states_found(sim::FoundBy::Image)},
                     {"seed", opt.seed},
                     {"rounds", rounds}};
     cli::print_json(j);

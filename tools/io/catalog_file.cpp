@@ -15,15 +15,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// /packings/explore_hits, /packings/found_by and the /explore round table.
 void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   std::vector<std::uint8_t> found_by;
-  std::int64_t by_trial = 0, by_kick = 0, by_image = 0;
-  for (const sim::FoundBy f : x.found_by) {
-    found_by.push_back(static_cast<std::uint8_t>(f));
-    by_trial += f == sim::FoundBy::Trial ? 1 : 0;
-    by_kick += f == sim::FoundBy::Kick ? 1 : 0;
-    by_image += f == sim::FoundBy::Image ? 1 : 0;
-  }
-  out.write("/packings/explore_hits", x.hits, {static_cast<hsize_t>(x.hits.size())});
-  out.write("/packings/found_by", found_by, {static_cast<hsize_t>(found_by.size())});
+  for (const sim::FoundBy f : x.found_by) found_by.push_back(static_cast<std::uint8_t>(f));
+  out.write("/packings/explore_hits", x.hits);
+  out.write("/packings/found_by", found_by);
   std::vector<std::int64_t> round, kicks, ms, evaluations, new_states, new_classes, new_images, states, classes;
   std::vector<double> seconds, unseen;
   for (const auto& r : x.rounds) {
@@ -54,9 +48,9 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.attr("/", "explore_seconds", x.seconds);
   out.attr("/", "states_before_exploration", static_cast<std::int64_t>(x.states_before));
   out.attr("/", "classes_before_exploration", static_cast<std::int64_t>(x.classes_before));
-  out.attr("/", "states_found_by_trials", by_trial);
-  out.attr("/", "states_found_by_kicks", by_kick);
-  out.attr("/", "states_found_as_images", by_image);
+  out.attr("/", "states_found_by_trials", x.states_found(sim::FoundBy::Trial));
+  out.attr("/", "states_found_by_kicks", x.states_found(sim::FoundBy::Kick));
+  out.attr("/", "states_found_as_images", x.states_found(sim::FoundBy::Image));
 }
 }  // namespace
 
@@ -346,9 +340,7 @@ CatalogRun read_catalog(const std::string& path) {
     const auto round = in.read_int("/explore/round");
     const auto kicks = in.read_int("/explore/kicks");
     const auto ms = in.read_int("/explore/ms_packings");
-    // Files of the first explore version (commit 030e391) lack the kicks' evaluations.
-    io::Array<std::int64_t> evaluations;
-    if (in.exists("/explore/evaluations")) evaluations = in.read_int("/explore/evaluations");
+    const auto evaluations = in.read_int("/explore/evaluations");
     const auto new_states = in.read_int("/explore/new_states");
     const auto new_classes = in.read_int("/explore/new_classes");
     const auto new_images = in.read_int("/explore/new_images");
@@ -357,7 +349,7 @@ CatalogRun read_catalog(const std::string& path) {
     const auto seconds = in.read_double("/explore/seconds");
     const auto unseen = in.read_double("/explore/unseen_mass");
     for (std::size_t r = 0; r < round.size(); ++r)
-      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], r < evaluations.size() ? evaluations.data[r] : 0,
+      x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], evaluations.data[r],
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
                           static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
                           static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r]});
