@@ -229,12 +229,14 @@ double step_cap(const Vec& d, double max_step) {
 // (bracketing, then safeguarded secant), which stays accurate where energy differences
 // are below rounding (SPEC §10.2). Strong-Wolfe-type acceptance: sufficient decrease
 // (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| with c2 = 0.1.
-// First trial step: the Newton step along d, a = −g·d / dᵀHd, with the curvature from
-// the objective's last evaluation (Objective::curvature_at_last: a loop over the
-// contacts). V is piecewise quadratic in the overlaps, so this point usually passes the
-// Wolfe test at once: one evaluation per iteration instead of ~2.7 for the scaled
-// previous step (SPEC §10 hint; bench/RESULTS.md). Without a curvature, the previous
-// step scaled by the ratio of directional derivatives.
+// First trial step: the line minimum of V's model along d from the objective's last
+// evaluation (Objective::line_minimum_at_last, sim::line_minimum: every overlapping pair
+// keeps its curvature until it opens, a loop over the contacts). V is piecewise quadratic
+// in the overlaps, so this point usually passes the Wolfe test at once: 1.0x evaluations
+// per iteration, where the Newton step a = −g·d / dᵀHd (MinimizeOptions::
+// cg_breakpoint_step = false) needed 1.49 because it stops short when a pair opens first,
+// and the scaled previous step ~2.7 (SPEC §10 hint; bench/RESULTS.md). Without a model,
+// the previous step scaled by the ratio of directional derivatives.
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
@@ -267,8 +269,10 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     const double cap = step_cap(d, opt.max_step);
     double a = s.iterations == 0 || gd_prev == 0 ? 1.0 : alpha_prev * gd_prev / gd;
     if (last_eval_at_x) {
-      const double curv = f.curvature_at_last(d);
-      if (curv > 0 && std::isfinite(curv)) a = -gd / curv;
+      const double step = opt.cg_breakpoint_step ? f.line_minimum_at_last(d) : std::numeric_limits<double>::quiet_NaN();
+      const double curv = std::isfinite(step) ? 0.0 : f.curvature_at_last(d);
+      if (std::isfinite(step)) a = step;
+      else if (curv > 0 && std::isfinite(curv)) a = -gd / curv;
     }
     a = std::min(std::max(a, 1e-12), cap);
     const double noise = energy_noise(e, n);

@@ -86,6 +86,9 @@ class Objective {
   /// Curvature dᵀ∇²V d at the point of the most recent value_gradient() call, or NaN if
   /// the objective cannot give it cheaply (then CG guesses its first trial step).
   virtual double curvature_at_last(const Vec& /*d*/) { return std::numeric_limits<double>::quiet_NaN(); }
+  /// The model line minimum along d from the last evaluation's pair terms (line_minimum
+  /// in sim/potential.hpp); NaN when not provided.
+  virtual double line_minimum_at_last(const Vec& /*d*/) { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 enum class StopReason { ZeroEnergy, ForceConverged, EnergyChange, MaxIterations, Stalled };
@@ -120,6 +123,13 @@ struct MinimizeOptions {
   /// it saves 15% of the evaluations at N = 6, and 1.1% of the trials end in another
   /// class (bench/RESULTS.md).
   double lm_rejection_damping = 1e-2;
+  /// CG's first trial step along d: the line minimum of the model in which each
+  /// overlapping pair keeps its curvature until it opens (sim::line_minimum) instead of
+  /// the Newton step −g·d / dᵀHd, which is short whenever a pair opens before it (half
+  /// of the reference protocol's iterations needed a second evaluation). Cuts the
+  /// reference protocol's evaluations by 38% at N = 6 (bench/RESULTS.md); false = the
+  /// Newton step.
+  bool cg_breakpoint_step = true;
   /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
   std::function<void(int, double)> observer;
   /// Empty when valid, else a one-line reason.

@@ -28,6 +28,9 @@ class PackingObjective final : public Objective {
   double curvature_at_last(const Vec& d) override {
     return terms_valid_ ? curvature(terms_, d) : std::numeric_limits<double>::quiet_NaN();
   }
+  double line_minimum_at_last(const Vec& d) override {
+    return terms_valid_ ? line_minimum(terms_, d) : std::numeric_limits<double>::quiet_NaN();
+  }
   double force_scale(const Vec& x) override { return pot_.typical_force(cell_, x); }
   void set_cell(const Cell& c) {
     cell_ = c;

@@ -52,7 +52,7 @@ double Potential::energy_gradient(const Cell& cell, const Vec& x, Vec& g,
   terms.clear();
   return energy_gradient_with(cell, x, g,
                               [&](int i, int j, double vx, double vy, double inv_r, double delta, double inv_s, double t) {
-                                terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2_inv(delta, inv_s), t * inv_r});
+                                terms.push_back({i, j, vx * inv_r, vy * inv_r, law_.d2vdr2_inv(delta, inv_s), t * inv_r, 1.0 / inv_r, 1.0 / inv_s});
                               });
 }
 
@@ -79,6 +79,72 @@ double curvature(const std::vector<PairTerm>& terms, const Vec& d) {
     sum += t.c * an * an + t.t_over_r * (ax * ax + ay * ay - an * an);
   }
   return sum;
+}
+
+double line_minimum(const std::vector<PairTerm>& terms, const Vec& d) {
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  struct Piece {
+    double slope, curvature;  // s_k, q_k
+    double b, c, dd;          // the opening quadratic: a²·dd + 2a·b + c (c = r² − σ² < 0)
+    double opens;             // its positive root, once computed
+  };
+  if (terms.empty()) return kNone;
+  thread_local std::vector<Piece> buffer;  // [0, live): in the model; then this round's openings
+  buffer.resize(2 * terms.size());
+  Piece* const pieces = buffer.data();
+  Piece* const opening = pieces + terms.size();
+  const double* pd = d.data();
+  double S = 0, Q = 0;  // the model's directional derivative at a = 0 and its slope
+  std::size_t live = 0;
+  for (const PairTerm& t : terms) {
+    const double ax = pd[2 * t.j] - pd[2 * t.i], ay = pd[2 * t.j + 1] - pd[2 * t.i + 1];
+    const double an = ax * t.nx + ay * t.ny, dd = ax * ax + ay * ay;
+    const double slope = t.t_over_r * t.r * an;
+    const double curv = t.c * an * an + t.t_over_r * (dd - an * an);
+    S += slope;
+    Q += curv;
+    pieces[live] = {slope, curv, t.r * an, t.r * t.r - t.sigma * t.sigma, dd, 0};
+    live += dd > 0 ? 1 : 0;  // a pair that does not move never opens
+  }
+  // Rounds: take the candidate a (the zero of the current model's derivative, or +∞ if
+  // it has none); the pairs whose quadratic is positive at a open before it — usually
+  // none, and a is the Newton step −S/Q. Otherwise walk those in order of their opening
+  // points (one square root each), dropping each from the model, until the model's zero
+  // comes before the next opening; then check the remaining pairs against the new a.
+  double at = 0;  // the last opening point passed
+  for (;;) {
+    const double a = Q > 0 ? std::max(-S / Q, at) : kInf;
+    // still overlapping at a: a·(a·dd + 2b) + c ≤ 0 (false for every pair when a = ∞)
+    auto overlapping_at_a = [a](const Piece& p) { return a * (a * p.dd + 2.0 * p.b) + p.c <= 0; };
+    if (std::all_of(pieces, pieces + live, overlapping_at_a)) return a < kInf ? a : (live == 0 && at > 0 ? at : kNone);
+    std::size_t kept = 0, opened = 0;
+    for (std::size_t k = 0; k < live; ++k) {
+      const Piece& p = pieces[k];
+      if (overlapping_at_a(p)) {
+        pieces[kept++] = p;
+      } else {
+        opening[opened] = p;
+        opening[opened++].opens = (-p.b + std::sqrt(p.b * p.b - p.dd * p.c)) / p.dd;
+      }
+    }
+    live = kept;
+    std::sort(opening, opening + opened, [](const Piece& x, const Piece& y) { return x.opens < y.opens; });
+    std::size_t k = 0;
+    for (; k < opened; ++k) {
+      const double zero = Q > 0 ? std::max(-S / Q, at) : kInf;
+      if (zero <= opening[k].opens) break;  // the model's minimum comes first
+      S -= opening[k].slope;
+      Q -= opening[k].curvature;
+      at = std::max(at, opening[k].opens);
+    }
+    // Rounding can put a pair's opening point at or past a although its quadratic is
+    // positive there: then a is the minimum to the last bit.
+    if (k == 0) return a;
+    // Pairs of this round that did not open before the model's new zero stay in it.
+    for (; k < opened; ++k) pieces[live++] = opening[k];
+    if (live == 0) return at;  // every moving pair opens first: V is flat beyond
+  }
 }
 
 double Potential::closest_approach(const Cell& cell, const Vec& x, double rho_max) const {

@@ -42,11 +42,23 @@ struct PairTerm {
   double nx = 0, ny = 0;   ///< unit vector from i to the image of j
   double c = 0;            ///< d²V2/dr²
   double t_over_r = 0;     ///< (dV2/dr)/r
+  double r = 0;            ///< pair distance |v|
+  double sigma = 0;        ///< contact distance σ_ij (> r: the pair overlaps)
 };
 
 /// dᵀHd = Σ_terms Δᵀ K Δ with Δ = d_j − d_i: the curvature of V along d at the point
 /// where the terms were recorded.
 double curvature(const std::vector<PairTerm>& terms, const Vec& d);
+
+/// The minimum along x + a·d (a > 0) of the model in which every recorded pair keeps its
+/// curvature until it opens and then drops out. Pair k opens where |v_k + a Δ_k| = σ_k,
+/// the positive root of a²|Δ|² + 2a r (n̂·Δ) + r² − σ² = 0 (exact, any law); before that
+/// it adds s_k + q_k a to the directional derivative, s_k = (dV/dr)(n̂·Δ), q_k = Δᵀ K Δ.
+/// Walking the opening points in order, the first zero of the piecewise-linear
+/// derivative is the step; if every pair opens first, the last opening point (V = 0
+/// beyond it). NaN when the model has no minimum (no curvature left). Pairs that close
+/// along d are not in the model: the caller's Wolfe test sees them.
+double line_minimum(const std::vector<PairTerm>& terms, const Vec& d);
 
 class Potential {
  public:

@@ -1,8 +1,10 @@
 // Energy, gradient and Hessian of the pair potential in the shear-periodic cell.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "sim/packing_objective.hpp"
 #include "sim/potential.hpp"
 #include "sim/rng.hpp"
 #include "sim/jamming.hpp"
@@ -115,6 +117,54 @@ TEST(Potential, CurvatureFromPairTermsEqualsTheHessianAlongD) {
       EXPECT_NEAR(curvature(terms, d), expected, 1e-12 * std::abs(expected)) << "n=" << n;
     }
   }
+}
+
+TEST(Potential, LineMinimumFindsTheMinimumAlongDWherePairsOpen) {
+  // CG's first trial step (sim::line_minimum): the states of the reference protocol's
+  // minimizations — a relaxed unjammed state compressed by Δφ = 1e-4, so that its
+  // touching pairs overlap slightly — searched along d = −g. The true minimum along the
+  // line is the first a where the directional derivative g(x + a d)·d stops being
+  // negative (bisection on the exact energy gradient). The Newton step −g·d / dᵀHd is
+  // that point only while no pair opens; line_minimum must be it in every case.
+  int cases = 0, newton_short = 0;
+  for (int n : {6, 10}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+      Cell cell{pot.disks().side_for_phi(0.72), 0.0};
+      Stream rng(seed, 3);
+      Vec x = random_positions(n, cell, rng);
+      PackingObjective f(pot, cell);
+      MinimizeOptions mo;
+      mo.gauss_newton = true;
+      if (minimize(MinimizerKind::LM, f, x, mo).jammed()) continue;
+      rescale(pot.disks(), cell, x, pot.disks().phi(cell.L) + 1e-4);
+      Vec g, gt;
+      std::vector<PairTerm> terms, terms_t;
+      pot.energy_gradient(cell, x, g, terms);
+      if (terms.empty()) continue;
+      const Vec d = -g;
+      auto slope = [&](double a) {
+        pot.energy_gradient(cell, x + a * d, gt, terms_t);
+        return gt.dot(d);
+      };
+      double lo = 0, hi = 1e-6;
+      while (slope(hi) < 0) hi *= 2;
+      for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) (slope(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+      // Pairs that close along d are outside the model (CG's Wolfe test sees them).
+      pot.energy_gradient(cell, x + hi * d, gt, terms_t);
+      const bool closes = std::any_of(terms_t.begin(), terms_t.end(), [&](const PairTerm& t) {
+        return std::none_of(terms.begin(), terms.end(), [&](const PairTerm& u) { return u.i == t.i && u.j == t.j; });
+      });
+      if (closes) continue;
+      ++cases;
+      const double exact = hi, step = line_minimum(terms, d), newton = d.squaredNorm() / curvature(terms, d);
+      EXPECT_NEAR(step, exact, 1e-2 * exact) << "n=" << n << " seed=" << seed << " newton=" << newton;
+      if (newton < 0.9 * exact) ++newton_short;
+    }
+  }
+  EXPECT_GE(cases, 40);
+  // The point of the model: for a good share of these states the Newton step is short.
+  EXPECT_GE(newton_short, cases / 10) << cases << " cases";
 }
 
 TEST(Potential, ClosestApproachGivesTheFirstTouchUnderRescaling) {

@@ -20,6 +20,7 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"max_step", p.minimize.max_step},
           {"lm_gauss_newton", p.minimize.gauss_newton},
           {"lm_rejection_damping", p.minimize.lm_rejection_damping},
+          {"cg_breakpoint_step", p.minimize.cg_breakpoint_step},
           {"max_iterations", p.minimize.max_iterations}};
 }
 
