@@ -49,6 +49,7 @@ std::string MinimizeOptions::validate() const {
   if (!(energy_change_per_particle >= 0)) return "energy_change_per_particle must be >= 0";
   if (!(max_step > 0)) return "max_step must be > 0";
   if (!(lm_rejection_damping >= 0)) return "lm_rejection_damping must be >= 0";
+  if (!(cg_curvature_condition > 0 && cg_curvature_condition < 1)) return "cg_curvature_condition must be in (0, 1)";
   return {};
 }
 
@@ -228,7 +229,8 @@ double step_cap(const Vec& d, double max_step) {
 // Polak–Ribière+ conjugate gradients with a line search on the directional derivative
 // (bracketing, then safeguarded secant), which stays accurate where energy differences
 // are below rounding (SPEC §10.2). Strong-Wolfe-type acceptance: sufficient decrease
-// (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| with c2 = 0.1.
+// (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| (MinimizeOptions::
+// cg_curvature_condition, 0.3).
 // First trial step: the line minimum of V's model along d from the objective's last
 // evaluation (Objective::line_minimum_at_last, sim::line_minimum: every overlapping pair
 // keeps its curvature until it opens, a loop over the contacts). V is piecewise quadratic
@@ -258,7 +260,8 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   double e_prev = std::numeric_limits<double>::infinity();
   double alpha_prev = 1.0, gd_prev = 0;
   bool last_eval_at_x = true;  // f's most recent evaluation was at x (curvature valid)
-  constexpr double c1 = 1e-4, c2 = 0.1;
+  constexpr double c1 = 1e-4;
+  const double c2 = opt.cg_curvature_condition;
   for (s.iterations = 0; s.iterations < opt.max_iterations; ++s.iterations) {
     if (converged(f, g, e, e_prev, opt, s, scale_at_x)) return s;
     double gd = g.dot(d);

@@ -130,6 +130,12 @@ struct MinimizeOptions {
   /// reference protocol's evaluations by 38% at N = 6 (bench/RESULTS.md); false = the
   /// Newton step.
   bool cg_breakpoint_step = true;
+  /// CG's curvature condition |g(a)·d| ≤ c2 |g(0)·d| (strong Wolfe; c2 < 1/2 keeps
+  /// Polak–Ribière+ directions descending). 0.3: with the breakpoint step most trial
+  /// steps that fail the test overshoot because a pair closes along d (outside the
+  /// model); 0.3 accepts more of them, −11% instructions per reference trial at N = 6
+  /// against 0.1, the same catalog (bench/RESULTS.md).
+  double cg_curvature_condition = 0.3;
   /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
   std::function<void(int, double)> observer;
   /// Empty when valid, else a one-line reason.

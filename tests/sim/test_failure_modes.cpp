@@ -208,8 +208,8 @@ TEST(FailureModes, EnergyChangeCriterionStallsTheReferenceProtocol) {
   // SPEC §10.2: at V/N ≈ 1e-16 the energy is known only to ~1e-8 relative, so stopping
   // CG on |ΔV|/N < 1e-16 (the published criterion) stops it with residual forces, and
   // the protocol ends in states that are not MS packings or not in the window. N = 6, 40
-  // trials of seed 5: 11 end MS with CG's breakpoint line step (3 with the Newton step,
-  // MinimizeOptions::cg_breakpoint_step = false); N = 4 lost fewer (19 of 40).
+  // trials of seed 5: 16 end MS with CG's breakpoint line step (1 with the Newton step,
+  // MinimizeOptions::cg_breakpoint_step = false); N = 4: 18 of 40.
   const Potential pot(Disks::bidisperse(6));
   ProtocolOptions published = ProtocolOptions::named("reference");
   published.minimize.energy_change_per_particle = 1e-16;

@@ -21,6 +21,7 @@ nlohmann::json protocol_parameters(const sim::ProtocolOptions& p) {
           {"lm_gauss_newton", p.minimize.gauss_newton},
           {"lm_rejection_damping", p.minimize.lm_rejection_damping},
           {"cg_breakpoint_step", p.minimize.cg_breakpoint_step},
+          {"cg_curvature_condition", p.minimize.cg_curvature_condition},
           {"max_iterations", p.minimize.max_iterations}};
 }
 
