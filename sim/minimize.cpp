@@ -234,11 +234,14 @@ double step_cap(const Vec& d, double max_step) {
 // First trial step: the line minimum of V's model along d from the objective's last
 // evaluation (Objective::line_minimum_at_last, sim::line_minimum: every overlapping pair
 // keeps its curvature until it opens, a loop over the contacts). V is piecewise quadratic
-// in the overlaps, so this point usually passes the Wolfe test at once: 1.0x evaluations
-// per iteration, where the Newton step a = −g·d / dᵀHd (MinimizeOptions::
-// cg_breakpoint_step = false) needed 1.49 because it stops short when a pair opens first,
-// and the scaled previous step ~2.7 (SPEC §10 hint; bench/RESULTS.md). Without a model,
-// the previous step scaled by the ratio of directional derivatives.
+// in the overlaps, so this point usually passes the Wolfe test at once. Reference
+// protocol, N = 6: 4.1 iterations per minimization at 1.18 evaluations each (the misses
+// are pairs that close along d, outside the model), where the Newton step a = −g·d / dᵀHd
+// (MinimizeOptions::cg_breakpoint_step = false), short whenever a pair opens first, took
+// 7.2 at 1.35 with c2 = 0.1, and the scaled previous step ~2.7 evaluations per iteration
+// (SPEC §10 hint; bench/RESULTS.md "CG: a breakpoint line step"). Without a model (or
+// with a = NaN from it), the Newton step, else the previous step scaled by the ratio of
+// directional derivatives.
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();

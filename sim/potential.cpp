@@ -117,7 +117,10 @@ double line_minimum(const std::vector<PairTerm>& terms, const Vec& d) {
     const double a = Q > 0 ? std::max(-S / Q, at) : kInf;
     // still overlapping at a: a·(a·dd + 2b) + c ≤ 0 (false for every pair when a = ∞)
     auto overlapping_at_a = [a](const Piece& p) { return a * (a * p.dd + 2.0 * p.b) + p.c <= 0; };
-    if (std::all_of(pieces, pieces + live, overlapping_at_a)) return a < kInf ? a : (live == 0 && at > 0 ? at : kNone);
+    if (std::all_of(pieces, pieces + live, overlapping_at_a)) {
+      if (a < kInf) return a > 0 ? a : kNone;  // a ≤ 0: S ≥ 0, d is no descent direction of the model
+      return live == 0 && at > 0 ? at : kNone;
+    }
     std::size_t kept = 0, opened = 0;
     for (std::size_t k = 0; k < live; ++k) {
       const Piece& p = pieces[k];

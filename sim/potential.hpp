@@ -56,8 +56,9 @@ double curvature(const std::vector<PairTerm>& terms, const Vec& d);
 /// it adds s_k + q_k a to the directional derivative, s_k = (dV/dr)(n̂·Δ), q_k = Δᵀ K Δ.
 /// Walking the opening points in order, the first zero of the piecewise-linear
 /// derivative is the step; if every pair opens first, the last opening point (V = 0
-/// beyond it). NaN when the model has no minimum (no curvature left). Pairs that close
-/// along d are not in the model: the caller's Wolfe test sees them.
+/// beyond it). NaN when the model has no minimum (no curvature left) or d does not
+/// descend in it. Pairs that close along d are not in the model: the caller's Wolfe test
+/// sees them (CG: bench/RESULTS.md, "CG: a breakpoint line step").
 double line_minimum(const std::vector<PairTerm>& terms, const Vec& d);
 
 class Potential {
