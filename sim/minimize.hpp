@@ -125,10 +125,10 @@ struct MinimizeOptions {
   double lm_rejection_damping = 1e-2;
   /// CG's first trial step along d: the line minimum of the model in which each
   /// overlapping pair keeps its curvature until it opens (sim::line_minimum) instead of
-  /// the Newton step −g·d / dᵀHd, which is short whenever a pair opens before it (half
-  /// of the reference protocol's iterations needed a second evaluation). Cuts the
-  /// reference protocol's evaluations by 38% at N = 6 (bench/RESULTS.md); false = the
-  /// Newton step.
+  /// the Newton step −g·d / dᵀHd, which is short whenever a pair opens before it. With
+  /// cg_curvature_condition = 0.3 a reference-protocol trial at N = 6 takes 14,900
+  /// evaluations instead of 27,970 (4.1 CG iterations per minimization instead of 7.2),
+  /// the same catalog (bench/RESULTS.md); false = the Newton step.
   bool cg_breakpoint_step = true;
   /// CG's curvature condition |g(a)·d| ≤ c2 |g(0)·d| (strong Wolfe; c2 < 1/2 keeps
   /// Polak–Ribière+ directions descending). 0.3: with the breakpoint step most trial
