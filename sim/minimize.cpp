@@ -276,9 +276,12 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
     double a = s.iterations == 0 || gd_prev == 0 ? 1.0 : alpha_prev * gd_prev / gd;
     if (last_eval_at_x) {
       const double step = opt.cg_breakpoint_step ? f.line_minimum_at_last(d) : std::numeric_limits<double>::quiet_NaN();
-      const double curv = std::isfinite(step) ? 0.0 : f.curvature_at_last(d);
-      if (std::isfinite(step)) a = step;
-      else if (curv > 0 && std::isfinite(curv)) a = -gd / curv;
+      if (std::isfinite(step)) {
+        a = step;
+      } else {
+        const double curv = f.curvature_at_last(d);
+        if (curv > 0 && std::isfinite(curv)) a = -gd / curv;
+      }
     }
     a = std::min(std::max(a, 1e-12), cap);
     const double noise = energy_noise(e, n);

@@ -91,7 +91,7 @@ double line_minimum(const std::vector<PairTerm>& terms, const Vec& d) {
   };
   if (terms.empty()) return kNone;
   thread_local std::vector<Piece> buffer;  // [0, live): in the model; then this round's openings
-  buffer.resize(2 * terms.size());
+  if (buffer.size() < 2 * terms.size()) buffer.resize(2 * terms.size());  // grows only: no refill per call
   Piece* const pieces = buffer.data();
   Piece* const opening = pieces + terms.size();
   const double* pd = d.data();
