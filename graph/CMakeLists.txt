@@ -1,6 +1,6 @@
 # msfam::graph — transition graphs (periodic orbits, transients, basins), stochastic maps
 # (SCCs, closed classes, absorption probabilities), the family graph, and the report of
-# `msfam orbits`. SPEC §7.
+# `msfam orbits`. docs/methods.md §7.
 add_library(msfam_graph
   functional_graph.cpp
   stochastic_map.cpp

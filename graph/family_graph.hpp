@@ -1,9 +1,9 @@
 #pragma once
-// The family graph (SPEC §6, §7): geometrical families as vertices, family-switch events
-// (jumps and kinks, SPEC §5) as directed edges from the family left to the family entered,
+// The family graph (docs/methods.md §6, §7): geometrical families as vertices, family-switch events
+// (jumps and kinks, docs/methods.md §5) as directed edges from the family left to the family entered,
 // carrying how many events of each type were seen.
 //
-// Per family the "inflow" statistic of SPEC §6: the number of distinct trajectories that
+// Per family the "inflow" statistic of docs/methods.md §6: the number of distinct trajectories that
 // JUMP onto it (kinks are continuous changes and are not counted), divided by the family's
 // length in strain, to be set against its mean φ_J (higher-φ_J families collect more).
 //

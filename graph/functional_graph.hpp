@@ -1,8 +1,8 @@
 #pragma once
 // Deterministic transition graphs: the integer-strain map i -> dest[i] is a functional
-// graph (every state has at most one successor), SPEC §7.
+// graph (every state has at most one successor), docs/methods.md §7.
 //
-// Definitions used throughout graph/ (SPEC §5 "integer-strain transition map", §7):
+// Definitions used throughout graph/ (docs/methods.md §5 "integer-strain transition map", §7):
 // - One step of the map is one unit of strain (γ -> γ + 1), so lengths measured in steps
 //   are strains in units of the box length.
 // - A periodic orbit is a cycle of the functional graph; its period T is the number of

@@ -1,5 +1,5 @@
 #pragma once
-// The report of `msfam orbits` (SPEC §7): periodic orbits with γ_t^max, period T, mean φ_J
+// The report of `msfam orbits` (docs/methods.md §7): periodic orbits with γ_t^max, period T, mean φ_J
 // and basins of the deterministic map; the contraction curve; and, when the map has
 // splitting (or on request), SCCs, closed classes and absorption probabilities of the
 // stochastic map. Lives in graph/ so it is tested without the CLI; tools/cmd_orbits.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Stochastic transition graphs (SPEC §7, "with splitting"): the map observed from noisy
+// Stochastic transition graphs (docs/methods.md §7, "Splitting"): the map observed from noisy
 // or bifurcating runs, as counts of (from -> to) pairs. The row-normalised counts are a
 // Markov chain P_ij = c_ij / Σ_j c_ij on the K states.
 //
@@ -48,7 +48,7 @@ struct TransitionEdge {
   double probability = 0.0;  ///< count / (all observed transitions out of `from`)
 };
 
-/// The transition graph (SPEC §7): the K states as vertices, one edge per distinct
+/// The transition graph (docs/methods.md §7): the K states as vertices, one edge per distinct
 /// observed (from, to) pair. A compressed-sparse-row Boost graph: built once from sorted
 /// edges, half the memory of an adjacency_list at 10^6 states, and what strong_components
 /// needs (vertex list + incidence). A deterministic map is the special case of one edge

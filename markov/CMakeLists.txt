@@ -1,4 +1,4 @@
-# msfam::markov — master equations: the phenomenological tapping model (SPEC §8), its
+# msfam::markov — master equations: the phenomenological tapping model (docs/methods.md §8), its
 # parameter sweeps, and Markov chains estimated from simulated transitions.
 # Headers expose nlohmann::json (parameters) and Eigen sparse types (chains): PUBLIC.
 # UMFPACK (SuiteSparse) and OpenMP are used only inside the .cpp files: PRIVATE.

@@ -1,5 +1,5 @@
 #pragma once
-// Markov chains from simulated transitions (issue 6, item 4).
+// Markov chains from simulated transitions.
 //
 // Input: observed (from, to, count) pairs on K states — the `/map/transitions` datasets of
 // `msfam transitions` (data/schema/map.md). The chain is the row-stochastic matrix

@@ -1,5 +1,5 @@
 #pragma once
-// Parameter sweeps of the tapping model (issue 6, item 3).
+// Parameter sweeps of the tapping model.
 //
 // A sweep is a list of runs, each the base TapParams with some keys overridden: either a
 // grid (Cartesian product of per-key value lists, last key varying fastest, shape kept for

@@ -1,14 +1,14 @@
 #pragma once
-// The phenomenological master-equation ("tapping") model of SPEC §8.
+// The phenomenological master-equation ("tapping") model of docs/methods.md §8.
 //
 // A large system is N̄ = `subdomains` independent subdomains j, each with m microstates
-// k = 0…m−1 (SPEC's k = 1…m), x_k = k/(m−1) ∈ [0, 1].
+// k = 0…m−1 (k − 1 in a 1-based numbering), x_k = k/(m−1) ∈ [0, 1].
 //
 // Subvolumes (units of V0's unit; only ratios matter):
 //     V1(j,k) = r_jk · (V0 + A·exp(−κ_v x_k)),   r_jk ~ Uniform[1 − r_width, 1 + r_width]
 // drawn once per (subdomain, state). Higher k → smaller volume (denser). r is kept narrow by
 // default (±0.5 %, about the volume step between neighbouring states at x = 1): a wide r
-// buries the volume trend across states in noise (SPEC §8).
+// buries the volume trend across states in noise (docs/methods.md §8).
 //
 // Transition probabilities from state k' to state k (k ≠ k') at forcing λ > 0:
 //     W_kk'(λ) = C · b(x_kk') · r_w(j,k,k') · exp(−[x_kk'/(σ0 λ)]²),   x_kk' = x_k − x_k'
@@ -57,7 +57,7 @@
 //    within reach_tol of the last cycle's φ at the same λ and direction.
 //
 // Defaults and why: see markov/README.md (they reproduce the two branches with m = 20,
-// N̄ = 300 and a few hundred steps per λ value, as SPEC §8 reports for a prototype).
+// N̄ = 300 and a few hundred steps per λ value).
 //
 // Performance: W is dense (the Gaussian has full support; at λ_max = 0.65 even a jump
 // across all 20 states has weight e^−26), so each subdomain's step is a small dense m×m

@@ -1,5 +1,5 @@
 #pragma once
-// A catalog of distinct MS packings at one strain (SPEC §4): eigenvalue classes (N_s)
+// A catalog of distinct MS packings at one strain (docs/methods.md §4): eigenvalue classes (N_s)
 // and, inside each, the distinct states with polarizations told apart (N_s^p).
 //
 // Identity is decided in two steps:
@@ -16,7 +16,7 @@
 // finalize() sorts deterministically (class φ_J descending, then first trial), so a catalog
 // built from trials in order does not depend on how they were scheduled.
 //
-// Uncertain classification (SPEC §9; flagged, never silently merged or split): finalize()
+// Uncertain classification (docs/methods.md §9; flagged, never silently merged or split): finalize()
 // marks a state `uncertain` when its identity hangs on a tolerance, i.e. when
 //  * another class would be the same class at uncertain_factor × the φ and fingerprint
 //    tolerances (nearest_class: the smallest max_k |Δλ_k|/λ_max to a class of the same
@@ -30,7 +30,7 @@
 //  * its softest mode is within uncertain_factor of the MS threshold: fingerprint[2] /
 //    fingerprint.max() < uncertain_factor · ms_threshold (the stiffness eigenvalues at
 //    the jamming point, ascending, the two translation modes first) — whether it is MS
-//    at all hangs on that threshold (SPEC §10.3).
+//    at all hangs on that threshold (docs/methods.md §10.3).
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -87,7 +87,7 @@ class Catalog {
   [[nodiscard]] int distinct() const { return static_cast<int>(classes_.size()); }
   [[nodiscard]] int distinct_polarized() const { return static_cast<int>(states_.size()); }
   /// Σ over classes of predicted_states (valid after finalize): the N_s^p a saturated
-  /// enumeration must reach (SPEC §10.7).
+  /// enumeration must reach (docs/methods.md §10.7).
   [[nodiscard]] int predicted_polarized() const;
   /// States flagged uncertain (valid after finalize).
   [[nodiscard]] int uncertain() const;

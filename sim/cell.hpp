@@ -2,7 +2,7 @@
 // The shear-periodic (Lees–Edwards) cell as a value: side L and strain γ.
 //
 // Lattice vectors a1 = (L, 0), a2 = (γL, L): the row of image cells above is shifted by
-// γL in x (SPEC §1). γ and γ+1 give the same lattice (a2 + a1 ↔ a2), so every quantity
+// γL in x (docs/methods.md §1). γ and γ+1 give the same lattice (a2 + a1 ↔ a2), so every quantity
 // is periodic in γ with period 1. Lengths are in small-disk diameters (σ_s = 1).
 //
 // Small cells break the minimum-image convention: at N = 4, L ≈ 2.4 < 2σ_l, so a pair
@@ -62,7 +62,7 @@ struct Cell {
     bool single_image;
     template <class F>
     void visit(double dx, double dy, double cutoff, F&& f) const {
-      // Minimum image first (SPEC §1): k = round(dy/L), dy −= kL, dx −= kγL,
+      // Minimum image first (docs/methods.md §1): k = round(dy/L), dy −= kL, dx −= kγL,
       // dx −= L round(dx/L).
       const int k = round_nearest(dy * inv_L);
       dy -= k * L;

@@ -1,6 +1,6 @@
 #pragma once
 // The particles: N disks with their diameters (small diameter σ_s = 1) and the
-// packing fraction of a cell, φ = Σ_i π σ_i² / (4 L²) (SPEC §1).
+// packing fraction of a cell, φ = Σ_i π σ_i² / (4 L²) (docs/methods.md §1).
 #include <stdexcept>
 #include <string>
 #include <vector>

@@ -7,7 +7,7 @@
 // count, and a run over trials [A, B) followed by merge() with the other slices gives
 // the same catalog as the whole run.
 //
-// Adaptive stop (SPEC §9, `until_complete` > 0): after every `check_interval` trials
+// Adaptive stop (docs/methods.md §9, `until_complete` > 0): after every `check_interval` trials
 // (counted from trial_begin, so the check points do not depend on the block size or the
 // thread count) the Good–Turing estimate of the unseen probability mass over distinct
 // *states* (polarizations told apart) is computed from the catalog's counts; the run

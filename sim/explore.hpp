@@ -19,7 +19,7 @@
 // inserted in (state, kick) order, so the outcome does not depend on the thread count.
 // A kick costs about half a trial (N = 10 `fast`: 424 against 869 evaluations).
 //
-// When to stop (as `enumerate --until-complete`, SPEC §9): after each round, the
+// When to stop (as `enumerate --until-complete`, docs/methods.md §9): after each round, the
 // Good–Turing estimate over the kicks, f1/n (n kicks that ended in an MS packing, f1
 // classes — with images off: states — that exactly one of them reached), is the
 // probability that the next kick lands in a class (state) no kick has reached yet. That
@@ -29,7 +29,7 @@
 // is false. Measured (bench/RESULTS.md "Exploration"): 1e-4 stops N = 8 at 163–165
 // classes depending on the seed, 1e-5 at 165, 2e-6 at 166.
 //
-// Polarizations (SPEC §4): at integer and half-integer strain the lattice symmetries
+// Polarizations (docs/methods.md §4): at integer and half-integer strain the lattice symmetries
 // (symmetry.hpp) map an MS packing onto MS packings with the same eigenvalues. With
 // `images` on, every state's images are built directly after each round: the window
 // state rotated or mirrored (R·x, same cell, wrapped), then analysed from scratch like a

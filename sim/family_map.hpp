@@ -1,5 +1,5 @@
 #pragma once
-// The complete family map over a strain range (SPEC §6, issue 5): enumerate seeds on a
+// The complete family map over a strain range (docs/methods.md §6): enumerate seeds on a
 // strain grid, trace every packing into its family (sim/family.hpp), follow every family
 // end to its neighbour, and merge families found more than once.
 //
@@ -37,7 +37,7 @@
 // (connectivity spectrum) or, with grid_exact_key, the canonical key. It uses the Δγ grid
 // only, never the refinement strains of step 5.
 //
-// Statistics (SPEC §6): N_f (families of positive length; zero-length junctions, e.g.
+// Statistics (docs/methods.md §6): N_f (families of positive length; zero-length junctions, e.g.
 // hyperstatic packings at γ = 0 that lose a contact at once, are counted apart),
 // ⟨N_s^p(γ)⟩ = Σ lengths / (γ_max − γ_min), ⟨φ_J(γ)⟩ (strain average of the mean φ_J of
 // the families present at γ), the length distribution and its exponential decay length ξ
@@ -135,7 +135,7 @@ struct FamilyStatistics {
   int n_nonconcave = 0;
   std::vector<std::int64_t> nonconcave;  ///< their indices
   int ends_kink = 0, ends_jump = 0, ends_continuous = 0, ends_failed = 0, ends_range = 0;
-  int jumps_down = 0;              ///< jumps that lowered φ_J (SPEC §5: none expected)
+  int jumps_down = 0;              ///< jumps that lowered φ_J (docs/methods.md §5: none expected)
   int ambiguous_ends = 0;          ///< more than one continuation accepted
   // N_s^p(γ) on a fine grid
   std::vector<double> curve_gamma, curve_phi;

@@ -95,7 +95,7 @@ struct Tally {
   }
 };
 
-/// SPEC §10.8: compression steps that create no overlap change nothing — the minimizer
+/// docs/methods.md §10.8: compression steps that create no overlap change nothing — the minimizer
 /// starts at V = 0 and returns the positions untouched — so they can be skipped. From a
 /// state with no overlap at φ, the first pair touches at φ·ρ² (Potential::
 /// closest_approach). Take every grid step φ + Δφ, φ + 2Δφ, … that stays below it

@@ -1,39 +1,35 @@
 #pragma once
 // Jamming protocols: from a random start to a packing at the jamming onset, i.e. at a
-// minimum with 1e-16 < V/N < 2e-16 (SPEC §2). Registered by name:
+// minimum with 1e-16 < V/N < 2e-16 (docs/methods.md §2). Registered by name:
 //
-//  "reference" — the published protocol (SPEC §2): start at φ0 = 0.50, minimize, then
+//  "reference" — the published protocol (docs/methods.md §2): start at φ0 = 0.50, minimize, then
 //      compress (V/N < lo) or decompress (V/N > hi) by Δφ, Δφ = 1e-4 halved at every
 //      change of direction, until lo < V/N < hi at a minimum. Conjugate gradients by
 //      default (the published method); any minimizer can be chosen.
-//  "fast" — compresses from the last unjammed state only ("back up and refine", SPEC
-//      §10.14): try φ_lo + Δφ; if that jams, return to the unjammed state at φ_lo and
-//      halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact network
-//      for the exact φ_J and place the packing in the target window by one small
+//  "fast" — compresses from the last unjammed state only ("back up and refine",
+//      docs/methods.md §10.14): try φ_lo + Δφ; if that jams, return to the unjammed state
+//      at φ_lo and halve Δφ. Once the jammed bracket is narrow, Newton-solve the contact
+//      network for the exact φ_J and place the packing in the target window by one small
 //      compression from the exact jamming point. Levenberg–Marquardt minimizations on
-//      the Gauss–Newton matrix (MinimizeOptions::gauss_newton: the full Hessian of the
-//      floppy states of a compression is indefinite and made 65% of the factorisations
-//      fail).
-//      Step size and coverage (SPEC §10.14): which packing a compression ends in
-//      depends on the step all the way up, not only near the onset. At N = 6 steps of
-//      Δφ = 2e-2 from φ0 = 0.5 never reach 5 of the 26 classes at γ = 0.23 in 3e4
-//      trials (the reference protocol finds them in 2e3); 5e-3 finds those 26 but
-//      misses 3 of 29 at γ = 0.5; 1e-3 finds 29 at γ = 0.5 like the reference
-//      protocol. "fast" uses 1e-3 (≈610 Gauss–Newton evaluations per trial at N = 6);
-//      "fast-coarse" a fixed 5e-3 (complete at γ = 0 and 0.23 only).
+//      the Gauss–Newton matrix (MinimizeOptions::gauss_newton): the full Hessian of the
+//      floppy states of a compression is indefinite, so its factorisations fail and the
+//      damping has to be raised again and again.
+//      Step size and coverage (docs/methods.md §10.14): which packing a compression ends
+//      in depends on the step all the way up, not only near the onset; coarse steps never
+//      reach some narrow-basin classes at some strains, however many trials. "fast" uses
+//      Δφ = 1e-3, the largest step found complete at every strain tested; "fast-coarse" a
+//      fixed 5e-3 (complete at some strains only). Coverage per step: bench/RESULTS.md.
 //  "fast-adaptive" — "fast" with a step schedule from a random start: the step need
 //      only be fine once the packing is close to rigid. Counting the touching pairs m
 //      of the relaxed unjammed state (within σ(1 + fast_near_tolerance)) against
 //      m_iso = 2N − 2, the step is
 //        Δφ = fast_dphi_initial · 2^(10 (1 − m/m_iso)),  at most fast_dphi_max = 8e-3,
 //      so at N = 6 it doubles for every touching pair fewer than 10: 1e-3 at m ≥ 10,
-//      2e-3 at 9, 4e-3 at 8, 8e-3 below. Over 300 N = 6 trials, states with m ≤ 7 were
-//      at least 0.03 below their φ_J in 99% of the steps (median 0.15), m = 10 within
-//      0.0003 in 1%. It costs 222 evaluations per trial against 610 and reaches the
-//      N = 6, γ = 0 classes with the same frequencies as "fast"; but at γ = 1/2 three
-//      narrow-basin states become 2–5× rarer (the big early steps, not the last ones,
-//      decide: starting the doubling two pairs later still halves one of them), so a
-//      complete γ = 1/2 catalog takes longer than with "fast". bench/RESULTS.md.
+//      2e-3 at 9, 4e-3 at 8, 8e-3 below. A state with few touching pairs is far below
+//      its φ_J, so the big steps skip no jamming point; but they change which basin the
+//      compression ends in, so narrow-basin states at γ = 1/2 become rarer than with
+//      "fast" (the big early steps decide, not the last ones) and a complete γ = 1/2
+//      catalog takes longer. Frequencies and cost: bench/RESULTS.md.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,7 +44,7 @@ struct ProtocolOptions {
   MinimizerKind minimizer = MinimizerKind::LM;
   double phi_start = 0.50;             ///< φ of the random start
   double dphi_initial = 1e-4;          ///< reference: first Δφ
-  double window_lo = 1e-16;            ///< target V/N window (SPEC §2)
+  double window_lo = 1e-16;            ///< target V/N window (docs/methods.md §2)
   double window_hi = 2e-16;
   // fast protocol
   double fast_dphi_initial = 1e-3;     ///< compression step near jamming (see above)
@@ -58,13 +54,13 @@ struct ProtocolOptions {
   double fast_near_tolerance = 1e-4;   ///< pairs within σ(1 + this) count as touching
   double fast_bracket = 1e-3;          ///< Newton-solve once the jammed bracket is below this
   double fast_coarse_zero_energy = 1e-12;  ///< V/N counted as unjammed before the first jam
-  /// When the Newton placement into the window fails, bisect φ down to the window from
-  /// the unjammed state instead of giving the trial up (jam_fast step 5; ~2% of the
-  /// N = 32 trials). false reproduces the binaries before it.
+  /// When the Newton placement into the window fails (the solved network misses a disk
+  /// that carries load), bisect φ down to the window from the unjammed state instead of
+  /// giving the trial up (jam_fast step 5). false reproduces the binaries before it.
   bool fast_window_fallback = true;
   /// A random-start trial (run_trial) that stops in the window at a state that is not MS
   /// — a saddle with one negative mode of ~1e-8 relative, which Gauss–Newton cannot see,
-  /// or a chain (SPEC §10.9) — is nudged along its softest mode by ±trial_nudge σ_s,
+  /// or a chain (docs/methods.md §10.9) — is nudged along its softest mode by ±trial_nudge σ_s,
   /// ±2·trial_nudge, … and re-jammed (jam_from), at most trial_recoveries times; 0 = off.
   /// (The shear stage has its own: ShearOptions::max_recoveries, nudge.)
   int trial_recoveries = 6;
@@ -79,12 +75,11 @@ struct ProtocolOptions {
   /// "reference" and the Gauss–Newton one for the fast protocols) or "gn" (Levenberg–
   /// Marquardt on the Gauss–Newton matrix whatever the protocol). "reference" with "gn"
   /// is the published Δφ schedule with a Newton-type minimizer: from a compression step's
-  /// small overlaps (an unjammed, zero-residual problem) Gauss–Newton reaches V/N < 1e-16
-  /// in ~2 evaluations where CG needs ~11, one CG iteration per overlapping contact
-  /// (bench/RESULTS.md). It reaches other frequencies than CG, and can stop at a saddle
-  /// (the Gauss–Newton matrix drops the negative tangential curvature): 2 of 1,000 N = 10
-  /// trials, which run_trial nudges off (trial_recoveries below). Throws
-  /// std::invalid_argument for other names.
+  /// small overlaps (an unjammed, zero-residual problem) one Gauss–Newton step reaches
+  /// V/N < 1e-16, where CG needs about one iteration per overlapping contact. It reaches
+  /// other frequencies than CG, and can stop at a saddle (the Gauss–Newton matrix drops
+  /// the negative tangential curvature), which run_trial nudges off (trial_recoveries
+  /// below). Throws std::invalid_argument for other names.
   void set_minimizer(const std::string& minimizer_name);
   /// "NAME" or "NAME:MINIMIZER" (e.g. "reference:gn"): named(NAME), then set_minimizer.
   static ProtocolOptions from_spec(const std::string& spec);
@@ -111,7 +106,7 @@ struct JamResult {
 JamResult jam(const Potential& pot, double gamma, Vec x, const ProtocolOptions& opt);
 
 /// Re-jam from a given state (cell and positions, e.g. a packing after an affine strain
-/// step, SPEC §5): the protocol starts at the cell's current φ. The reference protocol
+/// step, docs/methods.md §5): the protocol starts at the cell's current φ. The reference protocol
 /// starts with Δφ = dphi_initial; the fast one first decompresses (doubling the step
 /// from fast_dphi_initial) until it finds an unjammed state if the start is jammed,
 /// then compresses from below with the bracket it found, in fixed steps (no step
@@ -124,7 +119,7 @@ JamResult jam_from(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
 /// protocols use their random-start step schedule.
 JamResult jam_from_start(const Potential& pot, Cell cell, Vec x, const ProtocolOptions& opt);
 
-/// Uniform random positions in the cell (SPEC §2 step 1): x = L(u + γv), y = Lv.
+/// Uniform random positions in the cell (docs/methods.md §2): x = L(u + γv), y = Lv.
 template <class Rng>
 Vec random_positions(int n, const Cell& cell, Rng& rng) {
   Vec x(2 * n);

@@ -1,11 +1,11 @@
 #pragma once
-// Exact jamming point of a contact network (SPEC §2 "Exact jamming point").
+// Exact jamming point of a contact network (docs/methods.md §2 "Exact jamming point").
 //
 // Unknowns: the 2N' backbone coordinates and the cell side L (the one scale; γ fixed).
 // Constraints, one per backbone contact c = (i, j, m, n):
 //   r_c(x, L) = |x_j − x_i + L·(m + nγ, n)| − σ_ij = 0.
 // An isostatic backbone has 2N' − 1 contacts: as many as the unknowns less the two
-// translations. Hyperstatic ones (SPEC §10.4: some N = 4 packings have 9 contacts on 4
+// translations. Hyperstatic ones (docs/methods.md §10.4: some N = 4 packings have 9 contacts on 4
 // particles) make the system overdetermined but consistent, so we solve it as least
 // squares by Gauss–Newton with minimum-norm steps (complete orthogonal decomposition),
 // which also absorbs the translation null space. φ_J = area/L² follows to ~1e-15.

@@ -228,7 +228,7 @@ double step_cap(const Vec& d, double max_step) {
 // ---------------------------------------------------------------------------------------
 // Polak–Ribière+ conjugate gradients with a line search on the directional derivative
 // (bracketing, then safeguarded secant), which stays accurate where energy differences
-// are below rounding (SPEC §10.2). Strong-Wolfe-type acceptance: sufficient decrease
+// are below rounding (docs/methods.md §10.2). Strong-Wolfe-type acceptance: sufficient decrease
 // (c1 = 1e-4, up to energy noise) and |g(a)·d| ≤ c2 |g(0)·d| (MinimizeOptions::
 // cg_curvature_condition, 0.3).
 // First trial step: the line minimum of V's model along d from the objective's last
@@ -239,7 +239,7 @@ double step_cap(const Vec& d, double max_step) {
 // are pairs that close along d, outside the model), where the Newton step a = −g·d / dᵀHd
 // (MinimizeOptions::cg_breakpoint_step = false), short whenever a pair opens first, took
 // 7.2 at 1.35 with c2 = 0.1, and the scaled previous step ~2.7 evaluations per iteration
-// (SPEC §10 hint; bench/RESULTS.md "CG: a breakpoint line step"). Without a model (or
+// (docs/methods.md §10 hint; bench/RESULTS.md "CG: a breakpoint line step"). Without a model (or
 // with a = NaN from it), the Newton step, else the previous step scaled by the ratio of
 // directional derivatives.
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
@@ -356,7 +356,7 @@ MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
 // ---------------------------------------------------------------------------------------
 // FIRE (Bitzek et al., PRL 97, 170201 (2006)) with unit masses and semi-implicit Euler
 // steps, made monotone: a step that raises the energy beyond rounding noise is undone,
-// velocities are zeroed and dt halved (so the energy never rises, SPEC §9 tests).
+// velocities are zeroed and dt halved (so the energy never rises).
 MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) {
   constexpr double dt0 = 0.1, dt_max = 0.5, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
   constexpr int n_min = 5;
@@ -417,7 +417,7 @@ MinimizeSummary minimize_fire(Objective& f, Vec& x, const MinimizeOptions& opt) 
 // gain ratio ϱ = actual/predicted decrease, μ updated as in Nielsen (1999):
 // ϱ > 0 → μ ← μ·max(1/3, 1 − (2ϱ−1)³), else μ ← μ·ν, ν ← 2ν. Far from a minimum (or
 // where H is indefinite) large μ makes it steepest descent; near one it is Newton and
-// converges quadratically where CG creeps (SPEC §10.2). μI also regularises the two
+// converges quadratically where CG creeps (docs/methods.md §10.2). μI also regularises the two
 // translation modes and contact-free rattlers, whose Hessian rows vanish. A step whose
 // energy change is within rounding noise is accepted if it lowers the force: that is
 // how it converges where energy-only acceptance stalls.

@@ -1,13 +1,13 @@
 #pragma once
 // Energy minimizers for massless particles: Polak–Ribière conjugate gradients (the
 // published method), FIRE, and Levenberg–Marquardt on the overlap residuals (a
-// Newton-type method that suits these tiny systems, SPEC §10.2).
+// Newton-type method that suits these tiny systems, docs/methods.md §10.2).
 //
 // A minimizer sees an Objective (energy + gradient, optionally Gauss–Newton pieces),
 // never particles. It returns a MinimizeSummary with the stop reason, counts and final
 // residuals (Ceres/LAMMPS style).
 //
-// Convergence (SPEC §10.2): near the jamming onset V/N ≈ 1e-16 and the energy is known
+// Convergence (docs/methods.md §10.2): near the jamming onset V/N ≈ 1e-16 and the energy is known
 // only to ~1e-8 relative (overlaps come from 1 − r/σ in double precision), so a
 // criterion on the energy change cannot work. Minimizers stop on
 //   * ZeroEnergy:     V/N < zero_energy_per_particle (the packing has gaps: unjammed),
@@ -96,7 +96,7 @@ const char* to_string(StopReason r);
 
 struct MinimizeOptions {
   int max_iterations = 20000;
-  double zero_energy_per_particle = 1e-16;  ///< V/N below this: unjammed (SPEC §2)
+  double zero_energy_per_particle = 1e-16;  ///< V/N below this: unjammed (docs/methods.md §2)
   double force_tolerance = 1e-9;            ///< relative to the typical contact force
   double force_floor = 1e-15;               ///< absolute rounding floor of a force (ε/σ_s)
   double energy_change_per_particle = 0.0;  ///< published criterion; 0 = off

@@ -1,13 +1,13 @@
 #pragma once
-// Identity of a contact network across trajectories and strains (SPEC §4 "Contact
-// networks", §10.12): an exact, label-invariant canonical form, and the published key
+// Identity of a contact network across trajectories and strains (docs/methods.md §4 "Canonical
+// contact networks", §10.12): an exact, label-invariant canonical form, and the published key
 // (eigenvalues of the 0/1 connectivity matrix) for comparison.
 //
 // What is compared. A network is the multigraph of backbone contacts on the N particles,
 // each contact c = (i, j, m, n) carrying the lattice offset of the touching image:
 // the contact vector is v_c = x_j + m·a1 + n·a2 − x_i with a1 = (L, 0), a2 = (γL, L)
 // (sim/potential.hpp). Two networks are the same iff one maps onto the other by the
-// symmetries of simple shear (SPEC §4, §10.11):
+// symmetries of simple shear (docs/methods.md §4, §10.11):
 //   * relabeling of same-size particles (vertex colour = diameter);
 //   * translation: moving particle i by a lattice vector w_i (re-wrapping, or a rigid
 //     translation that carries particles across the boundary) changes every offset by a
@@ -16,7 +16,7 @@
 //   * rotation by π (−I): it maps the lattice onto itself with a1 → −a1, a2 → −a2, so
 //     every offset changes sign, o_c → −o_c (optional, on by default).
 // The other roto-inversions of the square (at integer/half-integer strain) are NOT
-// identified: they make polarizations, distinct states (SPEC §4). Offsets are in the
+// identified: they make polarizations, distinct states (docs/methods.md §4). Offsets are in the
 // basis (a1, a2) of the strain they were measured at; along a family the basis moves
 // continuously with γ and offsets stay constant, so keys are comparable at any strain.
 // (γ and γ+1 have the same lattice but a2 differs by a1; compare within one period.)
@@ -95,7 +95,7 @@ NetworkKey canonical_network_key(const std::vector<double>& diameter,
                                  std::span<const NetworkEdge> edges,
                                  const NetworkKeyOptions& opt = {});
 
-/// The published key (SPEC §4, §6): ascending eigenvalues of the N×N 0/1 connectivity
+/// The published key (docs/methods.md §4, §6): ascending eigenvalues of the N×N 0/1 connectivity
 /// matrix (A_ij = 1 iff i and j touch through at least one image; offsets ignored).
 std::vector<double> connectivity_spectrum(int n, std::span<const NetworkEdge> edges);
 

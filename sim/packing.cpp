@@ -76,7 +76,7 @@ Packing run_trial(const Potential& pot, double gamma, const ProtocolOptions& pro
   Vec x = random_positions(pot.n(), start, rng);
   Packing p = analyze(pot, jam(pot, gamma, std::move(x), protocol), opt);
   if (p.mechanically_stable || p.x.size() == 0 || protocol.trial_recoveries == 0) return p;
-  // SPEC §10.9: the protocol stopped in the window at a state that is not MS. Nudge it
+  // docs/methods.md §10.9: the protocol stopped in the window at a state that is not MS. Nudge it
   // along its softest mode, ±nudge, ±2 nudge, ±4 nudge …, and re-jam from there.
   const Vec mode = softest_mode(pot, p.cell, p.x);
   if (mode.size() == 0) return p;

@@ -12,7 +12,7 @@
 namespace msfam::sim {
 
 struct AnalysisOptions {
-  double ms_threshold = 1e-10;  ///< relative eigenvalue threshold of the MS test (SPEC §10.3)
+  double ms_threshold = 1e-10;  ///< relative eigenvalue threshold of the MS test (docs/methods.md §10.3)
 };
 
 struct Packing {
@@ -29,7 +29,7 @@ struct Packing {
   std::vector<Contact> contacts; ///< backbone contacts at the stop
   int backbone_size = 0;
   StabilityReport stability;
-  // exact jamming point (SPEC §2) and fingerprint (SPEC §4)
+  // exact jamming point (docs/methods.md §2) and fingerprint (docs/methods.md §4)
   double phi_j = 0;
   Cell jam_cell;
   Vec x_jam;                     ///< backbone at the exact jamming point, wrapped

@@ -1,5 +1,5 @@
 #pragma once
-// Purely repulsive finite-range pair law (SPEC §1):
+// Purely repulsive finite-range pair law (docs/methods.md §1):
 //   V2(r) = (ε/α) (1 − r/σ_ij)^α   for r < σ_ij, else 0,  ε = 1,
 // σ_ij = (σ_i + σ_j)/2. α = 2 (linear springs) is the default; α = 5/2 is Hertz.
 // With δ = 1 − r/σ (the relative overlap):

@@ -1,17 +1,17 @@
 #pragma once
 // Total energy V = Σ_{i<j} Σ_images V2(r_ij) of the disks in a shear-periodic cell, its
-// analytic gradient and Hessian, and the Gauss–Newton pieces (SPEC §1, §3).
+// analytic gradient and Hessian, and the Gauss–Newton pieces (docs/methods.md §1, §3).
 //
 // The physics law (PairLaw) is kept apart from the loop over pairs and images
 // (for_each_contact). Every periodic image within the cutoff σ_ij contributes: small
-// cells have pairs touching through several images (SPEC §10.1). O(N²) pairs, no
+// cells have pairs touching through several images (docs/methods.md §10.1). O(N²) pairs, no
 // neighbour lists: these systems are tiny.
 //
 // Sign conventions: a contact stores the separation v = x_j + m·a1 + n·a2 − x_i from
 // particle i to the touching image of j, r = |v|, δ = (σ_ij − r)/σ_ij > 0.
 // Hessian 2×2 blocks per contact, with n̂ = v/r, t = dV2/dr, c = d²V2/dr²:
 //   K = c n̂n̂ᵀ + (t/r)(I − n̂n̂ᵀ);  H_ii += K, H_jj += K, H_ij −= K, H_ji −= K
-// which is the dynamical matrix of SPEC §3 (M_ij = −K).
+// which is the dynamical matrix of docs/methods.md §3 (M_ij = −K).
 #include <type_traits>
 #include <vector>
 
@@ -184,7 +184,7 @@ class Potential {
   /// ρ = min over pairs i < j and all their images of r_ij/σ_ij, looking only at images
   /// with r < rho_max·σ_ij (returns rho_max if there is none). Scaling the positions
   /// with the cell (rescale) to φ' keeps every pair apart as long as φ' < φ·ρ²: the first
-  /// touch is at φ·ρ². Used to skip compression steps that create no overlap (SPEC §10.8).
+  /// touch is at φ·ρ². Used to skip compression steps that create no overlap (docs/methods.md §10.8).
   [[nodiscard]] double closest_approach(const Cell& cell, const Vec& x, double rho_max) const;
   /// Whether some pair image has (r/σ_ij)², computed as closest_approach does, below rho²;
   /// stops at the first one.

@@ -1,5 +1,5 @@
 #pragma once
-// Completeness of an enumeration from the frequencies of what it found (SPEC §9): the
+// Completeness of an enumeration from the frequencies of what it found (docs/methods.md §9): the
 // sample is the n MS packings reached, each "species" a distinct state (or eigenvalue
 // class), with counts c_k. f1 = number of species seen exactly once, f2 = twice.
 //

@@ -1,7 +1,7 @@
 #pragma once
 // Counter-based random streams: trial t of a run with seed S draws from its own stream
 // seeded by splitmix64(S, t), so any range of trials can run anywhere (threads, slices,
-// machines) and give the same packings (SPEC; issue 2).
+// machines) and give the same packings.
 #include <cstdint>
 
 namespace msfam::sim {

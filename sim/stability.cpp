@@ -125,7 +125,7 @@ Vec softest_mode(const Potential& pot, const Cell& cell, const Vec& x) {
   if (b.size >= 2) {
     M = dynamical_matrix(pot, b);
   } else {
-    // No backbone: a chain state (every disk has two contacts, SPEC §10.9). Use the
+    // No backbone: a chain state (every disk has two contacts, docs/methods.md §10.9). Use the
     // Hessian of all disks, so the nudge bends the chain.
     Vec g;
     pot.hessian(cell, x, g, M);

@@ -1,6 +1,6 @@
 #pragma once
-// Mechanical stability (SPEC §3): contacts, rattler removal, the dynamical matrix of the
-// backbone and the MS test, and the eigenvalue fingerprint (SPEC §4).
+// Mechanical stability (docs/methods.md §3): contacts, rattler removal, the dynamical matrix of the
+// backbone and the MS test, and the eigenvalue fingerprint (docs/methods.md §4).
 #include <cstdint>
 #include <vector>
 
@@ -9,7 +9,7 @@
 namespace msfam::sim {
 
 /// The mechanical backbone: rattlers (fewer than d+1 = 3 contacts, removed repeatedly,
-/// counting every touching image as its own contact, SPEC §10.1) and the contacts among
+/// counting every touching image as its own contact, docs/methods.md §10.1) and the contacts among
 /// the remaining N' particles.
 struct Backbone {
   std::vector<std::uint8_t> rattler;  ///< 1 if particle i is a rattler
@@ -28,7 +28,7 @@ Backbone find_backbone(const std::vector<Contact>& contacts, int n);
 /// 2000 sweeps do not get there (a cage too tight for the disk).
 bool push_off_overlaps(const Disks& d, const Cell& cell, Vec& x, const std::vector<int>& which);
 
-/// Dynamical matrix (Hessian) of the backbone, 2N'×2N', at positions x (SPEC §3):
+/// Dynamical matrix (Hessian) of the backbone, 2N'×2N', at positions x (docs/methods.md §3):
 /// off-diagonal blocks M_ij = −(t/r)(I − n̂n̂ᵀ) − c n̂n̂ᵀ, diagonal M_ii = −Σ_j M_ij.
 Mat dynamical_matrix(const Potential& pot, const Backbone& b);
 
@@ -47,7 +47,7 @@ struct StabilityReport {
   Eigen::VectorXd eigenvalues;     ///< ascending
 };
 
-/// MS test: exactly 2(N'−1) eigenvalues above relative_threshold·λ_max (SPEC §10.3:
+/// MS test: exactly 2(N'−1) eigenvalues above relative_threshold·λ_max (docs/methods.md §10.3:
 /// translation modes sit at ~5e-16 λ_max, genuine modes can be as small as ~2e-6 λ_max;
 /// 1e-10 separates them with margins of 1e5 and 2e4).
 StabilityReport check_stability(const Mat& dynamical, int backbone_size,
@@ -55,8 +55,8 @@ StabilityReport check_stability(const Mat& dynamical, int backbone_size,
 
 /// Softest mode of the backbone's dynamical matrix orthogonal to the two translations,
 /// as a 2N displacement with largest particle displacement 1 (empty if none); with no
-/// backbone (a chain state, SPEC §10.9) the Hessian of all disks, so that a nudge along
-/// it bends the chain. Nudging a non-MS state along it and re-jamming is SPEC §10.9's
+/// backbone (a chain state, docs/methods.md §10.9) the Hessian of all disks, so that a nudge along
+/// it bends the chain. Nudging a non-MS state along it and re-jamming is docs/methods.md §10.9's
 /// remedy (the shear stage, and run_trial in sim/packing).
 Vec softest_mode(const Potential& pot, const Cell& cell, const Vec& x);
 

@@ -1,9 +1,9 @@
 #pragma once
-// Which packings are the same state, and their polarizations (SPEC §4).
+// Which packings are the same state, and their polarizations (docs/methods.md §4).
 //
 // Two packings are the same *state* iff one maps onto the other by the symmetries of
 // simple shear: a translation, a relabeling of same-size disks, and the rotation by π
-// (−I), which behaves identically under shear (SPEC §4, §10.11). We compare backbone
+// (−I), which behaves identically under shear (docs/methods.md §4, §10.11). We compare backbone
 // positions at the exact (Newton-solved) jamming point, so the comparison is free of
 // protocol noise; rattlers are left out (their place in the cage is not a property of
 // the mechanically stable state, and the eigenvalue fingerprint ignores them too).

@@ -1,4 +1,4 @@
-// msfam bench accuracy — speed against accuracy (SPEC §9, issue 7).
+// msfam bench accuracy — speed against accuracy (docs/methods.md §9).
 //
 // Jamming: every method and setting of the grid below enumerates the same trials (seed,
 // 0 … T−1) at (N, γ) and records per row
@@ -76,7 +76,7 @@ std::vector<JamMethod> jamming_grid() {
     grid.push_back(m);
   };
   auto none = [](sim::ProtocolOptions&) {};
-  // Reference compression/decompression (SPEC §2): CG, its tolerance loose → tight, the
+  // Reference compression/decompression (docs/methods.md §2): CG, its tolerance loose → tight, the
   // published energy-change criterion, and the other minimizers.
   for (double tol : {1e-5, 1e-7, 1e-9, 1e-11})
     add(fmt::format("reference cg ftol={:g}", tol), "reference",

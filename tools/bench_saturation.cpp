@@ -1,10 +1,10 @@
-// msfam bench saturation — time to a complete catalog on one core (SPEC §10.14: "judge a
-// protocol by time to a complete catalog, not by packings per second").
+// msfam bench saturation — time to a complete catalog on one core (docs/methods.md §9,
+// §10.14: a protocol is judged by its time to a complete catalog, not by packings per second).
 //
 // For each seed, trials 0, 1, 2, … of `msfam enumerate --seed S --threads 1` run one
 // after another (run_trial, then Catalog::add, exactly as enumerate does) until the
 // catalog holds the target numbers of eigenvalue classes and states — by default the
-// published counts (SPEC §4: N = 4 → 3/6, N = 6 → 20/68 at integer strain) — or
+// published counts (docs/methods.md §4: N = 4 → 3/6, N = 6 → 20/68 at integer strain) — or
 // --max-trials is reached. Reported per seed: the trials it took, their energy/gradient
 // evaluations (deterministic, so comparable across the VM's speed swings) and the thread
 // CPU time they took; per protocol: median, mean and largest of those over the seeds. The time
@@ -56,7 +56,7 @@ struct SaturationArgs {
   bool json = false;
 };
 
-/// Published (N_s, N_s^p) at integer strain (SPEC §4), the default targets.
+/// Published (N_s, N_s^p) at integer strain (docs/methods.md §4), the default targets.
 std::optional<std::pair<int, int>> published_counts(int n, double gamma) {
   if (gamma != std::round(gamma)) return std::nullopt;
   if (n == 4) return std::pair{3, 6};

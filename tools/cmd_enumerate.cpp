@@ -36,7 +36,8 @@ struct EnumerateArgs {
   bool trials_given = false;        // --trials on the command line (a cap with --until-complete)
 };
 
-/// With --until-complete and no --trials, the cap: "rather than a fixed 10^6" (SPEC §9).
+/// With --until-complete and no --trials, the cap: the stop rule, not a fixed trial count,
+/// ends such a run (docs/methods.md §9).
 constexpr std::int64_t kAdaptiveTrialCap = 10'000'000;
 
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t trials) {
@@ -57,7 +58,7 @@ std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int
   }
 }
 
-/// Trials that reached an MS packing only after a nudge and re-jam (SPEC §10.9).
+/// Trials that reached an MS packing only after a nudge and re-jam (docs/methods.md §10.9).
 std::int64_t recovered_trials(const io::CatalogRun& run) {
   std::int64_t k = 0;
   for (const auto& t : run.result.trials) k += t.recoveries > 0 && t.state >= 0 ? 1 : 0;

@@ -1,5 +1,4 @@
-// msfam families — the complete family map φ_J(γ) with exact family ends (SPEC §6,
-// issue 5). Schema of the output: data/schema/families.md.
+// msfam families — the complete family map φ_J(γ) with exact family ends (docs/methods.md §6). Schema of the output: data/schema/families.md.
 #include <cmath>
 #include <cstring>
 #include <iostream>

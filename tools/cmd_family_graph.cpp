@@ -1,6 +1,6 @@
 // msfam family-graph --families FAMILIES.h5 --shear TRAJ.h5 [--tolerance T] [--json] [-o OUT.h5]
 //
-// The family graph of SPEC §6/§7 on shear data (issue 4 item 2): every jump and kink of
+// The family graph of docs/methods.md §6/§7 on shear data: every jump and kink of
 // the shear trajectories (`msfam shear`, data/schema/trajectory.md) is placed on the
 // family map (`msfam families`, data/schema/families.md). The family left is the one whose
 // φ_J at γ_lo equals the event's φ_before, the family entered the one whose φ_J at γ_hi
@@ -11,7 +11,7 @@
 // by no family or by several that the states' canonical network keys (/steps/network_key,
 // the same hash as /families/key_hash) do not tell apart, are counted and left out. graph::FamilyGraph then gives the edges with their counts and, per family,
 // the distinct trajectories that jump onto it per unit family length, set against its
-// mean φ_J (SPEC §6), with their Pearson correlation. Serial and deterministic.
+// mean φ_J (docs/methods.md §6), with their Pearson correlation. Serial and deterministic.
 #include <algorithm>
 #include <cmath>
 #include <iostream>

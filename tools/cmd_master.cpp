@@ -1,4 +1,4 @@
-// msfam master — master-equation models (markov/): the tapping model of SPEC §8
+// msfam master — master-equation models (markov/): the tapping model of docs/methods.md §8
 // (`master tap`), sweeps over its parameters (`master sweep`) and Markov chains estimated
 // from the transition counts of `msfam transitions` (`master chain`).
 // File schemas: data/schema/tapping.md. Parameters, defaults and their reasons:
@@ -424,7 +424,7 @@ void setup(CLI::App& app) {
   app.require_subcommand(1);
 
   auto tap_o = std::make_shared<TapOptions>();
-  auto* tap = app.add_subcommand("tap", "run the tapping model (SPEC 8): lambda ramps, branches, hysteresis");
+  auto* tap = app.add_subcommand("tap", "run the tapping model (docs/methods.md §8): lambda ramps, branches, hysteresis");
   tap_o->model.add(*tap);
   tap->add_option("-o,--output", tap_o->output, "output HDF5 file")->required();
   tap->add_flag("--json", tap_o->json, "print a JSON summary on stdout");

@@ -1,7 +1,7 @@
 // msfam orbits --map MAP.h5 [--json] [-o REPORT.h5]
 //
 // Periodic orbits, transients and basins of the integer-strain transition map written by
-// `msfam transitions` (data/schema/map.md), SPEC §7. Prints the orbit table (N, γ_t^max,
+// `msfam transitions` (data/schema/map.md), docs/methods.md §7. Prints the orbit table (N, γ_t^max,
 // T, <φ_J>, basin size) and the basin report; with --json one JSON object instead; with
 // -o the full report (data/schema/orbits.md). When the observed transitions show
 // splitting (or with --classes always) also SCCs, closed classes and absorption

@@ -4,7 +4,7 @@
 usage: plot_family_graph.py OUT.h5 -o PLOT.png [--title T]
 
 One point per family of non-zero length that at least one shear trajectory jumps onto:
-distinct trajectories jumping onto it per unit family length (log) against ⟨φ_J⟩ (SPEC §6:
+distinct trajectories jumping onto it per unit family length (log) against ⟨φ_J⟩ (docs/methods.md §6:
 higher-φ_J families should collect more), with the Pearson correlation over all families
 of non-zero length (root attribute pearson_inflow_phi) in the title.
 """

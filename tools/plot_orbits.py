@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of an `msfam orbits -o REPORT.h5` report (data/schema/orbits.md), SPEC §7.
+"""Plots of an `msfam orbits -o REPORT.h5` report (data/schema/orbits.md), docs/methods.md §7.
 
   tools/plot_orbits.py REPORT.h5 [-o OUTDIR] [--prefix NAME] [--max-states K]
 

@@ -1,4 +1,4 @@
-// What an N = 10 family map costs (issue 5): enumerate at one interior strain γ0, trace
+// What an N = 10 family map costs: enumerate at one interior strain γ0, trace
 // every state found into its family over [0, 1/2] (sim/family.hpp, no neighbour flood)
 // and time each trace in thread CPU seconds. Families covering γ0 are a length-biased
 // sample (a family of length ℓ covers a uniformly placed strain with probability

@@ -1,9 +1,9 @@
-// Speed of the graph/ algorithms at 10^5 .. 10^6 states (issue 4: "a 10^6-state
-// functional graph is analysed in seconds"). Run:
+// Speed of the graph/ algorithms at 10^5 .. 10^6 states (the goal: a
+// 10^6-state functional graph analysed in seconds). Run:
 //   build-graph/bench/graph/bench_graph --benchmark_min_time=1
 // Map shapes:
 //   uniform     — dest uniform at random: transients and cycles ~ sqrt(K);
-//   contracting — like the physics (SPEC §5): a few short planted cycles, every other
+//   contracting — like the physics (docs/methods.md §5): a few short planted cycles, every other
 //                 state maps to one of the 5 states before it (in shuffled labels), so
 //                 trees are deep and narrow;
 //   path        — 0 -> 1 -> ... -> K-1 -> K-1, the worst case for a recursive walk.

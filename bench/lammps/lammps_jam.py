@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""The reference jamming protocol (SPEC §2) driven through LAMMPS's own minimizer.
+"""The reference jamming protocol (docs/methods.md §2) driven through LAMMPS's own minimizer.
 
-Bench-only (issue 7 item 6, bench/lammps/README.md). Needs the Debian packages `lammps`
+Bench-only (bench/lammps/README.md). Needs the Debian packages `lammps`
 and `python3-lammps` (and, because Debian ships only liblammps.so.0, a directory with a
 liblammps.so symlink on LD_LIBRARY_PATH: run_bench.sh makes one).
 
@@ -15,7 +15,7 @@ One LAMMPS instance (serial, one process) runs every trial:
   4. stop when 1e-16 < V/N < 2e-16 after a minimization that met the force criterion
      (max per-atom |F| <= ftol) and did not hit maxiter.
 With --skip-free-steps, compression steps that create no overlap are skipped as msfam's
-reference protocol skips them (SPEC §10.8, sim/jamming.cpp skip_free_steps): from a state
+reference protocol skips them (docs/methods.md §10.8, sim/jamming.cpp skip_free_steps): from a state
 with V = 0 the first pair touches at φ ρ², ρ = min r_ij/σ_ij, and every grid step below
 that is taken without a minimization. Off by default: the numpy check costs more than
 it saves, because the minimizers leave relieved contacts just touching (README).
@@ -114,7 +114,7 @@ def closest_approach(x, sig, L):
 
 
 def harmonic_energy(x, sig, L):
-    """V = Σ_{i<j, images} ½(1 − r/σ_ij)² (SPEC §1, α = 2, ε = 1); a disk and its own
+    """V = Σ_{i<j, images} ½(1 − r/σ_ij)² (docs/methods.md §1, α = 2, ε = 1); a disk and its own
     image count ½ each way, i.e. ½ of the ordered self-image sum."""
     r, s, self_pair = pair_images(x, sig, L)
     d = np.where(r < s, 1.0 - r / s, 0.0)
@@ -125,7 +125,7 @@ def harmonic_energy(x, sig, L):
 
 
 def mechanically_stable(x, sig, L, rel_tol=1e-6):
-    """MS test of a packing under the harmonic law (SPEC §1-2): drop rattlers (fewer
+    """MS test of a packing under the harmonic law (docs/methods.md §1-2): drop rattlers (fewer
     than 3 contacts, repeatedly), then the backbone Hessian must have exactly the two
     zero modes of translation and every other eigenvalue > rel_tol × the largest.
     Pair block K = V'' n nᵀ + (V'/r)(I − n nᵀ), V' = −(1 − r/σ)/σ, V'' = 1/σ²."""

@@ -1,6 +1,6 @@
 #!/bin/bash
 # Side by side: msfam against LAMMPS's own minimizers driving the same reference jamming
-# protocol (SPEC §2), on the same machine in the same run (issue 7 item 6; not in CI).
+# protocol (docs/methods.md §2), on the same machine in the same run (not in CI).
 # Needs the Debian packages `lammps` and `python3-lammps` (bench-only, so not in
 # tools/install-deps.sh): apt-get install -y lammps python3-lammps.
 #

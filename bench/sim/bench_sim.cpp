@@ -1,9 +1,9 @@
-// Speed of the simulator's inner kernels on packings near the jamming onset (issue 2:
-// where an enumeration trial spends its time). Run:
+// Speed of the simulator's inner kernels on packings near the jamming onset (where an
+// enumeration trial spends its time). Run:
 //   build/bench/sim/bench_sim --benchmark_min_time=0.5
 // Every benchmark works on the packing that trial 0 of seed 1 of the fast protocol
 // reaches at γ = 0 (inside the target window, so ~2N contacts), compressed by
-// Δφ = 1e-4 for the minimizer benchmarks (the reference protocol's step, SPEC §2).
+// Δφ = 1e-4 for the minimizer benchmarks (the reference protocol's step, docs/methods.md §2).
 // Figures in bench/RESULTS.md ("## sim", kernel benchmarks).
 #include <benchmark/benchmark.h>
 

@@ -50,7 +50,7 @@ inline std::vector<std::int64_t> random_map(std::int64_t k, std::uint64_t seed, 
   return d;
 }
 
-/// Strongly contracting map like the physics (SPEC §5): a few planted cycles of given
+/// Strongly contracting map like the physics (docs/methods.md §5): a few planted cycles of given
 /// periods on the first states; every other state maps to a random EARLIER state, so
 /// long trees feed the cycles.
 inline std::vector<std::int64_t> contracting_map(std::int64_t k, const std::vector<std::int64_t>& periods,

@@ -29,7 +29,7 @@ mk::TapParams small_params() {
   return p;
 }
 
-// Reference implementation, written straight from SPEC §8 with no blocking or SIMD:
+// Reference implementation, written straight from docs/methods.md §8 with no blocking or SIMD:
 // per subdomain, P(k; t+1) = P(k; t) + Σ_k' [W_kk' P(k') − W_k'k P(k)] with std::log.
 struct Reference {
   std::vector<double> volume, entropy;

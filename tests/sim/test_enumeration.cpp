@@ -1,5 +1,5 @@
 // Enumeration: published counts, determinism, slices, and an independent check of every
-// stored packing (issue 2); exploration of a catalog (kicks and symmetry images).
+// stored packing; exploration of a catalog (kicks and symmetry images).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -148,7 +148,7 @@ TEST(Enumeration, MergedSlicesEqualTheWholeRun) {
   for (std::size_t t = 0; t < whole.trials.size(); ++t) EXPECT_EQ(merged.trials[t].state, whole.trials[t].state);
 }
 
-// Independent check of every stored packing (issue 2): energy in the window, exactly
+// Independent check of every stored packing: energy in the window, exactly
 // 2(N'−1) positive backbone eigenvalues recomputed from scratch, the stored φ_J equal to
 // a fresh Newton solve of its contact network, the protocol's stop within 1e-7 above it.
 void check_catalog(const EnumerationResult& r, const Potential& pot) {

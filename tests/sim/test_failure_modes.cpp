@@ -1,4 +1,4 @@
-// Where methods fail (SPEC §9, §10; issue 7): each test shows the failure with a setting
+// Where methods fail (docs/methods.md §9, §10): each test shows the failure with a setting
 // that provokes it, and that the default avoids it or flags it.
 #include <gtest/gtest.h>
 
@@ -169,7 +169,7 @@ TEST(FailureModes, RattlerPlacementDoesNotSplitAndARejoinedRattlerIsAnotherClass
   good.add(moved, 1);
   good.finalize();
   EXPECT_EQ(good.distinct_polarized(), 1);
-  // The rattler rejoining the backbone (same φ_J — SPEC §10.5: φ_J alone is not a key)
+  // The rattler rejoining the backbone (same φ_J — docs/methods.md §10.5: φ_J alone is not a key)
   // makes another class: the backbone size differs.
   Packing rejoined = *with_rattler;
   rejoined.backbone_size += 1;
@@ -180,7 +180,7 @@ TEST(FailureModes, RattlerPlacementDoesNotSplitAndARejoinedRattlerIsAnotherClass
 
 TEST(FailureModes, NearlyFlatLandscapeSoftModeNeedsARelativeThreshold) {
   // At γ = 1/2 N = 6 packings have genuine modes far below λ_max — nearly flat
-  // directions of the landscape (3000 trials here reach ~1e-3 λ_max; SPEC §10.3 reports
+  // directions of the landscape (3000 trials here reach ~1e-3 λ_max; docs/methods.md §10.3:
   // down to ~2e-6) — while the translation modes sit at ~1e-16.
   const Catalog& cat = catalog6(0.5).catalog;
   const Potential pot(Disks::bidisperse(6));
@@ -205,7 +205,7 @@ TEST(FailureModes, NearlyFlatLandscapeSoftModeNeedsARelativeThreshold) {
 }
 
 TEST(FailureModes, EnergyChangeCriterionStallsTheReferenceProtocol) {
-  // SPEC §10.2: at V/N ≈ 1e-16 the energy is known only to ~1e-8 relative, so stopping
+  // docs/methods.md §10.2: at V/N ≈ 1e-16 the energy is known only to ~1e-8 relative, so stopping
   // CG on |ΔV|/N < 1e-16 (the published criterion) stops it with residual forces, and
   // the protocol ends in states that are not MS packings or not in the window. N = 6, 40
   // trials of seed 5: 16 end MS with CG's breakpoint line step (1 with the Newton step,
@@ -253,7 +253,7 @@ Vec chain_positions() {
   return x;
 }
 
-/// Re-jams with FIRE (reference protocol, protocol every step): the FIRE shear of SPEC §10.9.
+/// Re-jams with FIRE (reference protocol, protocol every step): the FIRE shear of docs/methods.md §10.9.
 ShearOptions fire_shear(int max_recoveries) {
   ShearOptions o = ShearOptions::for_protocol("reference");
   o.protocol.minimizer = MinimizerKind::FIRE;
@@ -289,7 +289,7 @@ std::pair<double, int> chain_straightness(const std::vector<Contact>& contacts) 
 }
 
 TEST(FailureModes, FireStallsOnAStraightChainSaddleTheShearStageNudgesItOff) {
-  // SPEC §10.9: after a strain step the protocol (it only looks at V/N) can stop where
+  // docs/methods.md §10.9: after a strain step the protocol (it only looks at V/N) can stop where
   // the forces balance but the Hessian is not positive: here a straight chain of the
   // three large disks, each held by two exactly collinear contacts, compressed by
   // δ = 2.7e-8. Its transverse (buckling) stiffness is the prestress term t/r = −δ/σ²:
@@ -421,7 +421,7 @@ TEST(FailureModes, IncompleteSolvedNetworkFallsBackToBisectionIntoTheWindow) {
 TEST(FailureModes, SaddleStopIsNudgedIntoAnMSPacking) {
   // N = 10, fast, seed 1, trial 9876: the protocol stops in the target window at a saddle
   // (one negative eigenvalue of ~ −7e-9 λ_max; the Gauss–Newton minimizer cannot see
-  // that curvature), SPEC §10.9. Without recoveries the trial is lost; the default nudges
+  // that curvature), docs/methods.md §10.9. Without recoveries the trial is lost; the default nudges
   // it along the softest mode and re-jams it into a genuine MS packing.
   const Potential pot(Disks::bidisperse(10));
   ProtocolOptions opt = ProtocolOptions::named("fast");
@@ -458,7 +458,7 @@ TEST(FailureModes, StalledLMReferenceRejamFallsBackToCG) {
 }
 
 TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
-  // The trajectory-splitting case (SPEC §5, §9): at γ ≈ 0.03495 the three large disks of
+  // The trajectory-splitting case (docs/methods.md §5, §9): at γ ≈ 0.03495 the three large disks of
   // the state above close a chain whose contacts are (nearly) collinear around each of
   // them. It then carries nearly all the load, and of the small disks that hold it
   // straight (three equivalent places along the chain) two keep three contacts each and
@@ -520,7 +520,7 @@ TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
   EXPECT_NE(ends[0].packing.rattler, ends[1].packing.rattler);
   EXPECT_NE(ends[0].network, ends[1].network);
   // Default: states are identified up to translation, relabeling of same-size disks and
-  // rotation by π (SPEC §10.11), and the three places are related by a translation along
+  // rotation by π (docs/methods.md §10.11), and the three places are related by a translation along
   // the chain: every route reaches one state — same φ_J, same canonical network key, one
   // catalog state, not flagged — so the transition map does not split here.
   Catalog cat;
@@ -539,7 +539,7 @@ TEST(FailureModes, NearlyCollinearChainSplitsTrajectoriesIntoSymmetricImages) {
 }  // namespace msfam::sim
 
 // A packing whose softest mode lies within uncertain_factor (10) of the MS threshold is MS
-// only by a margin the threshold decides (SPEC §10.3): the catalog flags it `uncertain`
+// only by a margin the threshold decides (docs/methods.md §10.3): the catalog flags it `uncertain`
 // rather than counting it silently. With the default threshold 1e-10 no N = 6 packing at
 // γ = 1/2 is near it (softest ratio ≥ ~1e-6); raising the threshold to a third of the
 // softest ratio found keeps every packing MS but must flag exactly those whose softest

@@ -150,7 +150,7 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
       const int dir = side ? 1 : -1;
       if (e.type == EndType::Jump) {
         ++jumps;
-        // φ_J jumps up (SPEC §5) by a finite amount, particles move a finite distance
+        // φ_J jumps up (docs/methods.md §5) by a finite amount, particles move a finite distance
         EXPECT_GT(e.phi_next, e.phi_end + 1e-9) << "family ends at " << e.gamma;
         EXPECT_GT(e.displacement, 1e-3);
       }
@@ -178,7 +178,7 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
       cell.gamma += dir * 2e-7;
       Packing pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("reference")));
       if (!pk.mechanically_stable) pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("fast")));
-      if (!pk.mechanically_stable) continue;  // the protocol's own non-MS stops (SPEC §10.9)
+      if (!pk.mechanically_stable) continue;  // the protocol's own non-MS stops (docs/methods.md §10.9)
       ++rejammed;
       const NetworkState after = state_from_packing(pk, FamilyOptions{});
       EXPECT_LT(displacement(before, after), 1e-4) << "kink at " << e.gamma;
@@ -224,7 +224,7 @@ TEST(Families, TracedPhiAgreesWithProtocolRejamming) {
       const JamResult jr = jam_from(pot, cell, x, ProtocolOptions::named("reference"));
       ASSERT_TRUE(jr.success);
       const Packing pk = analyze(pot, jr);
-      if (!pk.mechanically_stable) continue;  // (the protocol's own non-MS stops, SPEC §10.9)
+      if (!pk.mechanically_stable) continue;  // (the protocol's own non-MS stops, docs/methods.md §10.9)
       const NetworkState r = state_from_packing(pk, FamilyOptions{});
       if (!(network_key_of(pk.diameter, r.backbone) == f.key)) continue;  // fell into another basin
       EXPECT_NEAR(pk.phi_j, phi, 1e-10) << "gamma " << g;

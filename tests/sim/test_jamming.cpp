@@ -15,7 +15,7 @@ TEST(JammingPoint, SquareLatticeOfEqualDisksJamsAtPiOverFour) {
   // Four unit disks on a 2×2 square lattice in an L×L cell jam at L = 2 exactly:
   // φ_J = 4·(π/4)/4 = π/4. Every disk touches its right neighbour directly and through
   // the periodic image (two images of one pair), so 8 contacts on 7 degrees of freedom
-  // (hyperstatic: the least-squares solve is needed, SPEC §10.4). The rows could buckle
+  // (hyperstatic: the least-squares solve is needed, docs/methods.md §10.4). The rows could buckle
   // into zigzags with L < 2 (the lattice is floppy), so the start is on the lattice:
   // minimum-norm Gauss–Newton steps then keep every row straight and L = 2 is the answer.
   Disks disks;
@@ -80,7 +80,7 @@ TEST_P(Protocols, ReachTheTargetWindowAtAGenuineMSPacking) {
     EXPECT_GT(e, 1e-16);
     EXPECT_LT(e, 2e-16);
     EXPECT_EQ(p.stability.positive_modes, 2 * (p.backbone_size - 1));
-    // The protocol stops just above the exact jamming point (SPEC §10.6).
+    // The protocol stops just above the exact jamming point (docs/methods.md §10.6).
     EXPECT_GT(p.phi_protocol - p.phi_j, 0);
     EXPECT_LT(p.phi_protocol - p.phi_j, 1e-7);
   }
@@ -123,7 +123,7 @@ TEST(Stability, MSThresholdSeparatesTranslationModes) {
   EXPECT_LT(std::abs(ev[0]), 1e-12 * p.stability.lambda_max);
   EXPECT_LT(std::abs(ev[1]), 1e-12 * p.stability.lambda_max);
   EXPECT_GT(ev[2], 1e-10 * p.stability.lambda_max);
-  // A threshold of 0 rejects every packing (SPEC §10.3): the translation modes come out
+  // A threshold of 0 rejects every packing (docs/methods.md §10.3): the translation modes come out
   // at ±1e-16 λ_max and are counted as positive or fail the no-negative-mode test.
   const Backbone b = find_backbone(pot.contacts(p.cell, p.x), 6);
   EXPECT_FALSE(check_stability(dynamical_matrix(pot, b), b.size, 0.0).mechanically_stable);

@@ -158,7 +158,7 @@ TEST(Minimizers, NamesRoundTripAndUnknownIsRejected) {
 }
 
 TEST(Minimizers, NewtonConvergesWhereCGNeedsManyMoreEvaluations) {
-  // SPEC §10.2: near the onset, Newton-type steps converge where CG creeps.
+  // docs/methods.md §10.2: near the onset, Newton-type steps converge where CG creeps.
   const Potential pot(Disks::bidisperse(6));
   const Cell cell{pot.disks().side_for_phi(0.8), 0.0};
   Stream rng(8, 0);

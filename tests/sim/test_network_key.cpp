@@ -170,7 +170,7 @@ std::vector<NetworkEdge> contacts_of(const StateGeometry& g) {
 }  // namespace
 
 TEST(NetworkKey, RealPackingsPolarizationsAndSymmetriesAtGammaZero) {
-  // The N=6 catalog at γ=0 (20 eigenvalue classes, 68 states when complete, SPEC §4). Polarizations of
+  // The N=6 catalog at γ=0 (20 eigenvalue classes, 68 states when complete, docs/methods.md §4). Polarizations of
   // a class share the 0/1 connectivity spectrum (same graph); the canonical key tells
   // every state apart, and the number of distinct keys among a state's 8 lattice-symmetry
   // images is its polarization count (images under −I fall together).

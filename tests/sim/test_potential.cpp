@@ -244,7 +244,7 @@ TEST(Potential, NearContactsCountPairImagesWithinTheTolerance) {
 
 TEST(Potential, SmallCellHasPairsTouchingThroughTwoImages) {
   // N=4 at φ≈0.83: L ≈ 2.37 < 2σ_l, so some pair must touch through two images in a
-  // dense state; minimum image alone would miss energy (SPEC §10.1).
+  // dense state; minimum image alone would miss energy (docs/methods.md §10.1).
   const Potential pot(Disks::bidisperse(4));
   const Cell cell{pot.disks().side_for_phi(0.9), 0.0};
   bool found = false;
@@ -293,7 +293,7 @@ TEST(Potential, StrainHasUnitPeriod) {
 }
 
 TEST(Potential, MirrorStrainIsMirrorImage) {
-  // γ ↔ −γ under x → −x (SPEC §1).
+  // γ ↔ −γ under x → −x (docs/methods.md §1).
   const Potential pot(Disks::bidisperse(6));
   const Cell a{pot.disks().side_for_phi(0.84), 0.31}, b{a.L, -0.31};
   Vec x = random_state(pot, a, 9), y = x;

@@ -83,7 +83,7 @@ EnumerationOptions n4(double eps, std::int64_t cap, int threads) {
 }
 
 TEST(AdaptiveEnumeration, StopsAtACheckPointIdenticallyForAnyThreadCount) {
-  // N = 4 at γ = 0 has 6 states (SPEC §4). eps = 0.02: the stop comes once fewer than
+  // N = 4 at γ = 0 has 6 states (docs/methods.md §4). eps = 0.02: the stop comes once fewer than
   // 2% of the MS packings so far are states seen exactly once, and at least 1/eps = 50
   // MS packings were found.
   const EnumerationResult one = enumerate(n4(0.02, 20000, 1));

@@ -1,4 +1,4 @@
-// Polarizations and state identity on hand-made configurations (SPEC §4).
+// Polarizations and state identity on hand-made configurations (docs/methods.md §4).
 #include <gtest/gtest.h>
 
 #include "sim/symmetry.hpp"
