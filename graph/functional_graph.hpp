@@ -20,7 +20,7 @@
 // Why this representation: a functional graph needs no adjacency structure at all — the
 // dest array IS the graph — so cycles, transients and basins are found by one iterative
 // walk that visits each state once (O(K) time, O(K) memory, no recursion), which keeps
-// 10^6-state maps well under a second (bench/graph, bench/RESULTS.md "## graph").
+// 10^6-state maps well under a second (bench/graph, bench/RESULTS.md "Kernels and graphs").
 #include <cstdint>
 #include <span>
 #include <vector>

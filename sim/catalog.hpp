@@ -9,7 +9,7 @@
 //     and rotation by π (symmetry.hpp).
 // Fingerprints come from the Newton-solved jamming geometry, so the same packing reached
 // from different trials agrees to ~1e-13 relative; distinct classes at N ≤ 10 differ by
-// > 1e-6 (bench/RESULTS.md has the measured spread and the counts against tolerance).
+// > 1e-6 (bench/RESULTS.md has the measured spread).
 // 1e-8 sits between with margins of ~1e5 and ~1e2.
 //
 // Insertion order decides which trial's packing represents a state (the first), and

@@ -2,9 +2,9 @@
 // Exploration of a catalog's neighbourhood: re-jams from perturbed copies of every known
 // packing, to find the states that random starts reach too rarely to be sampled.
 //
-// Random trials find a state with its basin probability p under the protocol; the last
-// states of an enumeration have p ~ 1e-6 (N = 8) to 1e-7 (N = 10) per trial, so closing
-// a catalog by trials alone needs ~10/p trials (bench/RESULTS.md "N = 8 and N = 10").
+// Random trials find a state with its basin probability p under the protocol, so closing
+// a catalog by trials alone needs ~10/p trials, and the last states of an N = 8 or 10
+// enumeration have tiny p (docs/methods.md §9).
 // But a rare packing is a neighbour of other packings in configuration space: a kick
 // from a known state lands in it far more often than a random start does.
 //
@@ -17,7 +17,7 @@
 // catalog (with `images` on: the first state of every class) `kicks` times; each kick
 // draws from its own random stream (seed, round, state, kick), and the results are
 // inserted in (state, kick) order, so the outcome does not depend on the thread count.
-// A kick costs about half a trial (N = 10 `fast`: 424 against 869 evaluations).
+// A kick costs less than a trial: it starts from a packing, not from φ0 = 0.50.
 //
 // When to stop (as `enumerate --until-complete`, docs/methods.md §9): after each round, the
 // Good–Turing estimate over the kicks, f1/n (n kicks that ended in an MS packing, f1
@@ -26,8 +26,8 @@
 // bounds the chance that it lands in one the catalog lacks, so the catalog is closed
 // under kicks to that level once f1/n < until_complete (with n ≥ 1/until_complete, since
 // f1/n cannot resolve less). Otherwise exploration stops after max_rounds and `closed`
-// is false. Measured (bench/RESULTS.md "Exploration"): 1e-4 stops N = 8 at 163–165
-// classes depending on the seed, 1e-5 at 165, 2e-6 at 166.
+// is false. A class that one kick in K reaches is found reliably only with EPS well
+// below 1/K; where N = 8 and 10 closed: bench/RESULTS.md "Counts".
 //
 // Polarizations (docs/methods.md §4): at integer and half-integer strain the lattice symmetries
 // (symmetry.hpp) map an MS packing onto MS packings with the same eigenvalues. With

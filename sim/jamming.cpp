@@ -250,10 +250,10 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     }
     phi_hi = phi_try;
     // Newton-solve only a narrow bracket. Solving every jam at once and keeping the
-    // solution when the jam overshot it by ≤ fast_bracket (66c7755) saved 11% of the
-    // evaluations at N = 6 with the same outcomes, but at N = 8 it sent every trial of
-    // one class (φ_J = 0.732674, 1.6e-4 per trial) to a neighbour (0.732887): 0 of 3e6
-    // trials against 114 of 7e5 (bench/RESULTS.md). So it was taken out again.
+    // solution when the jam overshot it by ≤ fast_bracket saves evaluations, but a jam
+    // Newton-solved after a wide step can be a different state from the one the
+    // bisection finds: at N = 8 it sent every trial of one class to a neighbour, so that
+    // class was never reached (bench/notes/2026-12-lab-notebook.md, "Newton solve of wide-bracket jams").
     if (s.reason == StopReason::ForceConverged && phi_hi - phi_lo <= opt.fast_bracket) {
       const Backbone b = find_backbone(pot.contacts(ct, xt), n);
       jp = solve_jamming_point(disks, ct, xt, b);
@@ -282,7 +282,7 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
   //    middle of the window; measure, and correct κ = φ/φ_J − 1 once or twice.
   const double target = std::sqrt(opt.window_lo * opt.window_hi);
   const double alpha = pot.law().alpha;
-  //    If V/N stays put while κ shrinks (N = 32: ~7% of trials), the solved network was
+  //    If V/N stays put while κ shrinks (seen at N = 32), the solved network was
   //    not the whole jammed structure — a disk counted as a rattler at φ_hi overlaps at
   //    the solved φ_J and carries load — so the state at φ_J(1+κ) is jammed above the
   //    window for any κ. Then re-solve the jamming point on the backbone of that relaxed
@@ -319,8 +319,8 @@ JamResult jam_fast(const Potential& pot, Cell cell, Vec x, const ProtocolOptions
     e_last = e;
     kappa *= std::pow(target / e, 1.0 / alpha);
   }
-  // 5. Fallback when the placement fails (N = 32: ~2% of trials, whose solved networks
-  //    stay incomplete after the re-solves, bench/RESULTS.md): bisect φ on [φ_lo, φ_hi]
+  // 5. Fallback when the placement fails (the solved network stays incomplete after the
+  //    re-solves, seen at N = 32): bisect φ on [φ_lo, φ_hi]
   //    from the unjammed state, as the main loop does, until a relaxed state lands in the
   //    window — the reference protocol's end game without the Newton placement. The
   //    analysis then Newton-solves φ_J on the window state's own contact network. Trials

@@ -3,7 +3,7 @@
 // sizes), once with it empty (namespace looped, runtime sizes). One text, so the two
 // compute the same operations in the same order and give the same bits; only the
 // compile-time instantiations are unrolled (a partial unroll of the runtime-size loops
-// made the N = 10 LM minimizations ~6% slower). Not a header: no include guard.
+// made the N = 10 LM minimizations slower). Not a header: no include guard.
 
 /// Column j of a row-wise factorisation in place: for every row i > j,
 /// A_ij ← (A_ij − Σ_{k<j} A_ik c_k) · inv, with c the pivot row's multipliers (Cholesky:
@@ -54,8 +54,8 @@ inline void eliminate_column(double* __restrict A, Dim dim, Eigen::Index j, cons
 ///
 /// Dim is Eigen::Index, or std::integral_constant<Eigen::Index, n> for the sizes of small
 /// systems: with n known at compile time the loops of trip count 0…n are unrolled and
-/// lose their per-loop set-up, which was most of the instructions at n ≈ 11 (3,900 per
-/// solve, ~10× the arithmetic; N = 6 LM minimization benchmark, bench/RESULTS.md). The
+/// lose their per-loop set-up, which was most of the instructions at n ≈ 11 (several
+/// times the arithmetic). The
 /// operations and their order are the same for both, so the result is bit for bit equal.
 template <class Dim>
 bool ldlt_kernel(double* __restrict A, Dim dim, double mu, const double* __restrict b, double* __restrict p,

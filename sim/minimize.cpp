@@ -136,7 +136,7 @@ MinimizeSummary& give_up(MinimizeSummary& s, StopReason reason, const Vec& g, do
 /// updated together: four independent dependency chains instead of one, each summed in
 /// the same order as a plain loop (no reassociation, so the result does not change).
 /// Plain loops: Eigen's dynamic-size LLT costs ~10x more instructions at these sizes
-/// (blocking and dispatch overhead); the factorisation was 35% of a fast-protocol trial.
+/// (blocking and dispatch overhead), and the factorisation is a large share of a trial.
 struct CholeskyWork {
   std::vector<double> L;
   std::vector<double> rhs, y;  ///< contact-space right-hand side and solution (RowModel)
@@ -195,10 +195,9 @@ bool ldlt_fixed(double* A, double mu, const double* b, double* p, double* dd) {
   return unrolled::ldlt_kernel(A, std::integral_constant<Eigen::Index, n>{}, mu, b, p, dd);
 }
 /// Compile-time sizes 0 … 12: the contact-space and dense Gauss–Newton systems up to
-/// N = 6 (2N coordinates, m < 2N rows). The unrolled code grows as n²: 9 KB at n = 11,
-/// 35 KB at n = 18, more than the 32 KB instruction cache, and a table up to 24 made the
-/// N = 10 LM minimizations ~10% slower (bench_sim BM_MinimizeLM/10) for 25% fewer
-/// instructions; larger systems take the loop version.
+/// N = 6 (2N coordinates, m < 2N rows). The unrolled code grows as n²: by n ≈ 18 one
+/// kernel outgrows the 32 KB instruction cache, and a table up to 24 made the N = 10 LM
+/// minimizations slower despite fewer instructions; larger systems take the loop version.
 template <Eigen::Index... n>
 constexpr std::array<LdltSolver, sizeof...(n)> ldlt_table(std::integer_sequence<Eigen::Index, n...>) {
   return {&ldlt_fixed<n>...};
@@ -234,19 +233,19 @@ double step_cap(const Vec& d, double max_step) {
 // First trial step: the line minimum of V's model along d from the objective's last
 // evaluation (Objective::line_minimum_at_last, sim::line_minimum: every overlapping pair
 // keeps its curvature until it opens, a loop over the contacts). V is piecewise quadratic
-// in the overlaps, so this point usually passes the Wolfe test at once. Reference
-// protocol, N = 6: 4.1 iterations per minimization at 1.18 evaluations each (the misses
-// are pairs that close along d, outside the model), where the Newton step a = −g·d / dᵀHd
-// (MinimizeOptions::cg_breakpoint_step = false), short whenever a pair opens first, took
-// 7.2 at 1.35 with c2 = 0.1, and the scaled previous step ~2.7 evaluations per iteration
-// (docs/methods.md §10 hint; bench/RESULTS.md "CG: a breakpoint line step"). Without a model (or
+// in the overlaps, so this point usually passes the Wolfe test at once (the misses are
+// pairs that close along d, outside the model), and CG's iterations come close to those
+// of exact line searches. The Newton step a = −g·d / dᵀHd (MinimizeOptions::
+// cg_breakpoint_step = false) is short whenever a pair opens first, and the scaled
+// previous step is worse still (docs/methods.md §10.8; measured: bench/notes/2026-12-lab-notebook.md,
+// "CG: a breakpoint line step"). Without a model (or
 // with a = NaN from it), the Newton step, else the previous step scaled by the ratio of
 // directional derivatives.
 MinimizeSummary minimize_cg(Objective& f, Vec& x, const MinimizeOptions& opt) {
   MinimizeSummary s;
   const int n = f.particles();
   // Workspaces kept per thread across calls (as in lm_loop): the reference protocol runs
-  // ~2,600 minimizations per N = 6 trial, and their four allocations were 3% of it.
+  // thousands of short minimizations per trial, and their allocations showed in the profile.
   struct Work {
     Vec g, gt, xt, d;
   };

@@ -8,8 +8,8 @@
 // residuals (Ceres/LAMMPS style).
 //
 // Convergence (docs/methods.md §10.2): near the jamming onset V/N ≈ 1e-16 and the energy is known
-// only to ~1e-8 relative (overlaps come from 1 − r/σ in double precision), so a
-// criterion on the energy change cannot work. Minimizers stop on
+// only to ~1e-8 relative (the overlap δ = (σ − r)/σ ≈ 1e-8 inherits the rounding of r,
+// ~1e-16 σ), so a criterion on the energy change cannot work. Minimizers stop on
 //   * ZeroEnergy:     V/N < zero_energy_per_particle (the packing has gaps: unjammed),
 //   * ForceConverged: max_i |∇_i V| < force_tolerance × typical contact force + force_floor
 //                     (forces are sums of terms each known to ~1e-16, so below ~1e-15
@@ -104,8 +104,8 @@ struct MinimizeOptions {
   /// LM model matrix: the full Hessian (false) or its Gauss–Newton part JᵀJ of the
   /// overlap residuals (true). The Hessian of a repulsive packing has negative tangential
   /// terms (t/r < 0), so along the floppy modes of an unjammed packing it is indefinite
-  /// and the Cholesky of H + μI fails until μ has doubled past them: that was 65% of the
-  /// fast protocol's factorisations at N = 6. JᵀJ is positive semi-definite, so every
+  /// and the Cholesky of H + μI fails until μ has doubled past them, most of the fast
+  /// protocol's factorisations at N = 6. JᵀJ is positive semi-definite, so every
   /// factorisation succeeds, and on the zero-residual problem of an unjammed packing
   /// Gauss–Newton converges quadratically; near the jamming onset (V/N ≈ 1e-16) the
   /// dropped terms are O(δ) ≈ 1e-8 of the kept ones. At large overlaps (a compressed
@@ -115,26 +115,26 @@ struct MinimizeOptions {
   /// LM damping after the first rejected step of a minimization: μ is raised to at least
   /// this fraction of the largest diagonal entry of the model matrix (then doubled with a
   /// doubling factor, as after any rejection); 0 = plain doubling. The first step (μ =
-  /// 1e-8 of that diagonal) is a Gauss–Newton step, exact enough for 88% of the fast
-  /// protocol's unjammed steps (2 evaluations). When it is rejected the model is poor at
-  /// that scale (a rearrangement); doubling from 1e-8 changes the step only once μ
-  /// reaches the small eigenvalues of the model, so 6–7 rejections in a row were typical:
-  /// 20% of all evaluations of a `fast-adaptive` trial. 1e-2 is about where they ended up;
-  /// it saves 15% of the evaluations at N = 6, and 1.1% of the trials end in another
-  /// class (bench/RESULTS.md).
+  /// 1e-8 of that diagonal) is a Gauss–Newton step, exact enough for most of the fast
+  /// protocol's unjammed steps. When it is rejected the model is poor at that scale (a
+  /// rearrangement); doubling from 1e-8 changes the step only once μ reaches the small
+  /// eigenvalues of the model, so long runs of rejections were typical. 1e-2 of the
+  /// diagonal is about where those runs ended; jumping there saves their evaluations and
+  /// changes the outcome of a few trials (measured: bench/notes/2026-12-lab-notebook.md,
+  /// "LM: a damping jump").
   double lm_rejection_damping = 1e-2;
   /// CG's first trial step along d: the line minimum of the model in which each
   /// overlapping pair keeps its curvature until it opens (sim::line_minimum) instead of
-  /// the Newton step −g·d / dᵀHd, which is short whenever a pair opens before it. With
-  /// cg_curvature_condition = 0.3 a reference-protocol trial at N = 6 takes 14,900
-  /// evaluations instead of 27,970 (4.1 CG iterations per minimization instead of 7.2),
-  /// the same catalog (bench/RESULTS.md); false = the Newton step.
+  /// the Newton step −g·d / dᵀHd, which is short whenever a pair opens before it. CG's
+  /// theory assumes exact line searches; with this step (and cg_curvature_condition =
+  /// 0.3) a reference-protocol trial needs far fewer iterations and evaluations for the
+  /// same catalog (bench/notes/2026-12-lab-notebook.md, "CG: a breakpoint line step"); false = the Newton step.
   bool cg_breakpoint_step = true;
   /// CG's curvature condition |g(a)·d| ≤ c2 |g(0)·d| (strong Wolfe; c2 < 1/2 keeps
   /// Polak–Ribière+ directions descending). 0.3: with the breakpoint step most trial
   /// steps that fail the test overshoot because a pair closes along d (outside the
-  /// model); 0.3 accepts more of them, −11% instructions per reference trial at N = 6
-  /// against 0.1, the same catalog (bench/RESULTS.md).
+  /// model); 0.3 accepts more of them, fewer evaluations than 0.1 for the same catalog.
+  /// With the Newton step instead of the breakpoint step 0.3 is worse than 0.1.
   double cg_curvature_condition = 0.3;
   /// Called with (iteration, energy) after every accepted step (tests, diagnostics).
   std::function<void(int, double)> observer;

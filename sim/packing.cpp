@@ -11,7 +11,7 @@ namespace msfam::sim {
 void wrap_positions(const Cell& cell, Vec& x) {
   // The cell of strain f = γ − trunc(γ) is the same lattice (a2(γ) = a2(f) + trunc(γ)·a1);
   // wrapped into the cell of γ itself, x would reach (1 + |γ|)·L and its rounding ulp(γL)
-  // would exceed the overlaps' precision at large strain (bench/RESULTS.md "## shear").
+  // would exceed the overlaps' precision at large strain.
   const double f = cell.gamma - std::trunc(cell.gamma);
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) {
     double v = x[i + 1] / cell.L;

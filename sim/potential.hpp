@@ -58,7 +58,7 @@ double curvature(const std::vector<PairTerm>& terms, const Vec& d);
 /// derivative is the step; if every pair opens first, the last opening point (V = 0
 /// beyond it). NaN when the model has no minimum (no curvature left) or d does not
 /// descend in it. Pairs that close along d are not in the model: the caller's Wolfe test
-/// sees them (CG: bench/RESULTS.md, "CG: a breakpoint line step").
+/// sees them (CG).
 double line_minimum(const std::vector<PairTerm>& terms, const Vec& d);
 
 class Potential {

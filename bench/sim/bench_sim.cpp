@@ -4,7 +4,7 @@
 // Every benchmark works on the packing that trial 0 of seed 1 of the fast protocol
 // reaches at γ = 0 (inside the target window, so ~2N contacts), compressed by
 // Δφ = 1e-4 for the minimizer benchmarks (the reference protocol's step, docs/methods.md §2).
-// Figures in bench/RESULTS.md ("## sim", kernel benchmarks).
+// Figures in bench/RESULTS.md ("Kernels and graphs").
 #include <benchmark/benchmark.h>
 
 #include <map>

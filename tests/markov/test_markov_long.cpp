@@ -13,7 +13,7 @@ namespace mk = msfam::markov;
 
 // Golden values: `msfam master tap` with the defaults, seed 1, msfam 0.1.0, g++ 12.2 -O3
 // (tiled kernel of commit "markov: tiled matrix-vector kernel"),
-// AVX-512 clone, 2026-12-13 (bench/RESULTS.md "## markov"). The tolerance (1e-9 relative)
+// AVX-512 clone, 2026-12-13 (bench/notes/2026-12-lab-notebook.md "## markov"). The tolerance (1e-9 relative)
 // allows for a different vector clone (FMA contraction) on another CPU; anything larger is
 // a change of the model or of the kernel.
 TEST(MarkovLong, DefaultRunReproducesRecordedMetrics) {

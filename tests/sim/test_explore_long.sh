@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Long validation (ctest label `long`, ~10 min on 2 cores): the N = 8 exploration of
-# bench/RESULTS.md ("Exploration: kicks of known packings …") reproduces. 1.5·10^6 `fast`
+# bench/RESULTS.md ("Counts"; details: bench/notes/2026-12-lab-notebook.md, "Exploration: kicks of known packings …") reproduces. 1.5·10^6 `fast`
 # trials (seed 1) find 162 classes / 597 states; exploring them to a kick Good–Turing
 # estimate of 2e-6 finds 166 / 616 (four classes no trial reached), closed. Seeds are
 # fixed, so the counts are exact.

@@ -54,7 +54,7 @@ for k, a, before, now in splits:
     print(f"split at gamma = {k}: state {a} led to {before} before, now to {now}")
     # where inside the strain unit the two passes first differ (phi_J by more than 1e-9).
     # The state identity (key, phi_J) ignores rattler positions: a split can come from a
-    # rattler caught differently when its cage closes (run 4, bench/RESULTS.md "## shear").
+    # rattler caught differently when its cage closes (run 4, bench/notes/2026-12-lab-notebook.md "## shear").
     k0 = first_seen[a]
     i0, i1 = at[k0], at[k]
     m = min(at[k0 + 1] - i0, at[k + 1] - i1)
