@@ -13,6 +13,7 @@ add_library(msfam_sim
   enumerate.cpp
   explore.cpp
   richness.cpp
+  branch.cpp
   shear.cpp
   transitions.cpp
   network_key.cpp

@@ -108,24 +108,49 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   jp.phi_j = disks.phi(jp.cell.L);
   // Contacts at the solution and forces from force balance [J_xᵀ; J_Lᵀ] f = [0; 1].
   jp.contacts = b.contacts;
-  residuals(disks, jp.cell, jp.x, b, idx, r, &J);
   for (std::size_t k = 0; k < jp.contacts.size(); ++k) {
     Contact& c = jp.contacts[k];
     c.vx = jp.x[2 * c.j] - jp.x[2 * c.i] + jp.cell.L * (c.m + c.n * jp.cell.gamma);
     c.vy = jp.x[2 * c.j + 1] - jp.x[2 * c.i + 1] + jp.cell.L * c.n;
     c.r = std::hypot(c.vx, c.vy);
   }
-  const Eigen::Index nc = J.rows();
-  Mat At = J.transpose();  // (2N'+1) × nc
-  Vec rhs = Vec::Zero(2 * nb + 1);
-  // f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so normalise Σ f_c ∂r_c/∂L = 1.
-  rhs[2 * nb] = 1.0;
-  // Least squares for the (2N'+1) × nc system (unique when J has full row rank).
-  const Vec f = min_norm_solve(At, rhs);
-  jp.forces.assign(f.data(), f.data() + nc);
+  // Forces from force balance (f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so the
+  // normalisation is Σ f_c ∂r_c/∂L = 1; unique when J has full row rank).
+  jp.forces = network_forces(disks, jp.cell, jp.x, b);
   jp.forces_positive = true;
   for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;
   return jp;
+}
+
+std::vector<double> network_forces(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
+                                   double* balance_residual) {
+  if (b.size == 0 || b.contacts.empty()) return {};
+  const auto idx = b.index();
+  Vec r;
+  Mat J;
+  residuals(disks, cell, x, b, idx, r, &J);
+  const Mat At = J.transpose();
+  Vec rhs = Vec::Zero(2 * b.size + 1);
+  rhs[2 * b.size] = 1.0;
+  const Vec f = min_norm_solve(At, rhs);
+  if (balance_residual) *balance_residual = (At * f - rhs).cwiseAbs().maxCoeff();
+  return {f.data(), f.data() + f.size()};
+}
+
+Vec jamming_point_tangent(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b) {
+  if (b.size == 0 || b.contacts.empty()) return {};
+  const auto idx = b.index();
+  Vec r;
+  Mat J;
+  residuals(disks, cell, x, b, idx, r, &J);
+  Vec dr_dgamma(J.rows());
+  for (Eigen::Index k = 0; k < J.rows(); ++k) {
+    const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+    const double vx = x[2 * c.j] - x[2 * c.i] + cell.L * (c.m + c.n * cell.gamma);
+    const double vy = x[2 * c.j + 1] - x[2 * c.i + 1] + cell.L * c.n;
+    dr_dgamma[k] = vx / std::hypot(vx, vy) * cell.L * c.n;
+  }
+  return min_norm_solve(J, -dr_dgamma);
 }
 
 }  // namespace msfam::sim

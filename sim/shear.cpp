@@ -11,6 +11,9 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -774,6 +777,263 @@ ShearState protocol_step_with_events(const Potential& pot, const ShearState& sta
 }
 
 }  // namespace
+
+namespace {
+
+/// One branch of an event-driven path: a network, where it stands, and the wrap counters of
+/// its positions (fixed along the branch: branch positions are never re-wrapped).
+struct Segment {
+  std::unique_ptr<Branch> branch;
+  BranchPoint at;
+  std::vector<std::int64_t> wrap;
+};
+
+BranchOptions branch_options(const ShearOptions& opt) {
+  BranchOptions bo = opt.branch;
+  bo.ms_threshold = opt.analysis.ms_threshold;
+  return bo;
+}
+
+/// Positions and cell of point p strained affinely by h (working coordinates).
+void strained(const BranchPoint& p, double h, Cell& true_cell, Vec& x) {
+  true_cell = {p.cell.L, p.gamma + h};
+  x = p.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
+}
+
+/// Start network b (shift g) at p's configuration strained by h: its margins must all be
+/// positive there.
+bool start_network(const Potential& pot, Backbone b, int g, const BranchPoint& p, double h,
+                   const ShearOptions& opt, Segment& out) {
+  if (b.size < 2 || static_cast<int>(b.contacts.size()) < 2 * b.size - 1) return false;
+  auto br = std::make_unique<Branch>(pot, std::move(b), g, branch_options(opt));
+  Cell cell;
+  Vec x;
+  strained(p, h, cell, x);
+  BranchPoint q;
+  if (!br->start(cell, x, q) || !(q.margin() > 0)) return false;
+  out.branch = std::move(br);
+  out.at = std::move(q);
+  return true;
+}
+
+/// Of an enlarged network at point p (every constraint holds there), the reduction by one
+/// contact that continues past p: the admissible reductions (positive_reductions) are tried
+/// in contact order and the first whose margins are positive `settle` past p is taken.
+/// Returns the index of the removed contact (−1: none continues); `admissible` counts the
+/// reductions that continue.
+int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoint& p,
+          const ShearOptions& opt, Segment& out, int& admissible) {
+  admissible = 0;
+  int chosen = -1;
+  for (int k : positive_reductions(pot.disks(), p.cell, p.x, enlarged)) {
+    std::vector<Contact> rest = enlarged.contacts;
+    rest.erase(rest.begin() + k);
+    Segment s;
+    if (!start_network(pot, find_backbone(rest, pot.n()), g, p, opt.settle, opt, s)) continue;
+    ++admissible;
+    if (chosen < 0) {
+      chosen = k;
+      out = std::move(s);
+    }
+  }
+  return chosen;
+}
+
+/// The branch of an analysed state: its backbone network started at the state's strain;
+/// a hyperstatic one (a junction) is reduced by the pivot at once.
+bool segment_of_state(const Potential& pot, const ShearState& s, const ShearOptions& opt,
+                      Segment& out, EventPathStats& stats) {
+  if (!s.ms()) return false;
+  const int g = lattice_shift(s.cell.gamma);
+  Backbone b = find_backbone(pot.contacts(working_cell(s.cell, g), s.x), pot.n());
+  out.wrap = s.wrap;
+  if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) {
+    auto br = std::make_unique<Branch>(pot, std::move(b), g, branch_options(opt));
+    BranchPoint q;
+    if (!br->start(s.cell, s.x, q) || !(q.margin() > 0)) return false;
+    out.branch = std::move(br);
+    out.at = std::move(q);
+    return true;
+  }
+  Branch whole(pot, b, g, branch_options(opt));
+  BranchPoint q;
+  if (!whole.start(s.cell, s.x, q)) return false;
+  int admissible = 0;
+  if (pivot(pot, b, g, q, opt, out, admissible) < 0) return false;
+  stats.ambiguous += admissible > 1;
+  return true;
+}
+
+/// The window state (the protocol's target V/N) of a branch point: the jamming point
+/// compressed into the window (continue_backbone's placement), else the protocol re-jam
+/// from the jamming point itself.
+ShearState window_state(const Potential& pot, const Segment& seg, const BranchPoint& p,
+                        const ShearOptions& opt) {
+  const Cell true_cell{p.cell.L, p.gamma};
+  ShearState s;
+  s.wrap = seg.wrap;
+  if (continue_backbone(pot, seg.branch->backbone(), true_cell, p.x, seg.branch->shift(), opt, s)) {
+    s.rejam = Rejam::Continuation;
+    evaluate(pot, s, opt);
+    if (s.ms()) return s;
+  }
+  ShearState from;
+  from.cell = true_cell;
+  from.x = p.x;
+  from.wrap = seg.wrap;
+  ShearOptions po = opt;
+  po.continuation = false;
+  ShearState r = strain_step(pot, from, 0.0, po);
+  r.cell.gamma = p.gamma;
+  return r;
+}
+
+Network labeled(const std::vector<Contact>& contacts, const std::vector<std::int64_t>& wrap, int g) {
+  Backbone b;
+  b.contacts = contacts;
+  return labeled_network(b, wrap, g);
+}
+
+/// Largest displacement of a backbone disk of `a` between two points at one strain (σ_s).
+double moved(const Branch& a, const BranchPoint& p, const BranchPoint& q) {
+  double m = 0;
+  const auto& r = a.backbone().rattler;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (!r[i])
+      m = std::max(m, std::hypot(p.x[2 * static_cast<Eigen::Index>(i)] - q.x[2 * static_cast<Eigen::Index>(i)],
+                                 p.x[2 * static_cast<Eigen::Index>(i) + 1] - q.x[2 * static_cast<Eigen::Index>(i) + 1]));
+  return m;
+}
+
+}  // namespace
+
+ShearState shear_by_events(const Potential& pot, const ShearState& start, double gamma_end,
+                           const ShearOptions& opt, std::vector<ShearEvent>& events,
+                           EventPathStats* stats_out) {
+  EventPathStats stats;
+  ShearState cur = start;
+  Segment seg;
+  bool on_branch = false;
+  std::int64_t step = 0;  // events' `step`: the branch points taken before them
+  auto fixed_step = [&] {  // a non-MS state, or one whose branch cannot start
+    const double h = std::min(opt.dgamma, gamma_end - cur.cell.gamma);
+    ShearOptions so = opt;
+    so.event_driven = false;
+    ShearState next = step_with_events(pot, cur, h, so, events);
+    next.cell.gamma = std::min(gamma_end, cur.cell.gamma + h);
+    cur = std::move(next);
+    ++stats.stepping;
+  };
+  while (true) {
+    if (!on_branch) {
+      if (cur.cell.gamma >= gamma_end) break;
+      if (!segment_of_state(pot, cur, opt, seg, stats)) {
+        fixed_step();
+        continue;
+      }
+      on_branch = true;
+    }
+    Branch& br = *seg.branch;
+    const std::int64_t c0 = br.corrections();
+    Branch::Result fr = br.follow(seg.at, gamma_end);
+    stats.branch_points += fr.points;
+    stats.corrections += br.corrections() - c0;
+    step += fr.points;
+    const int g = br.shift();
+    if (fr.end == BranchEnd::Reached || fr.end == BranchEnd::Bound) {
+      cur = window_state(pot, seg, fr.last, opt);
+      on_branch = false;
+      if (fr.end == BranchEnd::Reached) break;
+      continue;
+    }
+    const BranchPoint& lo = fr.last;
+    if (std::getenv("MSFAM_DEBUG_BRANCH"))
+      std::fprintf(stderr, "event %s at %.15g points %d corr %d\n", to_string(fr.end), lo.gamma, fr.points, fr.corrections);
+    const double phi_before = pot.disks().phi(lo.cell.L);
+    ShearEvent ev;
+    ev.step = step;
+    ev.gamma_lo = lo.gamma;
+    ev.gamma_hi = fr.end == BranchEnd::Fold ? lo.gamma : fr.beyond.gamma;
+    ev.phi_before = phi_before;
+    ev.cause = fr.end;
+    ev.refined = true;
+    ev.probes = fr.corrections;
+    // Resolved by the continuation: a contact closes (pivot of the enlarged network), or a
+    // contact opens and what remains is still jammed.
+    Segment next;
+    std::vector<Contact> lost, gained;
+    bool resolved = false;
+    if (fr.end == BranchEnd::GapZero) {
+      Backbone enlarged = br.backbone();
+      enlarged.contacts.push_back(fr.beyond.closest);
+      int admissible = 0;
+      const int k = pivot(pot, enlarged, g, lo, opt, next, admissible);
+      if (k >= 0) {
+        resolved = true;
+        stats.ambiguous += admissible > 1;
+        gained.push_back(fr.beyond.closest);
+      }
+    } else if (fr.end == BranchEnd::ForceZero && fr.beyond.weakest >= 0) {
+      std::vector<Contact> rest = br.backbone().contacts;
+      rest.erase(rest.begin() + fr.beyond.weakest);
+      resolved = start_network(pot, find_backbone(rest, pot.n()), g, lo, opt.settle, opt, next);
+    }
+    if (resolved) {
+      // contacts lost: those of the old network the new one lacks (the opened contact and
+      // those of disks that became rattlers)
+      std::vector<Contact> now = next.branch->backbone().contacts;
+      auto key = [](const Contact& c) { return std::array<int, 4>{c.i, c.j, c.m, c.n}; };
+      for (const Contact& c : br.backbone().contacts)
+        if (std::none_of(now.begin(), now.end(), [&](const Contact& d) { return key(d) == key(c); }))
+          lost.push_back(c);
+      // φ_J of the new network at the event strain itself
+      BranchPoint at_event;
+      double phi_after = pot.disks().phi(next.at.cell.L);
+      if (next.branch->point_at(next.at, lo.gamma, at_event)) {
+        phi_after = pot.disks().phi(at_event.cell.L);
+        ev.displacement = moved(*next.branch, lo, at_event);
+      }
+      ev.phi_after = phi_after;
+      ev.type = lost.size() == 1 && gained.size() == 1 ? EventType::Kink : EventType::Continuous;
+      ev.lost = labeled(lost, seg.wrap, g);
+      ev.gained = labeled(gained, seg.wrap, g);
+      ev.rejammed = false;
+      ev.phi_violation = false;
+      next.wrap = seg.wrap;
+      seg = std::move(next);
+      ++stats.pivots;
+      events.push_back(std::move(ev));
+      continue;
+    }
+    // A jump (or an end the continuation cannot resolve): the protocol re-jams from the old
+    // network's window state at the event, strained by jump_offset. If it finds the old
+    // network again (the event is within its placement's overlaps), the offset grows.
+    const ShearState lo_state = window_state(pot, seg, lo, opt);
+    ShearOptions po = opt;
+    po.continuation = false;
+    ShearState after;
+    double offset = opt.jump_offset;
+    for (int attempt = 0; attempt < 4; ++attempt, offset *= 10) {
+      offset = std::min(offset, gamma_end - lo.gamma);
+      after = strain_step(pot, lo_state, offset, po);
+      after.cell.gamma = lo.gamma + offset;
+      if (after.network != lo_state.network || offset >= gamma_end - lo.gamma) break;
+    }
+    ShearEvent jump = make_event(pot, lo_state, after, step, opt);
+    jump.cause = fr.end;
+    jump.probes = fr.corrections;
+    jump.refined = true;
+    jump.rejammed = true;
+    ++stats.rejams;
+    if (after.network != lo_state.network) events.push_back(std::move(jump));
+    cur = std::move(after);
+    on_branch = false;
+  }
+  cur.cell.gamma = gamma_end;
+  if (stats_out) *stats_out = stats;
+  return cur;
+}
 
 void advance_path(const Potential& pot, ShearPath& path, std::int64_t max_steps,
                   const ShearOptions& opt) {

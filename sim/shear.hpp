@@ -66,6 +66,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/branch.hpp"
 #include "sim/packing.hpp"
 #include "sim/rng.hpp"
 
@@ -95,6 +96,18 @@ struct ShearOptions {
   double noise = 0;                ///< σ_s, Gaussian displacement after each step (0 = none)
   std::uint64_t seed = 1;          ///< noise stream (seed, stream), sim/rng.hpp
   std::uint64_t stream = 0;
+  /// Event-driven shear (shear_by_events, docs/methods.md §5.1) for whole paths without
+  /// noise: each network is followed exactly between events, kinks pivot without a re-jam,
+  /// and only jumps are re-jammed by the protocol. Off: fixed strain steps of dgamma.
+  bool event_driven = true;
+  BranchOptions branch;            ///< steps and event location of the continuation
+  /// A jump is re-jammed by the protocol from the old network's window state at the event,
+  /// strained affinely by this much (a fixed, documented part of the protocol: the state
+  /// the protocol starts from does not depend on the step or the event tolerance).
+  double jump_offset = 1e-6;
+  /// A network that a pivot starts is checked this far past its event (all its margins
+  /// positive there); well above event_tolerance, well below any strain between events.
+  double settle = 1e-10;
 
   /// Defaults for a protocol by name ("reference" or "fast"); throws std::invalid_argument.
   static ShearOptions for_protocol(const std::string& name);
@@ -163,6 +176,21 @@ struct ShearEvent {
   bool ms_before = true, ms_after = true;
   int probes = 0;              ///< continuations spent on the bisection
   bool refined = false;        ///< bracket from the bisection (else: a protocol sub-step)
+  /// The new state came from a protocol re-jam (a jump, or an event the continuation could
+  /// not resolve); false for events resolved by the continuation itself (kinks, contacts
+  /// lost by a network that stays jammed).
+  bool rejammed = true;
+  BranchEnd cause = BranchEnd::Reached;  ///< event-driven shear: what ended the old branch
+};
+
+/// Work of an event-driven path (shear_by_events).
+struct EventPathStats {
+  std::int64_t branch_points = 0;  ///< accepted continuation steps
+  std::int64_t corrections = 0;    ///< Newton solves of networks (event location included)
+  std::int64_t pivots = 0;         ///< events resolved by the continuation (no re-jam)
+  std::int64_t rejams = 0;         ///< events re-jammed by the protocol
+  std::int64_t ambiguous = 0;      ///< pivots with more than one admissible network
+  std::int64_t stepping = 0;       ///< fixed protocol steps (non-MS states, failed starts)
 };
 
 /// The φ check of a jump: the old branch's φ_J at gamma_hi is, in order of preference,
@@ -207,6 +235,18 @@ double nonaffine_displacement(const ShearState& a, const ShearState& b);
 
 /// Record of a state (max_nonaffine filled by the caller).
 ShearRecord make_record(const ShearState& s);
+
+/// Event-driven quasistatic shear of `start` (an MS state or not) to strain gamma_end
+/// (docs/methods.md §5.1): the network is followed by continuation (sim/branch.hpp) from
+/// event to event; an event where a contact closes is resolved by the pivot of the enlarged
+/// network (a kink), one where a contact opens and the rest stays jammed by dropping it,
+/// and every other end (the network unjams, folds or loses rigidity, a rattler is caged)
+/// by a protocol re-jam from the old network's window state at the event, strained by
+/// jump_offset. States that are not MS advance by protocol steps of dgamma until one is.
+/// Events are appended to `events`; the returned state is at gamma_end exactly.
+ShearState shear_by_events(const Potential& pot, const ShearState& start, double gamma_end,
+                           const ShearOptions& opt, std::vector<ShearEvent>& events,
+                           EventPathStats* stats = nullptr);
 
 /// A whole shear path: its records, events, stored frames and its current state. Its
 /// evolution depends only on `current` and the step count, so a path restored from a

@@ -32,9 +32,20 @@ PathOutcome shear_to_one(const Potential& pot, const Packing& start, const Shear
   const auto t0 = std::chrono::steady_clock::now();
   PathOutcome out;
   ShearState s0 = initial_state(pot, start.cell, start.x, opt);
+  out.phi_start = s0.phi();
+  if (opt.event_driven && opt.noise == 0) {
+    ShearState fin = shear_by_events(pot, s0, start.cell.gamma + 1.0, opt, out.events, &out.work);
+    out.phi_end = fin.phi();
+    out.ms_end = fin.ms();
+    out.steps = out.work.branch_points + out.work.stepping;
+    out.not_ms_steps = fin.ms() ? 0 : 1;
+    out.recoveries = fin.recoveries > 0;
+    if (final_state) *final_state = std::move(fin);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  }
   ShearPath path = start_path(std::move(s0), start.cell.gamma + 1.0, 0, opt);
   advance_path(pot, path, -1, opt);
-  out.phi_start = path.records.front().phi_j;
   out.phi_end = path.current.phi();
   out.ms_end = path.current.ms();
   out.steps = path.current.step;

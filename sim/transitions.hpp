@@ -46,6 +46,7 @@ struct PathOutcome {
   std::int64_t not_ms_steps = 0;   ///< steps that ended in a non-MS state (after recovery)
   std::int64_t recoveries = 0;     ///< steps that needed a nudge
   std::vector<ShearEvent> events;
+  EventPathStats work;             ///< event-driven paths: continuation steps, solves, re-jams
   double seconds = 0;
 };
 

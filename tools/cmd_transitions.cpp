@@ -157,6 +157,9 @@ void run_transitions(const TransitionsArgs& a) {
   std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol;
   std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_pob, e_disp;
   std::int64_t jumps = 0, kinks = 0, continuous = 0, violations = 0, not_ms_end = 0, unidentified = 0;
+  std::vector<std::int64_t> e_rejammed, e_cause;
+  std::vector<std::int64_t> w_points, w_corr, w_pivots, w_rejams, w_ambiguous, w_stepping;
+  sim::EventPathStats work;
   for (std::size_t k = 0; k < res.paths.size(); ++k) {
     const auto& o = res.paths[k];
     p_start.push_back(o.start);
@@ -170,6 +173,18 @@ void run_transitions(const TransitionsArgs& a) {
     p_phi0.push_back(o.phi_start);
     p_phi1.push_back(o.phi_end);
     p_sec.push_back(o.seconds);
+    w_points.push_back(o.work.branch_points);
+    w_corr.push_back(o.work.corrections);
+    w_pivots.push_back(o.work.pivots);
+    w_rejams.push_back(o.work.rejams);
+    w_ambiguous.push_back(o.work.ambiguous);
+    w_stepping.push_back(o.work.stepping);
+    work.branch_points += o.work.branch_points;
+    work.corrections += o.work.corrections;
+    work.pivots += o.work.pivots;
+    work.rejams += o.work.rejams;
+    work.ambiguous += o.work.ambiguous;
+    work.stepping += o.work.stepping;
     if (!o.ms_end) ++not_ms_end;
     else if (o.dest < 0) ++unidentified;
     for (const auto& e : o.events) {
@@ -185,6 +200,8 @@ void run_transitions(const TransitionsArgs& a) {
       e_lost.push_back(static_cast<std::int64_t>(e.lost.size()));
       e_gained.push_back(static_cast<std::int64_t>(e.gained.size()));
       e_viol.push_back(e.phi_violation);
+      e_rejammed.push_back(e.rejammed);
+      e_cause.push_back(static_cast<std::int64_t>(e.cause));
       jumps += e.type == sim::EventType::Jump;
       kinks += e.type == sim::EventType::Kink;
       continuous += e.type == sim::EventType::Continuous;
@@ -214,6 +231,14 @@ void run_transitions(const TransitionsArgs& a) {
   out.write("/events/lost", e_lost);
   out.write("/events/gained", e_gained);
   out.write("/events/phi_violation", e_viol);
+  out.write("/events/rejammed", e_rejammed);
+  out.write("/events/cause", e_cause);
+  out.write("/paths/branch_points", w_points);
+  out.write("/paths/corrections", w_corr);
+  out.write("/paths/pivots", w_pivots);
+  out.write("/paths/rejams", w_rejams);
+  out.write("/paths/ambiguous", w_ambiguous);
+  out.write("/paths/stepping_steps", w_stepping);
   out.commit();
 
   const double paths = static_cast<double>(res.paths.size());
@@ -230,6 +255,13 @@ void run_transitions(const TransitionsArgs& a) {
                      {"kinks", kinks},
                      {"continuous", continuous},
                      {"jump_phi_violations", violations},
+                     {"event_driven", opt.shear.event_driven},
+                     {"branch_points", work.branch_points},
+                     {"corrections", work.corrections},
+                     {"pivots", work.pivots},
+                     {"rejams", work.rejams},
+                     {"ambiguous_pivots", work.ambiguous},
+                     {"stepping_steps", work.stepping},
                      {"not_ms_at_end", not_ms_end},
                      {"unidentified", unidentified},
                      {"protocol", a.protocol},

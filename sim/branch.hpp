@@ -1,0 +1,129 @@
+#pragma once
+// A contact network followed exactly in strain between family-switch events
+// (docs/methods.md §5.1, event-driven continuation).
+//
+// Between events a state is its backbone network C (contacts c = (i, j, m, n), image
+// offsets in the working cell of shift g, sim/shear.cpp) and the network's jamming point
+// z(γ) = (x_backbone, L): the solution of r_c(z, γ) = σ_c for every c ∈ C
+// (sim/jamming_point.hpp). z(γ) is smooth in γ. It is followed by a predictor along the
+// tangent dz/dγ and the Gauss–Newton corrector of the jamming point. Rattlers keep their
+// fractional coordinates in the cell (they move affinely) and are pushed off a wall that
+// moves into them (push_off_overlaps, sim/stability.hpp); one that cannot be pushed off (its
+// cage has closed on it) ends the branch.
+//
+// Three margins are watched along the branch, each zero at its kind of event:
+//   force      f_min / f̄: the smallest contact force over the mean force (a contact opens);
+//   gap        (r_p − σ_p)/σ_p: the smallest gap of a backbone pair image that is not a
+//              contact (a contact closes);
+//   stability  λ_3/λ_max − threshold: the first non-translation eigenvalue of the
+//              network's stiffness matrix at jamming (the network stops being rigid).
+// margin(γ) = min of the three is continuous; the branch ends at its first root, located
+// by the Illinois method (regula falsi with halving of the stale end) to |Δγ| ≤
+// event_tolerance. A corrector that does not converge even for tiny steps (the branch
+// folds back in γ) ends the branch as well.
+//
+// The step: each margin is extrapolated along the branch (gaps from the tangent, forces
+// and stability from the last two points) to the strain where it would reach zero; the
+// step goes `overshoot` times as far as the nearest such strain (so one step usually
+// brackets an event that is coming), at most max_step.
+#include <cstdint>
+#include <vector>
+
+#include "sim/potential.hpp"
+#include "sim/stability.hpp"
+
+namespace msfam::sim {
+
+struct BranchOptions {
+  double max_step = 0.02;          ///< largest strain step along a branch
+  double first_step = 1e-4;        ///< first step of a branch (no margin rates known yet)
+  double overshoot = 1.5;          ///< step to this × the predicted strain of the nearest event
+  double min_step = 1e-13;         ///< a corrector failing for steps below this: the branch folds
+  double event_tolerance = 1e-12;  ///< event strains are located to within this
+  double gap_horizon = 0.3;        ///< σ_s: non-contact images closer than σ + this are watched
+  double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue of the MS test
+  int max_points = 100000;         ///< bound on the points of one follow() call
+  [[nodiscard]] std::string validate() const;
+};
+
+enum class BranchEnd : std::int8_t {
+  Reached = 0,    ///< the target strain, no event before it
+  ForceZero = 1,  ///< a contact force reached zero (a contact opens)
+  GapZero = 2,    ///< a gap reached zero (a contact closes)
+  Unstable = 3,   ///< the stiffness matrix lost a mode with all forces positive
+  Fold = 4,       ///< the corrector fails: the branch does not continue in γ
+  Rattler = 5,    ///< a rattler that the backbone pushed cannot stay in its cage
+  Bound = 6,      ///< max_points reached
+};
+const char* to_string(BranchEnd e);
+
+/// The network's jamming point at one strain, with its margins.
+struct BranchPoint {
+  double gamma = 0;               ///< true strain (cell.gamma is gamma − g)
+  Cell cell;                      ///< working cell, side L at the jamming point
+  Vec x;                          ///< every disk: backbone solved, rattlers affine or pushed
+  Vec tangent;                    ///< dz/dγ: backbone coordinates (index order), then dL/dγ
+  std::vector<Contact> contacts;  ///< the network, re-evaluated at the solution (r = σ)
+  std::vector<double> force;      ///< per contact, Σ f_c ∂r_c/∂L = 1
+  double force_margin = 0;        ///< f_min / f̄
+  int weakest = -1;               ///< contact with f_min
+  double gap_margin = 0;          ///< smallest (r − σ)/σ of a watched non-contact image
+  Contact closest;                ///< that image (i, j, m, n)
+  double gap_rate = 0;            ///< d(gap_margin)/dγ along the tangent
+  double stability_margin = 0;    ///< λ_3/λ_max − ms_threshold
+  [[nodiscard]] double margin() const;
+  [[nodiscard]] BranchEnd limiting() const;  ///< the margin that is smallest
+};
+
+class Branch {
+ public:
+  /// The network b (offsets in the working cell of shift g) of disks `pot`.
+  Branch(const Potential& pot, Backbone b, int g, BranchOptions opt);
+
+  [[nodiscard]] const Backbone& backbone() const { return b_; }
+  [[nodiscard]] int shift() const { return g_; }
+
+  /// The jamming point at true strain `gamma` of the cell of side `cell.L`, corrected from
+  /// positions x (rattlers' fractional coordinates are taken from x). False if the
+  /// corrector does not converge or a rattler overlaps and cannot be pushed off.
+  bool start(const Cell& true_cell, const Vec& x, BranchPoint& out);
+
+  /// The jamming point at strain gamma, predicted from `near` along its tangent.
+  bool point_at(const BranchPoint& near, double gamma, BranchPoint& out);
+
+  struct Result {
+    BranchEnd end = BranchEnd::Reached;
+    BranchPoint last;     ///< the last point on the branch (at the event: its lower side)
+    BranchPoint beyond;   ///< the first point past the event (valid for Force/Gap/Unstable)
+    int points = 0;       ///< accepted steps
+    int corrections = 0;  ///< corrector calls, event location included
+  };
+  /// Follow from p (margin > 0) towards gamma_end until an event or gamma_end.
+  Result follow(BranchPoint p, double gamma_end);
+
+  /// Number of corrector calls made so far.
+  [[nodiscard]] std::int64_t corrections() const { return corrections_; }
+
+ private:
+  bool correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPoint& out);
+  void measure(BranchPoint& p) const;
+  bool keep_rattlers_in_cage(BranchPoint& p);
+
+  const Potential* pot_;
+  Backbone b_;
+  int g_;
+  BranchOptions opt_;
+  std::vector<int> idx_;
+  std::vector<double> u_, v_;  ///< fractional coordinates of the rattlers
+  std::int64_t corrections_ = 0;
+  bool rattler_caged_ = false;  ///< the last failed correction was a caged rattler
+};
+
+/// Of an enlarged network (one contact more than a network that continues: a contact has
+/// just closed, or a junction that is hyperstatic at its strain), the contacts whose removal
+/// leaves a network with all forces positive at the point (x, cell) where every constraint
+/// holds. For a generic junction exactly one (the ratio test of the enlarged network's
+/// self-stress). Indices into b.contacts.
+std::vector<int> positive_reductions(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b);
+
+}  // namespace msfam::sim
