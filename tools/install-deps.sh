@@ -11,4 +11,4 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libeigen3-dev libboost-graph-dev libsuitesparse-dev libhdf5-dev \
   libcli11-dev libfmt-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libnauty2-dev \
-  python3 python3-numpy python3-h5py python3-matplotlib
+  python3 python3-numpy python3-h5py python3-matplotlib python3-gsd python3-ase
