@@ -32,3 +32,7 @@ if $py -m pip --version >/dev/null 2>&1; then
 else
   echo "skip pip install (no pip)"
 fi
+# tools/draw_packing.py (reads through the package): one PNG of state 0.
+if $py "$root/tools/draw_packing.py" "$dir/cat.h5" --index 0 -o "$dir/s0.png" 2>"$dir/draw.err" \
+   && [ "$(head -c 4 "$dir/s0.png" | tail -c 3)" = "PNG" ]; then echo "ok   draw_packing.py wrote a PNG"
+else echo "FAIL draw_packing.py"; cat "$dir/draw.err"; exit 1; fi
