@@ -1,7 +1,8 @@
 # msfam — mechanically stable packings of bidisperse disks under shear.
 # One library target per folder (msfam::sim, msfam::graph, msfam::markov, msfam::io),
-# one binary (tools/msfam) with subcommands. All dependencies come from Debian packages
-# (tools/install-deps.sh installs them).
+# one binary (tools/msfam) with subcommands; `cmake --install` installs them with a CMake
+# package (find_package(msfam); cmake/msfamInstall.cmake). All dependencies come from
+# Debian packages (tools/install-deps.sh installs them).
 cmake_minimum_required(VERSION 3.20)
 project(msfam VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -12,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 
 option(MSFAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MSFAM_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
@@ -35,6 +37,9 @@ add_subdirectory(sim)
 add_subdirectory(graph)
 add_subdirectory(markov)
 add_subdirectory(tools)
+
+# install() rules and the exported package msfamConfig.cmake (find_package(msfam)).
+include(msfamInstall)
 
 if(MSFAM_BUILD_TESTS)
   enable_testing()

@@ -8,7 +8,7 @@ add_library(msfam_graph
   transition_map.cpp
   orbit_report.cpp)
 add_library(msfam::graph ALIAS msfam_graph)
-target_include_directories(msfam_graph PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(msfam_graph PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
 target_link_libraries(msfam_graph
   PUBLIC msfam::io Boost::boost
   PRIVATE Eigen3::Eigen SuiteSparse::SuiteSparse fmt::fmt msfam::warnings)

@@ -8,7 +8,7 @@ add_library(msfam_markov
   chain.cpp
 )
 add_library(msfam::markov ALIAS msfam_markov)
-target_include_directories(msfam_markov PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(msfam_markov PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
 target_link_libraries(msfam_markov
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE SuiteSparse::SuiteSparse OpenMP::OpenMP_CXX fmt::fmt msfam::warnings)

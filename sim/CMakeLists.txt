@@ -20,7 +20,7 @@ add_library(msfam_sim
   family_map.cpp
 )
 add_library(msfam::sim ALIAS msfam_sim)
-target_include_directories(msfam_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(msfam_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
 # Parallelism is over trials, start states and strains (OpenMP in the stages). Eigen
 # would otherwise run its own OpenMP threads inside every dense product above its size
 # threshold (e.g. the Gram matrix of an N = 32 jamming-point solve), spinning against

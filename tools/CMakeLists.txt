@@ -3,9 +3,10 @@ configure_file(msfam_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/msfam_version.hp
 # msfam::io — HDF5 files, provenance, CLI plumbing shared by every subcommand.
 add_library(msfam_io io/h5.cpp io/cli.cpp)
 add_library(msfam::io ALIAS msfam_io)
-target_include_directories(msfam_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_include_directories(msfam_io SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(msfam_io PUBLIC ${HDF5_C_LIBRARIES} CLI11::CLI11 fmt::fmt
+target_include_directories(msfam_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
+target_link_libraries(msfam_io PUBLIC hdf5::hdf5 CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
 
 # msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md).
