@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <cstdio>
-#include <cstdlib>
 
 #include <Eigen/Eigenvalues>
 
@@ -88,7 +86,6 @@ bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
     cell.L += h * near.tangent[2 * b_.size];
   }
   if (!correct(gamma, cell, std::move(x), out)) {
-    if (std::getenv("MSFAM_DEBUG_BRANCH")) std::fprintf(stderr, "  correct failed h=%.3g\n", h);
     return false;
   }
   // A corrector that lands far from the prediction has found another solution of the
@@ -102,7 +99,6 @@ bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
     const double py = near.x[2 * k + 1] + h * near.tangent[2 * idx_[i] + 1];
     moved = std::max(moved, std::hypot(out.x[2 * k] - px, out.x[2 * k + 1] - py));
   }
-  if (std::getenv("MSFAM_DEBUG_BRANCH") && !(moved <= std::max(1e-9, 0.25 * std::abs(h)))) std::fprintf(stderr, "  moved %.3g h=%.3g\n", moved, h);
   return moved <= std::max(1e-9, 0.25 * std::abs(h));
 }
 
@@ -110,7 +106,6 @@ bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPo
   ++corrections_;
   const JammingPoint jp = solve_jamming_point(pot_->disks(), cell_guess, x_guess, b_);
   if (!jp.converged) {
-    if (std::getenv("MSFAM_DEBUG_BRANCH")) std::fprintf(stderr, "  jp: %s\n", jp.failure.c_str());
     return false;
   }
   out.gamma = gamma;
@@ -130,31 +125,79 @@ bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPo
   return true;
 }
 
+namespace {
+
+/// Overlaps d_k = σ_k − r_k > tolerance of disk i with every image of every other disk:
+/// unit vectors n̂_k (from i to the image) and d_k.
+void overlaps_of(const Disks& d, const Cell& cell, const Vec& x, int i, double tolerance,
+                 std::vector<std::array<double, 3>>& out) {
+  out.clear();
+  for (int j = 0; j < d.n(); ++j) {
+    if (j == i) continue;
+    const double s = d.sigma(i, j);
+    cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s, [&](double vx, double vy, double r2, int, int) {
+      const double r = std::sqrt(r2);
+      if (s - r > tolerance) out.push_back({vx / r, vy / r, s - r});
+    });
+  }
+}
+
+/// Push rattler i off every overlap, everything else fixed: Gauss–Newton on its overlaps,
+/// (Σ n̂n̂ᵀ + μI) Δx = −Σ n̂ d (the minimum of its harmonic overlap energy ½Σd², μ = 1e-12
+/// regularises one contact or parallel ones). Converges in a few iterations against one
+/// or two walls; against a cage of three or more its least-squares minimum keeps an
+/// overlap, and then it fails: the rattler is caged.
+bool push_rattler(const Disks& d, const Cell& cell, Vec& x, int i) {
+  constexpr double tolerance = 1e-14;
+  std::vector<std::array<double, 3>> ov;
+  for (int it = 0; it < 50; ++it) {
+    overlaps_of(d, cell, x, i, tolerance, ov);
+    if (ov.empty()) return true;
+    double a11 = 1e-12, a12 = 0, a22 = 1e-12, b1 = 0, b2 = 0;
+    for (const auto& [nx, ny, dk] : ov) {
+      a11 += nx * nx;
+      a12 += nx * ny;
+      a22 += ny * ny;
+      b1 -= nx * dk;
+      b2 -= ny * dk;
+    }
+    const double det = a11 * a22 - a12 * a12;
+    x[2 * i] += (a22 * b1 - a12 * b2) / det;
+    x[2 * i + 1] += (a11 * b2 - a12 * b1) / det;
+  }
+  // What is left after the iterations: accepted below 1e-11 σ_s (far below the overlaps
+  // of the protocol's window, ~1e-8 σ_s; two walls nearly parallel can leave a rounding
+  // residue of ~1e-12 that the iteration only moves between them).
+  overlaps_of(d, cell, x, i, 1e-11, ov);
+  return ov.empty();
+}
+
+}  // namespace
+
 bool Branch::keep_rattlers_in_cage(BranchPoint& p) {
   const Disks& d = pot_->disks();
   const int n = d.n();
-  std::vector<int> overlapping;
-  for (int i = 0; i < n; ++i) {
-    if (!b_.rattler[static_cast<std::size_t>(i)]) continue;
-    bool overlap = false;
-    for (int j = 0; j < n && !overlap; ++j) {
-      if (j == i) continue;
-      const double s = d.sigma(i, j);
-      p.cell.for_each_image(p.x[2 * j] - p.x[2 * i], p.x[2 * j + 1] - p.x[2 * i + 1], s,
-                            [&](double, double, double r2, int, int) { overlap = overlap || std::sqrt(r2) < s - 1e-13; });
-    }
-    if (overlap) overlapping.push_back(i);
-  }
-  if (overlapping.empty()) return true;
+  std::vector<std::array<double, 3>> ov;
   // A wall that moves into a rattler pushes it (at zero pressure this costs nothing); a
-  // rattler that cannot be pushed off is caged: it joins the backbone.
-  if (!push_off_overlaps(d, p.cell, p.x, overlapping)) {
-    rattler_caged_ = true;
-    return false;
+  // rattler that cannot be pushed off is caged: it joins the backbone. Pushing one
+  // rattler can push it into another: a few passes.
+  for (int pass = 0; pass < 4; ++pass) {
+    bool any = false;
+    for (int i = 0; i < n; ++i) {
+      if (!b_.rattler[static_cast<std::size_t>(i)]) continue;
+      overlaps_of(d, p.cell, p.x, i, 1e-13, ov);
+      if (ov.empty()) continue;
+      any = true;
+      if (!push_rattler(d, p.cell, p.x, i)) {
+        rattler_caged_ = true;
+        return false;
+      }
+      fractional(p.cell, p.x, i, u_[static_cast<std::size_t>(i)], v_[static_cast<std::size_t>(i)]);
+    }
+    if (!any) return true;
   }
-  for (int i : overlapping)
-    fractional(p.cell, p.x, i, u_[static_cast<std::size_t>(i)], v_[static_cast<std::size_t>(i)]);
-  return true;
+  rattler_caged_ = true;
+  return false;
 }
 
 void Branch::measure(BranchPoint& p) const {
@@ -249,8 +292,6 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
     double h = have_prev ? std::min(opt_.max_step, 8.0 * h_prev) : opt_.first_step;
     h = std::min(h, opt_.overshoot * reach);
     h = std::max(h, opt_.min_step);
-    if (std::getenv("MSFAM_DEBUG_BRANCH"))
-      std::fprintf(stderr, "follow g=%.15g h=%.3g fm=%.3g gm=%.3g sm=%.3g reach=%.3g\n", p.gamma, h, p.force_margin, p.gap_margin, p.stability_margin, reach);
     BranchPoint next;
     bool ok = false;
     rattler_caged_ = false;

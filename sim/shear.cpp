@@ -12,8 +12,6 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -948,8 +946,6 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
       continue;
     }
     const BranchPoint& lo = fr.last;
-    if (std::getenv("MSFAM_DEBUG_BRANCH"))
-      std::fprintf(stderr, "event %s at %.15g points %d corr %d\n", to_string(fr.end), lo.gamma, fr.points, fr.corrections);
     const double phi_before = pot.disks().phi(lo.cell.L);
     ShearEvent ev;
     ev.step = step;
@@ -1007,26 +1003,42 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
       continue;
     }
     // A jump (or an end the continuation cannot resolve): the protocol re-jams from the old
-    // network's window state at the event, strained by jump_offset. If it finds the old
-    // network again (the event is within its placement's overlaps), the offset grows.
-    const ShearState lo_state = window_state(pot, seg, lo, opt);
+    // network's exact jamming configuration at the event (no overlap: the protocol starts
+    // compressing from zero energy), strained by jump_offset. The window state of a
+    // marginal network is no start: compressed into the window, a network whose force is
+    // ~0 slides along its floppy mode, so the placement itself would decide the jump.
+    ShearState from;
+    from.cell = {lo.cell.L, lo.gamma};
+    from.x = lo.x;
+    from.wrap = seg.wrap;
+    from.packing.rattler = br.backbone().rattler;
+    from.network = labeled(br.backbone().contacts, seg.wrap, g);
     ShearOptions po = opt;
     po.continuation = false;
-    ShearState after;
-    double offset = opt.jump_offset;
-    for (int attempt = 0; attempt < 4; ++attempt, offset *= 10) {
-      offset = std::min(offset, gamma_end - lo.gamma);
-      after = strain_step(pot, lo_state, offset, po);
-      after.cell.gamma = lo.gamma + offset;
-      if (after.network != lo_state.network || offset >= gamma_end - lo.gamma) break;
-    }
-    ShearEvent jump = make_event(pot, lo_state, after, step, opt);
-    jump.cause = fr.end;
-    jump.probes = fr.corrections;
-    jump.refined = true;
+    const double offset = std::min(opt.jump_offset, gamma_end - lo.gamma);
+    ShearState after = strain_step(pot, from, offset, po);
+    after.cell.gamma = lo.gamma + offset;
+    ShearEvent& jump = ev;
+    jump.gamma_hi = after.cell.gamma;
+    jump.phi_after = after.phi();
+    jump.ms_after = after.ms();
     jump.rejammed = true;
+    jump.displacement = nonaffine_displacement(from, after);
+    std::set_difference(from.network.begin(), from.network.end(), after.network.begin(), after.network.end(),
+                        std::back_inserter(jump.lost));
+    std::set_difference(after.network.begin(), after.network.end(), from.network.begin(), from.network.end(),
+                        std::back_inserter(jump.gained));
+    if (jump.displacement > std::max(opt.jump_displacement, 20.0 * offset))
+      jump.type = EventType::Jump;
+    else
+      jump.type = jump.lost.size() == 1 && jump.gained.size() == 1 ? EventType::Kink : EventType::Continuous;
+    // The φ check (a jump raises φ_J): against the old network's φ_J at the same strain.
+    BranchPoint old_at_hi;
+    if (br.point_at(lo, after.cell.gamma, old_at_hi)) jump.phi_old_branch = pot.disks().phi(old_at_hi.cell.L);
+    jump.phi_violation = jump.type == EventType::Jump && jump.ms_after && std::isfinite(jump.phi_old_branch) &&
+                         jump_lowers_phi(jump.phi_after, jump.phi_old_branch, opt.phi_jump_tolerance);
     ++stats.rejams;
-    if (after.network != lo_state.network) events.push_back(std::move(jump));
+    if (after.network != from.network) events.push_back(std::move(jump));
     cur = std::move(after);
     on_branch = false;
   }
