@@ -37,11 +37,14 @@ std::string BranchOptions::validate() const {
   return {};
 }
 
-double BranchPoint::margin() const { return std::min({force_margin, gap_margin, stability_margin}); }
+double BranchPoint::margin() const {
+  return std::min({force_margin + kTouch, gap_margin + kTouch, stability_margin});
+}
 
 BranchEnd BranchPoint::limiting() const {
-  if (force_margin <= gap_margin && force_margin <= stability_margin) return BranchEnd::ForceZero;
-  if (gap_margin <= stability_margin) return BranchEnd::GapZero;
+  const double f = force_margin + kTouch, g = gap_margin + kTouch;
+  if (f <= g && f <= stability_margin) return BranchEnd::ForceZero;
+  if (g <= stability_margin) return BranchEnd::GapZero;
   return BranchEnd::Unstable;
 }
 
@@ -268,6 +271,7 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
   BranchPoint prev;
   bool have_prev = false;
   double h_prev = opt_.first_step;
+  int crawl = 0;
   while (true) {
     if (p.gamma >= gamma_end) {
       res.end = BranchEnd::Reached;
@@ -310,6 +314,14 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
     }
     if (next.margin() > 0) {
       h_prev = next.gamma - p.gamma;
+      // A branch that advances only by steps near the rounding of γ does not continue:
+      // its constraints hold at this strain only (a fold, or an inconsistent network).
+      crawl = h_prev < 1e3 * opt_.min_step ? crawl + 1 : 0;
+      if (crawl > 20) {
+        res.end = BranchEnd::Fold;
+        res.last = std::move(next);
+        break;
+      }
       prev = std::move(p);
       have_prev = true;
       p = std::move(next);

@@ -71,6 +71,11 @@ struct BranchPoint {
   Contact closest;                ///< that image (i, j, m, n)
   double gap_rate = 0;            ///< d(gap_margin)/dγ along the tangent
   double stability_margin = 0;    ///< λ_3/λ_max − ms_threshold
+  /// A force or a gap counts as crossed once it is below −kTouch (relative): a pair that
+  /// touches along a whole stretch of strain without carrying load (a contact implied by a
+  /// symmetry of the network, its gap ≡ 0 to rounding) is not an event at every step, and
+  /// the located strain moves by only kTouch / (rate of the margin) ≲ 1e-11.
+  static constexpr double kTouch = 1e-12;
   [[nodiscard]] double margin() const;
   [[nodiscard]] BranchEnd limiting() const;  ///< the margin that is smallest
 };

@@ -12,6 +12,9 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <deque>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -803,7 +806,10 @@ void strained(const BranchPoint& p, double h, Cell& true_cell, Vec& x) {
 /// positive there.
 bool start_network(const Potential& pot, Backbone b, int g, const BranchPoint& p, double h,
                    const ShearOptions& opt, Segment& out) {
-  if (b.size < 2 || static_cast<int>(b.contacts.size()) < 2 * b.size - 1) return false;
+  // Only isostatic networks are followed: a hyperstatic one has no continuation of its own
+  // (its constraints are consistent at its junction strain only); one contact too many is
+  // removed by the pivot, more are left to the protocol.
+  if (b.size < 2 || static_cast<int>(b.contacts.size()) != 2 * b.size - 1) return false;
   auto br = std::make_unique<Branch>(pot, std::move(b), g, branch_options(opt));
   Cell cell;
   Vec x;
@@ -832,7 +838,8 @@ int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoi
     ++admissible;
     if (chosen < 0) {
       chosen = k;
-      out = std::move(s);
+      out.branch = std::move(s.branch);
+      out.at = std::move(s.at);
     }
   }
   return chosen;
@@ -914,6 +921,9 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
   Segment seg;
   bool on_branch = false;
   std::int64_t step = 0;  // events' `step`: the branch points taken before them
+  constexpr int max_burst = 8;
+  std::deque<double> burst;  // strains of the recent events
+  bool from_state = false;  // the current branch was started from `cur` (not by a pivot)
   auto fixed_step = [&] {  // a non-MS state, or one whose branch cannot start
     const double h = std::min(opt.dgamma, gamma_end - cur.cell.gamma);
     ShearOptions so = opt;
@@ -931,6 +941,7 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
         continue;
       }
       on_branch = true;
+      from_state = true;
     }
     Branch& br = *seg.branch;
     const std::int64_t c0 = br.corrections();
@@ -946,6 +957,22 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
       continue;
     }
     const BranchPoint& lo = fr.last;
+    // Ends the continuation leaves to fixed protocol steps of dgamma (the stepping shear's
+    // bisected events): a state whose own network cannot take a step; a caged rattler (the
+    // network must take it in, and where and how is what the protocol's steps decide); and
+    // a burst of events (more than max_burst within one dgamma: a degenerate junction whose
+    // pivots would chatter).
+    burst.push_back(lo.gamma);
+    while (!burst.empty() && burst.front() < lo.gamma - opt.dgamma) burst.pop_front();
+    const bool stuck = fr.points == 0 && from_state && fr.end == BranchEnd::Fold;
+    if (stuck || fr.end == BranchEnd::Rattler || static_cast<int>(burst.size()) > max_burst) {
+      cur = window_state(pot, seg, lo, opt);
+      on_branch = false;
+      burst.clear();
+      fixed_step();
+      continue;
+    }
+    from_state = false;
     const double phi_before = pot.disks().phi(lo.cell.L);
     ShearEvent ev;
     ev.step = step;

@@ -37,6 +37,10 @@ struct TransitionsArgs {
   bool no_refine = false;
   bool no_continuation = false;
   bool no_rattler_replacement = false;
+  bool stepping = false;
+  double max_step = 0.02;
+  double event_tolerance = 1e-12;
+  double jump_offset = 1e-6;
   bool json = false;
 };
 
@@ -64,6 +68,14 @@ void run_transitions(const TransitionsArgs& a) {
   opt.shear.refine_events = !a.no_refine;
   opt.shear.continuation = !a.no_continuation;
   opt.shear.rattler_replacement = !a.no_rattler_replacement;
+  opt.shear.event_driven = !a.stepping;
+  opt.shear.branch.max_step = a.max_step;
+  opt.shear.branch.event_tolerance = a.event_tolerance;
+  opt.shear.branch.min_step = std::min(opt.shear.branch.min_step, a.event_tolerance);
+  opt.shear.branch.first_step = std::min(opt.shear.branch.first_step, a.max_step);
+  opt.shear.jump_offset = a.jump_offset;
+  if (const std::string why = opt.shear.branch.validate(); !why.empty()) throw UsageError(why);
+  if (!(a.jump_offset > 0 && a.jump_offset <= 1e-2)) throw UsageError("--jump-offset must be in (0, 1e-2]");
   if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
   cli::check_output_path(a.output);
   io::CatalogRun cat;
@@ -299,6 +311,11 @@ void setup_transitions(CLI::App& app) {
   app.add_flag("--no-continuation", a->no_continuation, "re-jam with the protocol at every step");
   app.add_flag("--no-rattler-replacement", a->no_rattler_replacement,
                "do not re-place rattlers that overlap their cage when a continued network fails to be placed");
+  app.add_flag("--stepping", a->stepping,
+               "fixed strain steps of --dgamma with bisected events instead of the event-driven continuation");
+  app.add_option("--max-step", a->max_step, "event-driven: largest strain step along a contact network")->default_val(0.02);
+  app.add_option("--event-tolerance", a->event_tolerance, "event-driven: event strains located to within this")->default_val(1e-12);
+  app.add_option("--jump-offset", a->jump_offset, "event-driven: a jump is re-jammed from the event state strained by this")->default_val(1e-6);
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.callback([a] { run_transitions(*a); });
 }

@@ -5,6 +5,7 @@ add_executable(sim_tests
   test_symmetry.cpp
   test_enumeration.cpp
   test_shear.cpp
+  test_branch.cpp
   test_transitions.cpp
   test_network_key.cpp
   test_families.cpp

@@ -36,7 +36,15 @@ nlohmann::json shear_parameters(const sim::ShearOptions& s) {
             {"lm_max_iterations", s.lm_max_iterations},
             {"max_recoveries", s.max_recoveries},
             {"nudge", s.nudge},
-            {"rattler_replacement", s.rattler_replacement}});
+            {"rattler_replacement", s.rattler_replacement},
+            {"event_driven", s.event_driven},
+            {"max_step", s.branch.max_step},
+            {"first_step", s.branch.first_step},
+            {"overshoot", s.branch.overshoot},
+            {"event_tolerance", s.branch.event_tolerance},
+            {"gap_horizon", s.branch.gap_horizon},
+            {"jump_offset", s.jump_offset},
+            {"settle", s.settle}});
   return j;
 }
 

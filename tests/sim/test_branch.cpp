@@ -1,0 +1,202 @@
+// Event-driven continuation of contact networks (sim/branch.hpp) and event-driven shear
+// (shear_by_events): event strains against independent roots found by bisection on the
+// constraint solve alone, the pivot at a kink, and the whole path against the fixed-step
+// shear it replaces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <functional>
+
+#include "sim/branch.hpp"
+#include "sim/jamming_point.hpp"
+#include "sim/shear.hpp"
+#include "sim/symmetry.hpp"
+#include "sim/transitions.hpp"
+
+using namespace msfam::sim;
+
+namespace {
+
+std::vector<Packing> ms_packings(const Potential& pot, int count) {
+  std::vector<Packing> out;
+  for (std::int64_t t = 0; t < 400 && static_cast<int>(out.size()) < count; ++t) {
+    Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), 11, t);
+    if (p.mechanically_stable) out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Backbone backbone_of(const Potential& pot, const Packing& p) {
+  return find_backbone(pot.contacts(p.cell, p.x), pot.n());
+}
+
+/// The network's jamming point at strain gamma by the Gauss–Newton solve alone, from the
+/// known solution `near` strained affinely (no tangent, no event logic).
+JammingPoint solve_at(const Potential& pot, const Backbone& b, const BranchPoint& near, double gamma) {
+  Cell c = near.cell;
+  c.gamma = gamma;
+  Vec x = near.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += (gamma - near.gamma) * x[i + 1];
+  return solve_jamming_point(pot.disks(), c, x, b);
+}
+
+/// Gap (r − σ)/σ of pair image c at a jamming point.
+double gap_of(const Potential& pot, const JammingPoint& jp, const Contact& c) {
+  const double vx = jp.x[2 * c.j] - jp.x[2 * c.i] + jp.cell.L * (c.m + c.n * jp.cell.gamma);
+  const double vy = jp.x[2 * c.j + 1] - jp.x[2 * c.i + 1] + jp.cell.L * c.n;
+  const double s = pot.disks().sigma(c.i, c.j);
+  return (std::hypot(vx, vy) - s) / s;
+}
+
+/// Root of q in [lo, hi] (q(lo) > 0 ≥ q(hi)) by plain bisection to 1e-14.
+double bisect(const std::function<double(double)>& q, double lo, double hi) {
+  while (hi - lo > 1e-14) {
+    const double mid = 0.5 * (lo + hi);
+    (q(mid) > 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+TEST(Branch, EventStrainsMatchIndependentRoots) {
+  // First events of the networks of 12 N = 6 packings: a force reaching zero or a gap
+  // closing. Each located strain must be the root of that quantity, found independently by
+  // bisection with fresh Gauss–Newton solves, to 1e-10.
+  const Potential pot(Disks::bidisperse(6));
+  int forces = 0, gaps = 0;
+  for (const Packing& p : ms_packings(pot, 12)) {
+    Backbone b = backbone_of(pot, p);
+    if (static_cast<int>(b.contacts.size()) != 2 * b.size - 1) continue;  // isostatic only
+    Branch br(pot, b, 0, BranchOptions{});
+    BranchPoint start;
+    ASSERT_TRUE(br.start(p.cell, p.x, start));
+    ASSERT_GT(start.margin(), 0);
+    const Branch::Result r = br.follow(start, 1.0);
+    if (r.end != BranchEnd::ForceZero && r.end != BranchEnd::GapZero) continue;
+    const double located = r.last.gamma;
+    EXPECT_LE(r.beyond.gamma - r.last.gamma, 1e-12);
+    std::function<double(double)> q;
+    if (r.end == BranchEnd::ForceZero) {
+      const int k = r.beyond.weakest;
+      q = [&, k](double g) { return solve_at(pot, b, r.last, g).forces[static_cast<std::size_t>(k)]; };
+      ++forces;
+    } else {
+      const Contact c = r.beyond.closest;
+      q = [&, c](double g) { return gap_of(pot, solve_at(pot, b, r.last, g), c); };
+      ++gaps;
+    }
+    ASSERT_GT(q(located - 1e-7), 0);
+    ASSERT_LT(q(located + 1e-7), 0);
+    const double root = bisect(q, located - 1e-7, located + 1e-7);
+    EXPECT_NEAR(located, root, 1e-10) << to_string(r.end);
+  }
+  EXPECT_GE(forces, 1);
+  EXPECT_GE(gaps, 1);
+}
+
+TEST(Branch, GapEventPivotsToTheOneNetworkWithPositiveForces) {
+  // A kink: where a gap closes, the enlarged network has exactly one contact whose removal
+  // leaves all forces positive (the ratio test); continued past the event that network has
+  // every margin positive, the new contact carries load and the removed one opens.
+  const Potential pot(Disks::bidisperse(6));
+  int kinks = 0;
+  for (const Packing& p : ms_packings(pot, 12)) {
+    Backbone b = backbone_of(pot, p);
+    if (static_cast<int>(b.contacts.size()) != 2 * b.size - 1) continue;
+    Branch br(pot, b, 0, BranchOptions{});
+    BranchPoint start;
+    ASSERT_TRUE(br.start(p.cell, p.x, start));
+    const Branch::Result r = br.follow(start, 1.0);
+    if (r.end != BranchEnd::GapZero) continue;
+    Backbone enlarged = b;
+    enlarged.contacts.push_back(r.beyond.closest);
+    const std::vector<int> keep = positive_reductions(pot.disks(), r.last.cell, r.last.x, enlarged);
+    ASSERT_EQ(keep.size(), 1u);
+    const Contact removed = enlarged.contacts[static_cast<std::size_t>(keep[0])];
+    std::vector<Contact> rest = enlarged.contacts;
+    rest.erase(rest.begin() + keep[0]);
+    Branch next(pot, find_backbone(rest, pot.n()), 0, BranchOptions{});
+    BranchPoint after;
+    Cell c{r.last.cell.L, r.last.gamma + 1e-8};
+    Vec x = r.last.x;
+    for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += 1e-8 * x[i + 1];
+    ASSERT_TRUE(next.start(c, x, after));
+    EXPECT_GT(after.margin(), 0);
+    // the removed contact is open after the event
+    const JammingPoint jp = solve_jamming_point(pot.disks(), after.cell, after.x, next.backbone());
+    ASSERT_TRUE(jp.converged);
+    EXPECT_GT(gap_of(pot, jp, removed), 0);
+    // φ_J is continuous at a kink: both networks give the same φ_J at the event
+    BranchPoint at_event;
+    ASSERT_TRUE(next.point_at(after, r.last.gamma, at_event));
+    EXPECT_NEAR(pot.disks().phi(at_event.cell.L), pot.disks().phi(r.last.cell.L), 1e-12);
+    ++kinks;
+  }
+  EXPECT_GE(kinks, 1);
+}
+
+TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
+  // One unit of strain from 10 N = 6 packings and from every N = 4 packing (hyperstatic
+  // junctions among them): the event-driven path ends in the same state as the fixed-step
+  // path with bisected events (δγ = 1e-3), and records the same numbers of each event type.
+  std::int64_t jumps_event = 0, jumps_step = 0, kinks_event = 0, kinks_step = 0;
+  for (int n : {4, 6}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 10)) {
+      ShearOptions ev = ShearOptions::for_protocol("reference");
+      ev.protocol.minimizer = MinimizerKind::LM;
+      ShearOptions st = ev;
+      st.event_driven = false;
+      ShearState fe, fs;
+      const PathOutcome oe = shear_to_one(pot, p, ev, &fe);
+      const PathOutcome os = shear_to_one(pot, p, st, &fs);
+      ASSERT_TRUE(oe.ms_end);
+      ASSERT_TRUE(os.ms_end);
+      const Packing a = at_zero_strain(pot, fe), b = at_zero_strain(pot, fs);
+      EXPECT_NEAR(a.phi_j, b.phi_j, 1e-12) << "N = " << n;
+      EXPECT_TRUE(same_state(state_geometry(a), state_geometry(b), 1e-7)) << "N = " << n;
+      auto count = [](const PathOutcome& o, EventType t) {
+        return std::count_if(o.events.begin(), o.events.end(), [t](const ShearEvent& e) { return e.type == t; });
+      };
+      jumps_event += count(oe, EventType::Jump);
+      jumps_step += count(os, EventType::Jump);
+      kinks_event += count(oe, EventType::Kink);
+      kinks_step += count(os, EventType::Kink);
+      EXPECT_GT(oe.work.branch_points, 0);
+    }
+  }
+  EXPECT_EQ(jumps_event, jumps_step);
+  // the fixed-step shear calls a kink "continuous" when its bisection bracket holds a
+  // second change; allow one such difference in the sample
+  EXPECT_NEAR(static_cast<double>(kinks_event), static_cast<double>(kinks_step), 1.0);
+  EXPECT_GT(jumps_event, 0);
+  EXPECT_GT(kinks_event, 0);
+}
+
+TEST(Branch, RattlerPushedByAWallStaysOutOfOverlap) {
+  // Along every branch of a path the rattlers are pushed, never left overlapping: the
+  // points of a followed N = 6 network have no overlapping pair image anywhere.
+  const Potential pot(Disks::bidisperse(6));
+  int with_rattlers = 0;
+  for (const Packing& p : ms_packings(pot, 12)) {
+    Backbone b = backbone_of(pot, p);
+    if (b.size == pot.n()) continue;
+    ++with_rattlers;
+    Branch br(pot, b, 0, BranchOptions{});
+    BranchPoint start;
+    ASSERT_TRUE(br.start(p.cell, p.x, start));
+    const Branch::Result r = br.follow(start, 1.0);
+    // the last point on the branch: no overlap beyond rounding
+    double worst = 0;
+    for (int i = 0; i < pot.n(); ++i)
+      for (int j = i + 1; j < pot.n(); ++j) {
+        const double s = pot.disks().sigma(i, j);
+        r.last.cell.for_each_image(r.last.x[2 * j] - r.last.x[2 * i], r.last.x[2 * j + 1] - r.last.x[2 * i + 1], s,
+                                   [&](double, double, double r2, int, int) { worst = std::max(worst, s - std::sqrt(r2)); });
+      }
+    EXPECT_LT(worst, 1e-10);
+  }
+  EXPECT_GE(with_rattlers, 1);
+}
