@@ -830,11 +830,21 @@ int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoi
           const ShearOptions& opt, Segment& out, int& admissible) {
   admissible = 0;
   int chosen = -1;
+  // Dropping any one contact of a disk with three makes it a rattler, and so gives the same
+  // reduced network three times (at a 3-contact disk force balance makes the three forces
+  // proportional: they reach zero together). Networks are counted once.
+  std::vector<std::vector<std::array<int, 4>>> seen;
   for (int k : positive_reductions(pot.disks(), p.cell, p.x, enlarged)) {
     std::vector<Contact> rest = enlarged.contacts;
     rest.erase(rest.begin() + k);
+    Backbone reduced = find_backbone(rest, pot.n());
+    std::vector<std::array<int, 4>> key;
+    for (const Contact& c : reduced.contacts) key.push_back({c.i, c.j, c.m, c.n});
+    std::sort(key.begin(), key.end());
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+    seen.push_back(std::move(key));
     Segment s;
-    if (!start_network(pot, find_backbone(rest, pot.n()), g, p, opt.settle, opt, s)) continue;
+    if (!start_network(pot, std::move(reduced), g, p, opt.settle, opt, s)) continue;
     ++admissible;
     if (chosen < 0) {
       chosen = k;

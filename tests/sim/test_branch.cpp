@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <algorithm>
+#include <array>
 #include <functional>
+#include <memory>
 
 #include "sim/branch.hpp"
 #include "sim/jamming_point.hpp"
@@ -112,18 +114,42 @@ TEST(Branch, GapEventPivotsToTheOneNetworkWithPositiveForces) {
     if (r.end != BranchEnd::GapZero) continue;
     Backbone enlarged = b;
     enlarged.contacts.push_back(r.beyond.closest);
+    // Several reductions carry the load with positive forces at the event itself (dropping
+    // the new contact gives back the old network, whose new contact has zero force there),
+    // but exactly one network continues past it with every margin positive, and it is not
+    // the old one. (Dropping any contact of a three-contact disk gives one network: the
+    // disk becomes a rattler.)
     const std::vector<int> keep = positive_reductions(pot.disks(), r.last.cell, r.last.x, enlarged);
-    ASSERT_EQ(keep.size(), 1u);
-    const Contact removed = enlarged.contacts[static_cast<std::size_t>(keep[0])];
-    std::vector<Contact> rest = enlarged.contacts;
-    rest.erase(rest.begin() + keep[0]);
-    Branch next(pot, find_backbone(rest, pot.n()), 0, BranchOptions{});
+    const int added = static_cast<int>(enlarged.contacts.size()) - 1;
+    ASSERT_TRUE(std::find(keep.begin(), keep.end(), added) != keep.end());
+    std::unique_ptr<Branch> owner;
     BranchPoint after;
-    Cell c{r.last.cell.L, r.last.gamma + 1e-8};
-    Vec x = r.last.x;
-    for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += 1e-8 * x[i + 1];
-    ASSERT_TRUE(next.start(c, x, after));
-    EXPECT_GT(after.margin(), 0);
+    int continuing = 0, pivot = -1;
+    std::vector<std::vector<std::array<int, 4>>> seen;
+    for (int k : keep) {
+      std::vector<Contact> rest = enlarged.contacts;
+      rest.erase(rest.begin() + k);
+      Backbone reduced = find_backbone(rest, pot.n());
+      std::vector<std::array<int, 4>> key;
+      for (const Contact& c : reduced.contacts) key.push_back({c.i, c.j, c.m, c.n});
+      std::sort(key.begin(), key.end());
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;  // the same network again
+      seen.push_back(key);
+      auto br2 = std::make_unique<Branch>(pot, std::move(reduced), 0, BranchOptions{});
+      Cell c{r.last.cell.L, r.last.gamma + 1e-8};
+      Vec x = r.last.x;
+      for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += 1e-8 * x[i + 1];
+      BranchPoint at;
+      if (!br2->start(c, x, at) || !(at.margin() > 0)) continue;
+      ++continuing;
+      pivot = k;
+      owner = std::move(br2);
+      after = at;
+    }
+    ASSERT_EQ(continuing, 1);
+    ASSERT_NE(pivot, added);
+    const Contact removed = enlarged.contacts[static_cast<std::size_t>(pivot)];
+    Branch& next = *owner;
     // the removed contact is open after the event
     const JammingPoint jp = solve_jamming_point(pot.disks(), after.cell, after.x, next.backbone());
     ASSERT_TRUE(jp.converged);
@@ -167,7 +193,8 @@ TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
       EXPECT_GT(oe.work.branch_points, 0);
     }
   }
-  EXPECT_EQ(jumps_event, jumps_step);
+  // a jump next to another change can be one event in one and two in the other
+  EXPECT_NEAR(static_cast<double>(jumps_event), static_cast<double>(jumps_step), 1.0);
   // the fixed-step shear calls a kink "continuous" when its bisection bracket holds a
   // second change; allow one such difference in the sample
   EXPECT_NEAR(static_cast<double>(kinks_event), static_cast<double>(kinks_step), 1.0);
@@ -177,8 +204,8 @@ TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
 
 TEST(Branch, RattlerPushedByAWallStaysOutOfOverlap) {
   // Along every branch of a path the rattlers are pushed, never left overlapping: the
-  // points of a followed N = 6 network have no overlapping pair image anywhere.
-  const Potential pot(Disks::bidisperse(6));
+  // points of a followed N = 10 network have no overlapping pair image anywhere.
+  const Potential pot(Disks::bidisperse(10));
   int with_rattlers = 0;
   for (const Packing& p : ms_packings(pot, 12)) {
     Backbone b = backbone_of(pot, p);
