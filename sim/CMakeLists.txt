@@ -7,6 +7,7 @@ add_library(msfam_sim
   jamming.cpp
   jamming_point.cpp
   stability.cpp
+  audit.cpp
   packing.cpp
   symmetry.cpp
   catalog.cpp

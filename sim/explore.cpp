@@ -74,11 +74,22 @@ std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packin
   return out;
 }
 
-ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
-                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior) {
+namespace {
+
+/// The random stream key of kick k of state s in round r by protocol q (q = 0: the
+/// single-protocol explore's keys).
+std::uint64_t protocol_kick_key(int round, std::size_t state, int kick, std::size_t q) {
+  const std::uint64_t key = kick_key(round, state, kick);
+  return q == 0 ? key : splitmix64(key ^ splitmix64(0x70726F746F636F6CULL + q));  // "protocol"
+}
+
+ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
+                           const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior,
+                           bool cross_protocol_rule) {
   const auto t0 = std::chrono::steady_clock::now();
   Catalog& cat = run.catalog;
   const auto states_at_start = cat.states().size();
+  const std::size_t Q = protocols.size();
   ExploreResult out = std::move(prior);
   out.closed = false;
   if (out.rounds.empty()) {
@@ -89,11 +100,22 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
   out.found_by.resize(states_at_start, FoundBy::Trial);
   std::vector<std::uint8_t>& imaged = out.imaged;
   imaged.resize(states_at_start, 0);
+  // Per-protocol records: a prior of one unnamed protocol (older files) is protocol 0's.
+  out.protocols.resize(Q);
+  for (std::size_t q = 0; q < Q; ++q) out.protocols[q] = protocols[q].name;
+  if (out.protocol_hits.empty()) out.protocol_hits.push_back(out.hits);
+  out.protocol_hits.resize(Q);
+  for (auto& h : out.protocol_hits) h.resize(states_at_start, 0);
+  out.found_by_protocol.resize(states_at_start, -1);
+  for (std::size_t s = 0; s < states_at_start; ++s)
+    if (out.found_by[s] == FoundBy::Kick && out.found_by_protocol[s] < 0) out.found_by_protocol[s] = 0;
   // Per-state bookkeeping follows every insertion (new index) and finalize (remap).
-  auto grow = [&](std::size_t s, FoundBy how) {
+  auto grow = [&](std::size_t s, FoundBy how, int q) {
     if (s < out.hits.size()) return;
     out.hits.resize(s + 1, 0);
     out.found_by.resize(s + 1, how);
+    out.found_by_protocol.resize(s + 1, static_cast<std::int8_t>(q));
+    for (auto& h : out.protocol_hits) h.resize(s + 1, 0);
     imaged.resize(s + 1, 0);
   };
   // Work is done in blocks (bounded memory) and inserted in index order.
@@ -104,6 +126,9 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
     const auto tr = std::chrono::steady_clock::now();
     ExploreRound rec;
     rec.round = round;
+    rec.protocol_kicks.assign(Q, 0);
+    rec.protocol_ms_packings.assign(Q, 0);
+    rec.protocol_unseen_mass.assign(Q, 1.0);
     const int states0 = cat.distinct_polarized(), classes0 = cat.distinct();
     // 1. Kicks, `kicks` times each, of every state present at the start of the round;
     //    with images on, of one state per class: the kicks of a class's other states are
@@ -111,28 +136,34 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
     std::vector<std::size_t> kicked;
     for (std::size_t s = 0; s < cat.states().size(); ++s)
       if (!opt.images || cat.states()[s].polarization == 0) kicked.push_back(s);
-    const auto total = static_cast<std::int64_t>(kicked.size()) * opt.kicks;
-    for (std::int64_t b0 = 0; b0 < total; b0 += block) {
-      const std::int64_t b1 = std::min(total, b0 + block);
-      results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
+    for (std::size_t q = 0; q < Q; ++q) {
+      const int kicks = protocols[q].kicks;
+      const auto total = static_cast<std::int64_t>(kicked.size()) * kicks;
+      for (std::int64_t b0 = 0; b0 < total; b0 += block) {
+        const std::int64_t b1 = std::min(total, b0 + block);
+        results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
-      for (std::int64_t j = b0; j < b1; ++j) {
-        const std::size_t s = kicked[static_cast<std::size_t>(j / opt.kicks)];
-        const int k = static_cast<int>(j % opt.kicks);
-        results[static_cast<std::size_t>(j - b0)] =
-            kick_and_rejam(pot, cat.states()[s].packing, protocol, analysis, opt, kick_key(round, s, k));
+        for (std::int64_t j = b0; j < b1; ++j) {
+          const std::size_t s = kicked[static_cast<std::size_t>(j / kicks)];
+          const int k = static_cast<int>(j % kicks);
+          results[static_cast<std::size_t>(j - b0)] = kick_and_rejam(pot, cat.states()[s].packing, protocols[q].options,
+                                                                     analysis, opt, protocol_kick_key(round, s, k, q));
+        }
+        for (Packing& p : results) {
+          rec.evaluations += p.evaluations;
+          if (!p.mechanically_stable) continue;
+          ++rec.ms_packings;
+          ++rec.protocol_ms_packings[q];
+          // A kick is not a trial: count 0, and kNoTrial leaves first_trial as it was.
+          const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
+          grow(s, FoundBy::Kick, static_cast<int>(q));
+          ++out.hits[s];
+          ++out.protocol_hits[q][s];
+        }
       }
-      for (Packing& p : results) {
-        rec.evaluations += p.evaluations;
-        if (!p.mechanically_stable) continue;
-        ++rec.ms_packings;
-        // A kick is not a trial: count 0, and kNoTrial leaves first_trial as it was.
-        const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
-        grow(s, FoundBy::Kick);
-        ++out.hits[s];
-      }
+      rec.protocol_kicks[q] = total;
+      rec.kicks += total;
     }
-    rec.kicks = total;
     // 2. Symmetry images of the states not imaged yet (those found this round included).
     if (opt.images) {
       std::vector<std::size_t> todo;
@@ -148,7 +179,7 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
         for (Packing& p : images[k]) {
           if (!p.mechanically_stable) continue;
           const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
-          grow(s, FoundBy::Image);
+          grow(s, FoundBy::Image, -1);
           imaged[s] = 1;  // its images are those of the state it came from
         }
       }
@@ -163,6 +194,8 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
     };
     follow(out.hits);
     follow(out.found_by);
+    follow(out.found_by_protocol);
+    for (auto& h : out.protocol_hits) follow(h);
     follow(imaged);
     for (auto& t : run.trials)
       if (t.state >= 0) t.state = remap[static_cast<std::size_t>(t.state)];
@@ -173,20 +206,50 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     // With images, the question is which classes exist (their states follow): count
     // kicks per class. Without, per state.
-    std::vector<std::int64_t> species = out.hits;
-    if (opt.images) {
-      species.assign(cat.classes().size(), 0);
-      for (std::size_t s = 0; s < out.hits.size(); ++s)
-        species[static_cast<std::size_t>(cat.states()[s].class_id)] += out.hits[s];
+    auto per_species = [&](const std::vector<std::int64_t>& hits) {
+      if (!opt.images) return hits;
+      std::vector<std::int64_t> species(cat.classes().size(), 0);
+      for (std::size_t s = 0; s < hits.size(); ++s) species[static_cast<std::size_t>(cat.states()[s].class_id)] += hits[s];
+      return species;
+    };
+    if (!cross_protocol_rule) {
+      const Richness kicks = richness(per_species(out.hits));
+      rec.unseen_mass = kicks.unseen_mass;
+      rec.protocol_unseen_mass.assign(Q, kicks.unseen_mass);
+      out.closed = static_cast<double>(kicks.sample) * opt.until_complete >= 1.0 && kicks.unseen_mass < opt.until_complete;
+    } else {
+      out.closed = true;
+      rec.unseen_mass = 0;
+      for (std::size_t q = 0; q < Q; ++q) {
+        const std::vector<std::int64_t> species = per_species(out.protocol_hits[q]);
+        std::int64_t n = 0, f1 = 0;
+        for (const std::int64_t h : species) {
+          n += h;
+          f1 += h <= 1 ? 1 : 0;  // reached once by q, or only by trials / other protocols
+        }
+        const double u = n > 0 ? static_cast<double>(f1) / static_cast<double>(n) : 1.0;
+        rec.protocol_unseen_mass[q] = u;
+        rec.unseen_mass = std::max(rec.unseen_mass, u);
+        out.closed = out.closed && static_cast<double>(n) * opt.until_complete >= 1.0 && u < opt.until_complete;
+      }
     }
-    const Richness kicks = richness(species);
-    rec.unseen_mass = kicks.unseen_mass;
-    out.closed = static_cast<double>(kicks.sample) * opt.until_complete >= 1.0 && kicks.unseen_mass < opt.until_complete;
     out.rounds.push_back(rec);
     if (opt.on_round) opt.on_round(rec);
   }
   out.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+}  // namespace
+
+ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
+                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior) {
+  return explore_impl(run, pot, {ExploreProtocol{"", protocol, opt.kicks}}, analysis, opt, std::move(prior), false);
+}
+
+ExploreResult explore(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
+                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior) {
+  return explore_impl(run, pot, protocols, analysis, opt, std::move(prior), true);
 }
 
 }  // namespace msfam::sim

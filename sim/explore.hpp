@@ -46,6 +46,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "sim/enumerate.hpp"
@@ -53,6 +54,14 @@
 namespace msfam::sim {
 
 struct ExploreRound;
+
+/// One re-jam protocol of a multi-protocol exploration (see explore() below): its name
+/// (as recorded in files), its options and its kicks per kicked state and round.
+struct ExploreProtocol {
+  std::string name;
+  ProtocolOptions options;
+  int kicks = 50;
+};
 
 struct ExploreOptions {
   int kicks = 50;            ///< kicks per kicked state and round (every state; one per class with images)
@@ -76,8 +85,12 @@ struct ExploreRound {
   int new_states = 0, new_classes = 0;  ///< added by the kicks and images of this round
   int new_images = 0;            ///< of new_states, added as symmetry images
   int states = 0, classes = 0;   ///< catalog size after the round
-  double unseen_mass = 1;        ///< Good–Turing f1/n over all kicks so far, per class (images) or state (see above)
+  double unseen_mass = 1;        ///< Good–Turing f1/n over all kicks so far, per class (images) or state (see above); with several protocols the largest of theirs
   double seconds = 0;            ///< wall time of the round
+  // Per protocol (one entry each; a single-protocol exploration has one):
+  std::vector<std::int64_t> protocol_kicks;        ///< kicks of this protocol in the round
+  std::vector<std::int64_t> protocol_ms_packings;  ///< of those, ending in an MS packing
+  std::vector<double> protocol_unseen_mass;        ///< its stop-rule estimate after the round
 };
 
 /// How a state entered the catalog.
@@ -87,7 +100,13 @@ struct ExploreResult {
   std::vector<ExploreRound> rounds;
   std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
   std::vector<FoundBy> found_by;   ///< per state
-  std::vector<std::uint8_t> imaged;  ///< per state: its images were added (in memory only; a re-read file re-images)
+  std::vector<std::uint8_t> imaged;  ///< per state: its images were added (files written by `catalog` keep it; others re-image)
+  /// Names of the re-jam protocols, in order; protocol_hits[q][s]: kicks of protocol q
+  /// that landed in state s (Σ_q = hits); found_by_protocol[s]: the protocol whose kick
+  /// added state s (−1 if not a kick).
+  std::vector<std::string> protocols;
+  std::vector<std::vector<std::int64_t>> protocol_hits;
+  std::vector<std::int8_t> found_by_protocol;
   int states_before = 0, classes_before = 0;
   bool closed = false;             ///< stopped by until_complete (not by max_rounds)
   double seconds = 0;
@@ -104,6 +123,19 @@ struct ExploreResult {
 /// round numbers, and so the random streams, go on from its last); empty for a catalog
 /// of trials only.
 ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
+                      const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior = {});
+
+/// Exploration with several re-jam protocols (docs/methods.md §9, "Completion across
+/// protocols"): every round kicks each kicked state protocols[q].kicks times with each
+/// protocol q (streams distinct per protocol; protocol 0's are those of the
+/// single-protocol explore), results inserted in (protocol, state, kick) order.
+/// Stop rule: per protocol q, over classes (states with images off), f1_q counts the
+/// classes exactly one of q's kicks reached *and* the catalog's classes that none of
+/// q's kicks reached (found by trials or by another protocol: a class only one method
+/// reaches counts as seen once for the others); n_q is q's MS kicks. Closed once every
+/// protocol has f1_q/n_q < until_complete with n_q ≥ 1/until_complete. With one
+/// protocol this is the single-protocol rule except for the classes no kick reached.
+ExploreResult explore(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
                       const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior = {});
 
 /// The lattice-symmetry images of `packing` other than ±I (symmetry.hpp), each analysed

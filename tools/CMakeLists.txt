@@ -20,6 +20,7 @@ set(MSFAM_COMMAND_SOURCES
   bench_accuracy.cpp
   bench_saturation.cpp
   cmd_enumerate.cpp
+  cmd_catalog.cpp
   cmd_master.cpp
   cmd_orbits.cpp
   cmd_transitions.cpp

@@ -31,7 +31,7 @@ def main():
     except OSError as e:
         sys.exit(f"catalog_classes.py: cannot read {args.catalog}: {e}")
     with f:
-        if f.attrs.get("stage") not in ("enumerate", "merge", "explore"):
+        if f.attrs.get("stage") not in ("enumerate", "merge", "explore", "catalog"):
             sys.exit(f"catalog_classes.py: {args.catalog} is not a catalog file")
         p = f["packings"]
         cls = p["eigen_class"][()]

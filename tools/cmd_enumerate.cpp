@@ -122,7 +122,8 @@ nlohmann::json summary(const io::CatalogRun& run, double seconds) {
           {"predicted_polarized", cat.predicted_polarized()},
           {"seconds", seconds},
           {"protocol", run.protocol},
-          {"seed", run.seed}};
+          {"seed", run.seed},
+          {"audit", io::audit_json(io::audit_catalog(run).summary)}};
 }
 
 void run_enumerate(const EnumerateArgs& a) {

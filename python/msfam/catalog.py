@@ -9,7 +9,7 @@ import numpy as np
 
 from ._common import Provenance, arr, expect_stage
 
-CATALOG_STAGES = ("enumerate", "merge", "explore")
+CATALOG_STAGES = ("enumerate", "merge", "explore", "catalog")
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ add_executable(sim_tests
   test_families.cpp
   test_richness.cpp
   test_failure_modes.cpp
+  test_audit.cpp
 )
 target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main nlohmann_json::nlohmann_json msfam::warnings)
 target_compile_definitions(sim_tests PRIVATE MSFAM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -26,3 +27,5 @@ add_test(NAME long.explore_n8 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_expl
 set_tests_properties(long.explore_n8 PROPERTIES LABELS long TIMEOUT 7200)
 add_test(NAME cli.family_graph COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_family_graph_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.family_graph PROPERTIES LABELS "sim;cli")
+add_test(NAME cli.catalog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_catalog_cli.sh $<TARGET_FILE:msfam>)
+set_tests_properties(cli.catalog PROPERTIES LABELS "sim;cli" TIMEOUT 600)

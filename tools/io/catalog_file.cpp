@@ -51,8 +51,97 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.attr("/", "states_found_by_trials", x.states_found(sim::FoundBy::Trial));
   out.attr("/", "states_found_by_kicks", x.states_found(sim::FoundBy::Kick));
   out.attr("/", "states_found_as_images", x.states_found(sim::FoundBy::Image));
+  // Per re-jam protocol (explorations with several protocols; one for `explore`).
+  const auto Q = static_cast<hsize_t>(x.protocol_hits.size());
+  if (Q > 0) {
+    const auto K = static_cast<hsize_t>(x.hits.size());
+    std::vector<std::int64_t> ph, pk, pm;
+    std::vector<double> pu;
+    for (const auto& h : x.protocol_hits) ph.insert(ph.end(), h.begin(), h.end());
+    for (const auto& r : x.rounds)
+      for (hsize_t q = 0; q < Q; ++q) {
+        pk.push_back(q < r.protocol_kicks.size() ? r.protocol_kicks[q] : 0);
+        pm.push_back(q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0);
+        pu.push_back(q < r.protocol_unseen_mass.size() ? r.protocol_unseen_mass[q] : kNaN);
+      }
+    const auto R = static_cast<hsize_t>(x.rounds.size());
+    out.write("/explore/protocol_hits", ph, {Q, K});
+    out.write("/explore/protocol_kicks", pk, {R, Q});
+    out.write("/explore/protocol_ms_packings", pm, {R, Q});
+    out.write("/explore/protocol_unseen_mass", pu, {R, Q});
+    std::vector<std::int64_t> fbp(x.found_by_protocol.begin(), x.found_by_protocol.end());
+    fbp.resize(x.hits.size(), -1);
+    out.write("/packings/found_by_protocol", fbp);
+    std::vector<std::string> names = x.protocols;
+    names.resize(Q);
+    out.write_strings("/explore/protocols", names);
+  }
+  if (!x.imaged.empty()) {
+    std::vector<std::uint8_t> imaged = x.imaged;
+    imaged.resize(x.hits.size(), 0);
+    out.write("/packings/imaged", imaged);
+  }
+}
+/// /audit (sim/audit.hpp): per state and the counts as root attributes.
+void write_audit(H5Writer& out, const CatalogRun& run) {
+  const CatalogAudit a = audit_catalog(run);
+  std::vector<std::int64_t> excess;
+  std::vector<double> gap, force, balance, load, margin;
+  std::vector<std::uint8_t> flags;
+  for (const auto& s : a.states) {
+    excess.push_back(s.excess);
+    gap.push_back(s.min_gap);
+    force.push_back(s.min_force);
+    balance.push_back(s.balance_residual);
+    load.push_back(s.rattler_load);
+    margin.push_back(s.ms_margin);
+    flags.push_back(static_cast<std::uint8_t>((s.near_gap ? 1 : 0) | (s.near_force ? 2 : 0) | (s.near_ms ? 4 : 0) |
+                                              (s.loaded_rattler ? 8 : 0) | (s.hypostatic ? 16 : 0) |
+                                              (s.unbalanced ? 32 : 0)));
+  }
+  out.write("/audit/excess_contacts", excess);
+  out.write("/audit/min_gap", gap);
+  out.write("/audit/min_force", force);
+  out.write("/audit/balance_residual", balance);
+  out.write("/audit/rattler_load", load);
+  out.write("/audit/ms_margin", margin);
+  out.write("/audit/flags", flags);
+  const sim::AuditSummary& m = a.summary;
+  for (const auto& [name, v] : {std::pair{"isostatic", m.isostatic}, {"hyperstatic", m.hyperstatic}, {"hypostatic", m.hypostatic},
+                                {"unbalanced", m.unbalanced}, {"near", m.near}, {"near_gap", m.near_gap},
+                                {"near_force", m.near_force}, {"near_ms", m.near_ms}, {"loaded_rattler", m.loaded_rattler}})
+    out.attr("/", std::string("audit_") + name, static_cast<std::int64_t>(v));
+  out.attr("/", "audit_min_gap", m.min_gap);
+  out.attr("/", "audit_min_force", m.min_force);
+  out.attr("/", "audit_min_ms_margin", m.min_ms_margin);
+  out.attr("/", "audit_max_rattler_load", m.max_rattler_load);
+  out.attr("/", "audit_max_balance_residual", m.max_balance_residual);
 }
 }  // namespace
+
+CatalogAudit audit_catalog(const CatalogRun& run) {
+  CatalogAudit a;
+  const auto& states = run.result.catalog.states();
+  if (states.empty()) return a;
+  const sim::Potential pot(sim::Disks{states.front().packing.diameter}, sim::PairLaw{run.alpha});
+  sim::AuditOptions opt;
+  opt.ms_threshold = run.parameters.value("ms_threshold", opt.ms_threshold);
+  for (const auto& s : states) {
+    a.states.push_back(sim::audit_state(pot, s.packing, opt));
+    a.summary.add(a.states.back());
+  }
+  return a;
+}
+
+nlohmann::json audit_json(const sim::AuditSummary& m) {
+  auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"states", m.states},         {"isostatic", m.isostatic},   {"hyperstatic", m.hyperstatic},
+          {"hypostatic", m.hypostatic}, {"unbalanced", m.unbalanced}, {"near", m.near},
+          {"near_gap", m.near_gap},     {"near_force", m.near_force}, {"near_ms", m.near_ms},
+          {"loaded_rattler", m.loaded_rattler}, {"min_gap", finite(m.min_gap)}, {"min_force", finite(m.min_force)},
+          {"min_ms_margin", finite(m.min_ms_margin)}, {"max_rattler_load", finite(m.max_rattler_load)},
+          {"max_balance_residual", finite(m.max_balance_residual)}};
+}
 
 void write_catalog(const std::string& path, const std::string& stage, const CatalogRun& run) {
   const auto& cat = run.result.catalog;
@@ -183,6 +272,8 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
     out.attr("/", "chao1_upper_" + suffix, r.chao1_upper);
   }
   if (run.exploration) write_exploration(out, *run.exploration);
+  if (!run.record.is_null()) out.attr("/", "catalog_record", run.record.dump());
+  write_audit(out, run);
   out.attr("/", "uncertain", static_cast<std::int64_t>(cat.uncertain()));
   out.attr("/", "complete", static_cast<std::int64_t>(run.result.complete ? 1 : 0));
   // The same estimates along the run (what an adaptive stop saw), every check interval.
@@ -218,8 +309,8 @@ CatalogRun read_catalog(const std::string& path) {
   H5Reader in(path);
   CatalogRun run;
   run.stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
-  if (run.stage != "enumerate" && run.stage != "merge" && run.stage != "explore")
-    throw std::runtime_error(path + " is not a catalog file (written by enumerate, merge or explore)");
+  if (run.stage != "enumerate" && run.stage != "merge" && run.stage != "explore" && run.stage != "catalog")
+    throw std::runtime_error(path + " is not a catalog file (written by enumerate, merge, explore or catalog)");
   run.n = static_cast<int>(in.attr_int("/", "n"));
   run.gamma = in.attr_double("/", "gamma");
   run.alpha = in.attr_double("/", "alpha");
@@ -325,7 +416,8 @@ CatalogRun read_catalog(const std::string& path) {
     if (r.state >= 0) ++run.result.ms_packings;
     run.result.trials.push_back(r);
   }
-  if (run.stage == "explore") {
+  if (in.has_attr("/", "catalog_record")) run.record = nlohmann::json::parse(in.attr_string("/", "catalog_record"));
+  if (run.stage == "explore" || (run.stage == "catalog" && in.exists("/explore/round"))) {
     // The per-state exploration records, in the order of the re-built catalog.
     sim::ExploreResult x;
     const auto hits = in.read_int("/packings/explore_hits");
@@ -352,11 +444,41 @@ CatalogRun read_catalog(const std::string& path) {
       x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], evaluations.data[r],
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
                           static_cast<int>(new_images.data[r]), static_cast<int>(states.data[r]),
-                          static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r]});
+                          static_cast<int>(classes.data[r]), unseen.data[r], seconds.data[r], {}, {}, {}});
     x.closed = in.attr_int("/", "explore_closed") != 0;
     x.seconds = in.attr_double("/", "explore_seconds");
     x.states_before = static_cast<int>(in.attr_int("/", "states_before_exploration"));
     x.classes_before = static_cast<int>(in.attr_int("/", "classes_before_exploration"));
+    // Per-protocol records (absent before explorations had several protocols: then the
+    // one protocol's hits are explore_hits, set up by sim::explore).
+    if (in.exists("/explore/protocol_hits")) {
+      const auto ph = in.read_int("/explore/protocol_hits");
+      const auto pk = in.read_int("/explore/protocol_kicks");
+      const auto pm = in.read_int("/explore/protocol_ms_packings");
+      const auto pu = in.read_double("/explore/protocol_unseen_mass");
+      const auto fbp = in.read_int("/packings/found_by_protocol");
+      const std::size_t Q = ph.dims.empty() ? 0 : ph.dims[0];
+      x.protocols = in.read_strings("/explore/protocols");
+      x.protocol_hits.assign(Q, std::vector<std::int64_t>(K, 0));
+      x.found_by_protocol.assign(K, -1);
+      for (std::size_t k = 0; k < K; ++k) {
+        const auto s = static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])]);
+        for (std::size_t q = 0; q < Q; ++q) x.protocol_hits[q][s] = ph.data[q * K + k];
+        x.found_by_protocol[s] = static_cast<std::int8_t>(fbp.data[k]);
+      }
+      for (std::size_t r = 0; r < x.rounds.size(); ++r)
+        for (std::size_t q = 0; q < Q; ++q) {
+          x.rounds[r].protocol_kicks.push_back(pk.data[r * Q + q]);
+          x.rounds[r].protocol_ms_packings.push_back(pm.data[r * Q + q]);
+          x.rounds[r].protocol_unseen_mass.push_back(pu.data[r * Q + q]);
+        }
+    }
+    if (in.exists("/packings/imaged")) {
+      const auto im = in.read_uint8("/packings/imaged");
+      x.imaged.assign(K, 0);
+      for (std::size_t k = 0; k < K; ++k)
+        x.imaged[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = im.data[k];
+    }
     run.exploration = std::move(x);
   }
   return run;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/audit.hpp"
 #include "sim/enumerate.hpp"
 #include "sim/explore.hpp"
 
@@ -22,7 +23,18 @@ struct CatalogRun {
   std::string stage;          ///< the stage that wrote the file (set by read_catalog)
   sim::EnumerationResult result;
   std::optional<sim::ExploreResult> exploration;  ///< `msfam explore` files (/explore, hits, found_by)
+  nlohmann::json record;      ///< `msfam catalog`: how the catalog was completed (root attribute catalog_record); null otherwise
 };
+
+/// The audit of every state (sim/audit.hpp) as written to a catalog file: per state in
+/// catalog order, and the summary.
+struct CatalogAudit {
+  std::vector<sim::StateAudit> states;
+  sim::AuditSummary summary;
+};
+CatalogAudit audit_catalog(const CatalogRun& run);
+/// The summary as JSON (the --json summaries of enumerate, merge, explore and catalog).
+nlohmann::json audit_json(const sim::AuditSummary& s);
 
 /// Write atomically (temporary file, then rename). `stage` is "enumerate", "merge" or
 /// "explore" (then run.exploration is required).

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# msfam catalog (tools/cmd_catalog.cpp): the N = 6, gamma = 0 catalog is the published
+# 20 classes / 68 states from several seeds, closed with both re-jam protocols; a run
+# killed part-way and re-run on the same file ends exactly where an uninterrupted run
+# does; a re-run with other settings is refused.
+set -u
+msfam="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail=0
+. "$(dirname "$0")/cli_lib.sh"
+opts=(--n 6 --threads 1 --trial-chunk 512 --kicks 50,25 --until-complete 1e-3)
+for seed in 1 2 3; do
+  "$msfam" catalog "${opts[@]}" --seed "$seed" -o "$dir/c$seed.h5" --json >"$dir/c$seed.json" || { echo "FAIL catalog seed $seed"; fail=1; }
+done
+# Killed after ~1 s (mid-trials or mid-exploration), re-run until done.
+for attempt in 1 2 3 4 5 6 7 8; do
+  timeout -s KILL 1 "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" 2>/dev/null && break
+done
+"$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" || { echo "FAIL resumed catalog"; fail=1; }
+expect_usage_error "catalog: other settings on an existing file" catalog --n 6 --threads 1 --seed 3 -o "$dir/k.h5"
+/usr/bin/python3 - "$dir" <<'PY' || fail=1
+import json, sys
+import h5py, numpy as np
+d = sys.argv[1]
+ok = True
+for seed in (1, 2, 3):
+    j = json.load(open(f"{d}/c{seed}.json"))
+    got = (j["distinct"], j["distinct_polarized"], j["predicted_polarized"], j["closed"])
+    print("seed", seed, got, "methods", json.dumps(j["methods"]["classes_found_by"]), "audit hypostatic", j["audit"]["hypostatic"])
+    ok &= got == (20, 68, 68, True) and j["audit"]["hypostatic"] == 0 and j["audit"]["unbalanced"] == 0
+    ok &= set(j["methods"]["protocols"]) == {"fast", "reference"} and j["cpu_seconds"] > 0
+k = json.load(open(f"{d}/k.json"))
+print("killed and resumed: sessions", k["sessions"], (k["distinct"], k["distinct_polarized"], k["closed"]))
+ok &= k["sessions"] >= 2
+def table(path):
+    with h5py.File(path) as f:
+        p = f["packings"]
+        return [np.asarray(p[k][()]) for k in ("phi_j", "count", "first_trial", "explore_hits", "found_by", "positions")] + \
+               [np.asarray(f["explore/protocol_hits"][()]), np.asarray(f["trials/state"][()]), f.attrs["trials"]]
+same = all(np.array_equal(a, b) for a, b in zip(table(f"{d}/c2.h5"), table(f"{d}/k.h5")))
+print("resumed file equals the uninterrupted one:", same)
+ok &= same
+sys.exit(0 if ok else 1)
+PY
+exit $fail

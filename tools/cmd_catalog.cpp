@@ -1,0 +1,358 @@
+// msfam catalog — one command for a complete catalog at one strain: trials until the
+// discovery rate falls, then exploration with several re-jam protocols until its stop
+// rule holds for every protocol (sim/enumerate.hpp, sim/explore.hpp, docs/methods.md §9).
+//
+// Resumable: the output is rewritten (atomically) after every chunk of trials and every
+// exploration round, and the run continues from that file: re-running the same command
+// on the same -o after a kill picks up at the last chunk or round. Every step starts
+// from the file just written (read back), so an interrupted and resumed run computes
+// exactly what an uninterrupted one does.
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "io/catalog_file.hpp"
+#include "io/cli.hpp"
+#include "io/parameters.hpp"
+
+namespace msfam {
+namespace {
+
+using cli::UsageError;
+
+struct CatalogArgs {
+  int n = 6;
+  double gamma = 0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string output;
+  bool json = false;
+  std::string trial_protocol = "fast";
+  double trial_eps = 1e-3;
+  std::int64_t trial_chunk = 4096;
+  std::int64_t trial_cap = 10'000'000;
+  std::string protocols = "fast,reference";
+  std::string kicks = "50,10";
+  double until_complete = 1e-5;
+  int max_rounds = 200;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// The settings a resumed run must share with the file's (everything but --threads, --json).
+nlohmann::json settings(const CatalogArgs& a) {
+  return {{"n", a.n},
+          {"gamma", a.gamma},
+          {"seed", a.seed},
+          {"trial_protocol", a.trial_protocol},
+          {"trial_eps", a.trial_eps},
+          {"trial_chunk", a.trial_chunk},
+          {"trial_cap", a.trial_cap},
+          {"protocols", a.protocols},
+          {"kicks", a.kicks},
+          {"until_complete", a.until_complete},
+          {"max_rounds", a.max_rounds}};
+}
+
+/// Per-method tallies: which method added each class and state, and which classes only
+/// one method (the trials, or the kicks of one protocol) reached.
+nlohmann::json tallies(const io::CatalogRun& run) {
+  const auto& cat = run.result.catalog;
+  const auto& states = cat.states();
+  const std::size_t C = cat.classes().size();
+  const sim::ExploreResult empty;
+  const sim::ExploreResult& x = run.exploration ? *run.exploration : empty;
+  const std::size_t Q = x.protocol_hits.size();
+  std::vector<std::string> names = x.protocols;
+  names.resize(Q);
+  // Hits per class and method: method 0 = trials, 1 + q = kicks of protocol q.
+  std::vector<std::vector<std::int64_t>> reach(1 + Q, std::vector<std::int64_t>(C, 0));
+  for (std::size_t s = 0; s < states.size(); ++s) {
+    const auto c = static_cast<std::size_t>(states[s].class_id);
+    reach[0][c] += states[s].count;
+    for (std::size_t q = 0; q < Q; ++q) reach[1 + q][c] += s < x.protocol_hits[q].size() ? x.protocol_hits[q][s] : 0;
+  }
+  std::vector<int> only(1 + Q, 0), reached(1 + Q, 0);
+  for (std::size_t c = 0; c < C; ++c) {
+    int methods = 0;
+    std::size_t which = 0;
+    for (std::size_t m = 0; m <= Q; ++m)
+      if (reach[m][c] > 0) {
+        ++methods;
+        which = m;
+        ++reached[m];
+      }
+    if (methods == 1) ++only[which];
+  }
+  // How each state and class entered the catalog.
+  std::map<std::string, int> states_by, classes_by;
+  auto method_of = [&](std::size_t s) -> std::string {
+    const sim::FoundBy f = s < x.found_by.size() ? x.found_by[s] : sim::FoundBy::Trial;
+    if (f == sim::FoundBy::Trial) return "trials";
+    if (f == sim::FoundBy::Image) return "images";
+    const int q = s < x.found_by_protocol.size() ? x.found_by_protocol[s] : 0;
+    return "kicks_" + (q >= 0 && static_cast<std::size_t>(q) < Q ? names[static_cast<std::size_t>(q)] : std::string("?"));
+  };
+  for (std::size_t s = 0; s < states.size(); ++s) ++states_by[method_of(s)];
+  for (const auto& cls : cat.classes()) {
+    // The class entered with its first state in the order trial < kick < image.
+    std::size_t best = static_cast<std::size_t>(cls.states.front());
+    for (int s : cls.states) {
+      const auto u = static_cast<std::size_t>(s);
+      const auto rank = [&](std::size_t k) { return k < x.found_by.size() ? static_cast<int>(x.found_by[k]) : 0; };
+      if (rank(u) < rank(best)) best = u;
+    }
+    ++classes_by[method_of(best)];
+  }
+  nlohmann::json per_protocol = nlohmann::json::object();
+  for (std::size_t q = 0; q < Q; ++q) {
+    std::int64_t kicks = 0, ms = 0;
+    for (const auto& r : x.rounds) {
+      kicks += q < r.protocol_kicks.size() ? r.protocol_kicks[q] : 0;
+      ms += q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0;
+    }
+    per_protocol[names[q]] = {{"kicks", kicks},
+                              {"ms_packings", ms},
+                              {"classes_reached", reached[1 + q]},
+                              {"classes_only_this", only[1 + q]},
+                              {"unseen_mass", x.rounds.empty() || q >= x.rounds.back().protocol_unseen_mass.size()
+                                                  ? nlohmann::json(nullptr)
+                                                  : nlohmann::json(x.rounds.back().protocol_unseen_mass[q])}};
+  }
+  return {{"states_found_by", states_by},
+          {"classes_found_by", classes_by},
+          {"trials", {{"classes_reached", reached[0]}, {"classes_only_this", only[0]}}},
+          {"protocols", per_protocol}};
+}
+
+nlohmann::json summary(const io::CatalogRun& run) {
+  const auto& cat = run.result.catalog;
+  const nlohmann::json& rec = run.record;
+  const bool closed = run.exploration && run.exploration->closed;
+  std::int64_t kicks = 0;
+  if (run.exploration)
+    for (const auto& r : run.exploration->rounds) kicks += r.kicks;
+  nlohmann::json rounds = nlohmann::json::array();
+  if (run.exploration)
+    for (const auto& r : run.exploration->rounds)
+      rounds.push_back({{"round", r.round}, {"kicks", r.kicks}, {"protocol_kicks", r.protocol_kicks},
+                        {"new_states", r.new_states}, {"new_classes", r.new_classes}, {"states", r.states},
+                        {"classes", r.classes}, {"unseen_mass", r.unseen_mass},
+                        {"protocol_unseen_mass", r.protocol_unseen_mass}, {"seconds", r.seconds}});
+  return {{"n", run.n},
+          {"gamma", run.gamma},
+          {"seed", run.seed},
+          {"distinct", cat.distinct()},
+          {"distinct_polarized", cat.distinct_polarized()},
+          {"predicted_polarized", cat.predicted_polarized()},
+          {"closed", closed},
+          {"trials_complete", run.result.complete},
+          {"trials", run.result.trials.size()},
+          {"ms_packings", run.result.ms_packings},
+          {"kicks", kicks},
+          {"rounds", rounds},
+          {"uncertain", cat.uncertain()},
+          {"seconds", rec.value("seconds", 0.0)},
+          {"cpu_seconds", rec.value("cpu_seconds", 0.0)},
+          {"sessions", rec.value("sessions", 0)},
+          {"methods", tallies(run)},
+          {"audit", io::audit_json(io::audit_catalog(run).summary)}};
+}
+
+void run_catalog(const CatalogArgs& a) {
+  const double wall0 = cli::now_seconds(), cpu0 = cli::process_cpu_seconds();
+  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
+  if (!std::isfinite(a.gamma)) throw UsageError("--gamma must be finite");
+  if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
+  if (!(a.trial_eps > 0 && a.trial_eps < 1)) throw UsageError("--trial-eps must be in (0, 1)");
+  if (a.trial_chunk < 1) throw UsageError("--trial-chunk must be >= 1");
+  if (a.trial_cap < 1) throw UsageError("--trial-cap must be >= 1");
+  const std::vector<std::string> names = split(a.protocols), kick_items = split(a.kicks);
+  if (names.empty()) throw UsageError("--protocols needs at least one protocol");
+  if (kick_items.size() != names.size() && kick_items.size() != 1)
+    throw UsageError("--kicks needs one count, or one per protocol of --protocols");
+  std::vector<sim::ExploreProtocol> protocols;
+  sim::ProtocolOptions trial_protocol;
+  try {
+    trial_protocol = sim::ProtocolOptions::from_spec(a.trial_protocol);
+    for (std::size_t q = 0; q < names.size(); ++q) {
+      sim::ExploreProtocol p{names[q], sim::ProtocolOptions::from_spec(names[q]), 0};
+      p.kicks = std::stoi(kick_items[kick_items.size() == 1 ? 0 : q]);
+      if (p.kicks < 1) throw UsageError("--kicks must be >= 1");
+      protocols.push_back(p);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  sim::ExploreOptions xopt;
+  xopt.until_complete = a.until_complete;
+  xopt.max_rounds = a.max_rounds;
+  xopt.seed = a.seed;
+  xopt.threads = cli::resolve_threads(a.threads);
+  if (const std::string why = xopt.validate(); !why.empty()) throw UsageError(why);
+  cli::check_output_path(a.output);
+  const nlohmann::json want = settings(a);
+
+  io::CatalogRun run;
+  const bool resume = std::filesystem::exists(a.output);
+  if (resume) {
+    try {
+      run = io::read_catalog(a.output);
+    } catch (const std::exception& e) {
+      throw UsageError(a.output + " exists and is not a catalog file to continue: " + e.what());
+    }
+    if (run.stage != "catalog" || !run.parameters.contains("catalog") || run.parameters["catalog"] != want)
+      throw UsageError(a.output + " exists and was not made by `msfam catalog` with these settings; remove it or choose another -o");
+  } else {
+    run.n = a.n;
+    run.gamma = a.gamma;
+    run.alpha = 2.0;
+    run.seed = a.seed;
+    run.protocol = a.trial_protocol;
+    sim::AnalysisOptions analysis;
+    sim::CatalogOptions copt;
+    run.parameters = {{"n", a.n},
+                      {"gamma", a.gamma},
+                      {"alpha", 2.0},
+                      {"seed", a.seed},
+                      {"protocol", a.trial_protocol},
+                      {"ms_threshold", analysis.ms_threshold},
+                      {"phi_tolerance", copt.phi_tolerance},
+                      {"fingerprint_tolerance", copt.fingerprint_tolerance},
+                      {"position_tolerance", copt.position_tolerance},
+                      {"check_interval", a.trial_chunk},
+                      {"trial_begin", 0},
+                      {"trial_end", 0},
+                      {"trials", 0},
+                      {"catalog", want}};
+    run.parameters.update(io::protocol_parameters(trial_protocol));
+    nlohmann::json pp = nlohmann::json::object();
+    for (const auto& p : protocols) pp[p.name] = io::protocol_parameters(p.options);
+    run.parameters["explore_protocols"] = pp;
+    run.record = {{"phase", "trials"}, {"seconds", 0.0}, {"cpu_seconds", 0.0}, {"sessions", 0},
+                  {"trial_chunks", nlohmann::json::array()}, {"explore_rounds", nlohmann::json::array()}};
+  }
+  run.record["sessions"] = run.record.value("sessions", 0) + 1;
+  const double seconds_before = run.record.value("seconds", 0.0), cpu_before = run.record.value("cpu_seconds", 0.0);
+  // Write, then continue from what was written (identical whether or not a kill came between).
+  auto checkpoint = [&](const std::string& phase) {
+    run.record["phase"] = phase;
+    run.record["seconds"] = seconds_before + (cli::now_seconds() - wall0);
+    run.record["cpu_seconds"] = cpu_before + (cli::process_cpu_seconds() - cpu0);
+    io::write_catalog(a.output, "catalog", run);
+    const nlohmann::json record = run.record;
+    run = io::read_catalog(a.output);
+    run.record = record;
+  };
+  const sim::Potential pot(sim::Disks::bidisperse(a.n), sim::PairLaw{2.0});
+  sim::AnalysisOptions analysis;
+  analysis.ms_threshold = run.parameters.value("ms_threshold", analysis.ms_threshold);
+
+  // 1. Trials, chunk by chunk, until the Good–Turing estimate over states falls below
+  //    --trial-eps (with n ≥ 1/eps MS packings), or the cap.
+  while (run.record.value("phase", "trials") == "trials") {
+    const auto begin = static_cast<std::int64_t>(run.result.trials.size());
+    const std::int64_t end = std::min(a.trial_cap, begin + a.trial_chunk);
+    sim::EnumerationOptions opt;
+    opt.n = a.n;
+    opt.gamma = a.gamma;
+    opt.seed = a.seed;
+    opt.trial_begin = begin;
+    opt.trial_end = end;
+    opt.threads = xopt.threads;
+    opt.protocol = trial_protocol;
+    opt.analysis = analysis;
+    opt.catalog = run.result.catalog.options();
+    sim::EnumerationResult slice = sim::enumerate(opt);
+    if (begin == 0) {
+      run.result = std::move(slice);
+    } else {
+      std::vector<sim::EnumerationResult> parts;
+      parts.push_back(std::move(run.result));
+      parts.push_back(std::move(slice));
+      run.result = sim::merge(std::move(parts), opt.catalog);
+    }
+    const sim::Richness rs = sim::state_richness(run.result.catalog);
+    const bool done = static_cast<double>(run.result.ms_packings) * a.trial_eps >= 1.0 && rs.unseen_mass < a.trial_eps;
+    run.result.complete = done;
+    run.parameters["trial_end"] = end;
+    run.parameters["trials"] = end;
+    run.record["trial_chunks"].push_back({{"trials", end}, {"classes", run.result.catalog.distinct()},
+                                          {"states", run.result.catalog.distinct_polarized()},
+                                          {"unseen_mass", rs.unseen_mass},
+                                          {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)}});
+    cli::note("catalog", fmt::format("trials {}: {} / {}, Good-Turing (states) {:.3g}", end, run.result.catalog.distinct(),
+                                     run.result.catalog.distinct_polarized(), rs.unseen_mass));
+    checkpoint(done || end >= a.trial_cap ? "explore" : "trials");
+  }
+  // 2. Exploration rounds with every protocol until each one's stop rule holds.
+  sim::ExploreOptions one_round = xopt;
+  one_round.max_rounds = 1;
+  while (run.record.value("phase", "") == "explore") {
+    sim::ExploreResult x = run.exploration.value_or(sim::ExploreResult{});
+    x = sim::explore(run.result, pot, protocols, analysis, one_round, std::move(x));
+    const sim::ExploreRound& r = x.rounds.back();
+    run.record["explore_rounds"].push_back({{"round", r.round}, {"kicks", r.kicks}, {"classes", r.classes},
+                                            {"states", r.states}, {"unseen_mass", r.unseen_mass},
+                                            {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)}});
+    cli::note("catalog", fmt::format("round {}: {} kicks -> {} / {}, unseen mass {:.3g}", r.round, r.kicks, r.classes,
+                                     r.states, r.unseen_mass));
+    const bool stop = x.closed || static_cast<int>(x.rounds.size()) >= a.max_rounds;
+    run.exploration = std::move(x);
+    checkpoint(stop ? "done" : "explore");
+  }
+  const nlohmann::json j = summary(run);
+  if (a.json) {
+    cli::print_json(j);
+  } else {
+    std::cout << fmt::format("N = {}  gamma = {}  seed = {}: {} classes / {} states ({} predicted), {} trials, {} kicks, {}; "
+                             "{:.1f} s, {:.1f} CPU-s\n",
+                             a.n, a.gamma, a.seed, j["distinct"].get<int>(), j["distinct_polarized"].get<int>(),
+                             j["predicted_polarized"].get<int>(), j["trials"].get<std::int64_t>(), j["kicks"].get<std::int64_t>(),
+                             j["closed"].get<bool>() ? "closed" : "NOT closed (--max-rounds)", j["seconds"].get<double>(),
+                             j["cpu_seconds"].get<double>());
+    std::cout << j["methods"].dump(1) << "\n" << j["audit"].dump(1) << "\n";
+  }
+}
+
+void setup_catalog(CLI::App& app) {
+  auto a = std::make_shared<CatalogArgs>();
+  app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
+  app.add_option("--gamma", a->gamma, "shear strain of the cell")->default_val(0.0);
+  app.add_option("-o,--output", a->output, "catalog (HDF5); an existing file of an interrupted run is continued")->required();
+  app.add_option("--seed", a->seed, "random seed (trials and kicks)")->default_val(1);
+  cli::add_threads_option(app, a->threads);
+  app.add_flag("--json", a->json, "print a JSON summary on stdout");
+  app.add_option("--trial-protocol", a->trial_protocol, "protocol of the random trials NAME[:MINIMIZER]")->default_val("fast");
+  app.add_option("--trial-eps", a->trial_eps,
+                 "stop the trials when the Good-Turing unseen mass over states is below this (checked every --trial-chunk trials)")
+      ->default_val(1e-3);
+  app.add_option("--trial-chunk", a->trial_chunk, "trials per chunk (the file is rewritten after each)")->default_val(4096);
+  app.add_option("--trial-cap", a->trial_cap, "at most this many trials")->default_val(10'000'000);
+  app.add_option("--protocols", a->protocols, "re-jam protocols of the exploration, comma-separated NAME[:MINIMIZER]")
+      ->default_val("fast,reference");
+  app.add_option("--kicks", a->kicks, "kicks per class and round, one per protocol (or one for all)")->default_val("50,10");
+  app.add_option("--until-complete", a->until_complete,
+                 "stop the exploration when, for every protocol, the Good-Turing estimate over its kicks (classes it "
+                 "reached once or never, over its kicks) is below EPS")
+      ->default_val(1e-5);
+  app.add_option("--max-rounds", a->max_rounds, "cap on the exploration rounds (the file says whether it closed)")->default_val(200);
+  app.callback([a] { run_catalog(*a); });
+}
+
+const bool registered_catalog = cli::register_command(
+    {"catalog", "complete catalog at one strain: trials, then exploration with several protocols until closed (resumable)",
+     setup_catalog});
+
+}  // namespace
+}  // namespace msfam
