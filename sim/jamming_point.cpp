@@ -116,7 +116,7 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   }
   // Forces from force balance (f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so the
   // normalisation is Σ f_c ∂r_c/∂L = 1; unique when J has full row rank).
-  jp.forces = network_forces(disks, jp.cell, jp.x, b);
+  jp.forces = network_forces(disks, jp.cell, jp.x, b, &jp.balance_residual);
   jp.forces_positive = true;
   for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;
   return jp;

@@ -29,6 +29,7 @@ struct JammingPoint {
   std::vector<Contact> contacts; ///< backbone contacts re-evaluated at the solution (r = σ)
   std::vector<double> forces;    ///< normalised contact forces, one per contact
   bool forces_positive = false;
+  double balance_residual = 0;   ///< largest component of [J_xᵀ; J_Lᵀ] f − [0; 1] (≈ 1e-15 when the network carries the load)
   double max_residual = 0;       ///< max |r_c − σ_c| at the solution
   int iterations = 0;
 };

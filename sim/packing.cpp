@@ -54,6 +54,19 @@ Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions
     p.failure = "jamming point: " + jp.failure;
     return p;
   }
+  if (opt.reject_unjammed) {
+    const int isostatic = 2 * b.size - 1;
+    const auto contacts = static_cast<int>(b.contacts.size());
+    if (contacts < isostatic) {
+      p.failure = "hypostatic: " + std::to_string(contacts) + " contacts on " + std::to_string(b.size) +
+                  " backbone disks, fewer than 2N' - 1 = " + std::to_string(isostatic);
+      return p;
+    }
+    if (!(jp.balance_residual <= opt.balance_tolerance) || (contacts == isostatic && !jp.forces_positive)) {
+      p.failure = "the backbone does not carry the load at its jamming point";
+      return p;
+    }
+  }
   p.phi_j = jp.phi_j;
   p.jam_cell = jp.cell;
   p.x_jam = jp.x;

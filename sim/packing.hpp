@@ -13,6 +13,12 @@ namespace msfam::sim {
 
 struct AnalysisOptions {
   double ms_threshold = 1e-10;  ///< relative eigenvalue threshold of the MS test (docs/methods.md §10.3)
+  /// docs/methods.md §10.15: reject a backbone that cannot carry a pressure at its jamming
+  /// point — fewer than 2N' − 1 contacts (hypostatic), a force-balance residual above
+  /// balance_tolerance, or a non-positive force of an isostatic network — however its
+  /// MS test at the stop came out.
+  bool reject_unjammed = true;
+  double balance_tolerance = 1e-9;
 };
 
 struct Packing {
