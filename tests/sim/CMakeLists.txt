@@ -29,3 +29,5 @@ add_test(NAME cli.family_graph COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fam
 set_tests_properties(cli.family_graph PROPERTIES LABELS "sim;cli")
 add_test(NAME cli.catalog COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_catalog_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.catalog PROPERTIES LABELS "sim;cli" TIMEOUT 600)
+add_test(NAME long.catalog_seeds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_catalog_cli.sh $<TARGET_FILE:msfam> "1 2 3 4 5 6")
+set_tests_properties(long.catalog_seeds PROPERTIES LABELS long TIMEOUT 1200)

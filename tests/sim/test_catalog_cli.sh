@@ -5,26 +5,28 @@
 # does; a re-run with other settings is refused.
 set -u
 msfam="$1"
+seeds="${2:-1 2}"   # the long variant passes more
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail=0
 . "$(dirname "$0")/cli_lib.sh"
 opts=(--n 6 --threads 1 --trial-chunk 512 --kicks 50,25 --until-complete 1e-3)
-for seed in 1 2 3; do
+for seed in $seeds; do
   "$msfam" catalog "${opts[@]}" --seed "$seed" -o "$dir/c$seed.h5" --json >"$dir/c$seed.json" || { echo "FAIL catalog seed $seed"; fail=1; }
 done
-# Killed after ~1 s (mid-trials or mid-exploration), re-run until done.
+# Killed after ~1 s (mid-trials or mid-exploration), re-run until done; compared with seed 2's run.
+[ -f "$dir/c2.h5" ] || "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/c2.h5" >/dev/null
 for attempt in 1 2 3 4 5 6 7 8; do
   timeout -s KILL 1 "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" 2>/dev/null && break
 done
 "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" || { echo "FAIL resumed catalog"; fail=1; }
 expect_usage_error "catalog: other settings on an existing file" catalog --n 6 --threads 1 --seed 3 -o "$dir/k.h5"
-/usr/bin/python3 - "$dir" <<'PY' || fail=1
+/usr/bin/python3 - "$dir" $seeds <<'PY' || fail=1
 import json, sys
 import h5py, numpy as np
 d = sys.argv[1]
 ok = True
-for seed in (1, 2, 3):
+for seed in map(int, sys.argv[2:]):
     j = json.load(open(f"{d}/c{seed}.json"))
     got = (j["distinct"], j["distinct_polarized"], j["predicted_polarized"], j["closed"])
     print("seed", seed, got, "methods", json.dumps(j["methods"]["classes_found_by"]), "audit hypostatic", j["audit"]["hypostatic"])
