@@ -417,7 +417,7 @@ double largest_clearance(const Disks& d, const Cell& cell, const Vec& x, int i, 
 // at its largest-clearance point in the whole cell (largest_clearance); false if that
 // clearance is negative: there is no room for it anywhere. So whether a family ends on a
 // rattler depends on the backbone alone, not on where the rattler happened to ride
-// (issue 5: three traces of one N = 6 family ended at γ = 0.0876, 0.0900, 0.0904 by where
+// (three traces of one N = 6 family ended at γ = 0.0876, 0.0900, 0.0904 by where
 // their rattler sat).
 bool relax_rattlers(const Disks& d, const Cell& cell, Vec& x, const Backbone& b) {
   const int n = d.n();
@@ -563,7 +563,7 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   Vec x = end.state.x;
   for (int i = 0; i < d.n(); ++i) x[2 * i] += h * x[2 * i + 1];
   cell.gamma += h;
-  // The protocol, and the fast protocol if it fails or stops in a non-MS state (SPEC §10.9).
+  // The protocol, and the fast protocol if it fails or stops in a non-MS state (docs/methods.md §10.9).
   e.type = EndType::Jump;
   Packing pk;
   bool ok = false;
@@ -589,7 +589,7 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   e.displacement = nonaffine(cell, x, e.next.cell, e.next.x, b.rattler, e.next.backbone.rattler);
   // A landing without finite displacement is a continuous change the candidate search
   // missed (typically a rattler joining the backbone, which adds three contacts at once):
-  // a kink. Jumps move 0.01 … 1 σ_s, continuous changes over `past` ~1e-7 (SPEC §10.10).
+  // a kink. Jumps move 0.01 … 1 σ_s, continuous changes over `past` ~1e-7 (docs/methods.md §10.10).
   // Its contacts lost and gained are read off by comparing the two networks.
   if (e.displacement < 1e-5) {
     e.type = EndType::Kink;

@@ -1,5 +1,5 @@
 #pragma once
-// Geometrical families by continuation (SPEC §6, issue 5).
+// Geometrical families by continuation (docs/methods.md §6).
 //
 // A family is one contact network over a continuous strain interval. Its states solve the
 // network's constraint equations (sim/jamming_point.hpp)
@@ -16,21 +16,21 @@
 //   (b) every contact force is positive,
 //   (c) no other pair image among backbone particles overlaps (r ≥ σ),
 //   (d) the backbone is stable: the stiffness matrix Σ n̂n̂ᵀ/σ² has 2(N'−1) eigenvalues
-//       above ms_threshold·λ_max (SPEC §3, §10.3).
+//       above ms_threshold·λ_max (docs/methods.md §3, §10.3).
 // The family ends where validity is lost; the end is located by bisection on validity
 // between the last valid and the first invalid strain, to locate_tolerance (1e-9) in γ.
 // A failed corrector on a healthy state is first retried with smaller steps (down to
-// min_step) so that a numerical failure does not fake an end (SPEC §10.13).
+// min_step) so that a numerical failure does not fake an end (docs/methods.md §10.13).
 //
 // Ends. cause: force (a contact force reached zero), contact (a gap closed), unstable,
 // no_solution, or range (the strain range was reached; the family is clipped there).
-// Classification (SPEC §5): from the end state, candidate networks are the old one with at
+// Classification (docs/methods.md §5): from the end state, candidate networks are the old one with at
 // most one contact removed and at most one near-touching pair image (gap < 1e-7) added;
 // each is continued a distance `past` beyond the end and accepted if valid and continuous
 // (no particle moves more than 1e-5). One accepted candidate with one lost and one gained
 // contact: kink; with only a loss or only a gain: continuous (e.g. a hyperstatic junction
 // at γ = 0 losing its extra contact). No stable continuation: jump — the protocol re-jams
-// from the end state strained a further `past` (affine step, then jam_from, SPEC §5), and
+// from the end state strained a further `past` (affine step, then jam_from, docs/methods.md §5), and
 // the packing it lands on seeds the neighbour family. A protocol landing that moves no
 // backbone particle more than 1e-5 σ_s non-affinely (a continuation the candidate search
 // missed, e.g. a rattler joining the backbone) is recorded as a kink with empty lost/gained.
@@ -41,7 +41,7 @@
 // are used to start the protocol at a jump. A family ends on a rattler (cause contact) only
 // where no point of the cell has room for it, so its ends depend on the backbone alone,
 // not on where the rattler rode. A particle caged exactly in one packing and rattling in
-// another gives two networks with different keys: "twins" of SPEC §10.13 are two families.
+// another gives two networks with different keys: "twins" of docs/methods.md §10.13 are two families.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,7 +61,7 @@ struct FamilyOptions {
   double contact_tolerance = 1e-9; ///< |r − σ| that counts as a contact at a jamming point
   double near_gap = 1e-7;          ///< gap (σ_s) of a pair image that may join at an end
   double past = 1e-7;              ///< how far past an end continuations are tried (γ)
-  double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue threshold (SPEC §10.3)
+  double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue threshold (docs/methods.md §10.3)
   double max_jump_per_step = 0.05; ///< a corrector moving a particle further than this
                                    ///  (plus 10 h) beyond the predictor is rejected
   ProtocolOptions protocol = ProtocolOptions::named("reference");  ///< re-jam at jumps

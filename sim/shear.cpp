@@ -126,7 +126,7 @@ namespace {
 /// would reach (1 + |γ|)·L, and so would the x-offset γL of an image across the y
 /// boundary: at N = 20 from γ ≈ 5 on, the rounding of those separations (ulp(γL)) was
 /// above the force floor of the window placement's LM (1e-15), every continuation failed
-/// to converge and every step fell to the protocol (bench/RESULTS.md "## shear"). For
+/// to converge and every step fell to the protocol (bench/notes/2026-12-lab-notebook.md "## shear"). For
 /// |γ| < 1 g = 0: nothing changes there. Offsets and wrap counters stay in the basis
 /// (a1, a2(γ)) of the true strain: an image offset (m, n) in the working basis is
 /// (m − g·n, n) in it.
@@ -197,7 +197,7 @@ bool rejam(const Potential& pot, const Cell& true_cell, const Vec& x, const Shea
     po.fast_bracket = std::max(po.fast_bracket, po.fast_dphi_initial);
     po.max_minimizations = 4 * opt.rejam_budget;
   }
-  // The same last resort when CG or FIRE fail to re-jam (FIRE stalls at some jumps, SPEC
+  // The same last resort when CG or FIRE fail to re-jam (FIRE stalls at some jumps, docs/methods.md
   // §10.2: before this, 9 of 68 N = 6 paths had one failed step at a jump).
   if (!jr.success && (opt.protocol.name == "fast" || opt.protocol.minimizer != MinimizerKind::LM)) {
     ProtocolOptions ref = ProtocolOptions::named("reference");
@@ -278,7 +278,7 @@ bool continue_backbone(const Potential& pot, const Backbone& b, const Cell& true
   if (place(jp.x)) return true;
   // The solve moves the backbone only; rattlers keep their affinely shifted positions, and
   // where a cage wall moved into one, the placement's LM (50 iterations) does not finish
-  // pushing it out (N = 20: 83% of the failed placements, bench/RESULTS.md "## shear").
+  // pushing it out (N = 20: 83% of the failed placements, bench/notes/2026-12-lab-notebook.md "## shear").
   // Re-place only the overlapping rattlers, minimally and inside their cages
   // (replace_rattlers), and place again. Freely relaxing every rattler (commit ccba66f)
   // let rattlers leave their cages and hid real changes (φ-lowering jumps at N = 10).
@@ -320,7 +320,7 @@ std::uint64_t network_key(const Network& net, const std::vector<double>& diamete
   // offsets by a coboundary, and the canonical form is gauge invariant.) Halves round up,
   // floor(γ + 1/2), so that f ∈ [−1/2, 1/2) at every γ: with ties to even (nearbyint)
   // γ = 36.5 had f = +1/2 and γ = 177.5 f = −1/2, another basis, and the same network
-  // got two keys (N = 20 run 4, bench/RESULTS.md "## shear").
+  // got two keys (N = 20 run 4, bench/notes/2026-12-lab-notebook.md "## shear").
   const auto g = static_cast<int>(std::floor(gamma + 0.5));
   std::vector<NetworkEdge> e;
   e.reserve(net.size());
@@ -382,7 +382,7 @@ ShearState strain_step(const Potential& pot, const ShearState& from, double h,
   }
   evaluate(pot, s, opt);
   if (s.ms()) return s;
-  // SPEC §10.9: nudge along the softest mode and re-jam; ±nudge, ±2 nudge, ±4 nudge …
+  // docs/methods.md §10.9: nudge along the softest mode and re-jam; ±nudge, ±2 nudge, ±4 nudge …
   const ShearState unstable = s;
   const Vec mode = softest_mode(pot, unstable);
   if (mode.size() == 0) return s;
@@ -560,7 +560,7 @@ ShearEvent make_event(const Potential& pot, const ShearState& lo_state, const Sh
   // Smooth evolution moves particles ~ the bracket width (O(1) per unit strain), so a
   // bracket wider than the bisection resolution (protocol sub-steps) needs a threshold
   // that grows with it: 20× the width, i.e. 0.02 σ_s for a whole step of 1e-3 — the
-  // smallest jump displacement seen (SPEC §10.10).
+  // smallest jump displacement seen (docs/methods.md §10.10).
   const double threshold = std::max(opt.jump_displacement, 20.0 * (ev.gamma_hi - ev.gamma_lo));
   if (ev.displacement > threshold)
     ev.type = EventType::Jump;
@@ -573,7 +573,7 @@ ShearEvent make_event(const Potential& pot, const ShearState& lo_state, const Sh
 }
 
 /// A hyperstatic backbone (more than 2N' − 1 contacts: a gap has just closed at a kink, or a
-/// junction that is hyperstatic by symmetry at γ = 0, SPEC §10.13) has no continuation of
+/// junction that is hyperstatic by symmetry at γ = 0, docs/methods.md §10.13) has no continuation of
 /// its own: its constraints are consistent at the junction strain only, and beyond it one
 /// contact opens. Which one is decided by the constraint solve: each network with one
 /// contact removed (still ≥ 2N' − 1 contacts on the same particles) is continued from

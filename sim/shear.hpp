@@ -1,5 +1,5 @@
 #pragma once
-// Quasistatic shear at zero pressure (SPEC §5): strain steps, MS recovery, contact
+// Quasistatic shear at zero pressure (docs/methods.md §5): strain steps, MS recovery, contact
 // networks and family-switch events (jumps and kinks).
 //
 // One strain step of size h from a state (cell {L, γ}, positions x):
@@ -12,8 +12,8 @@
 //      ~1e-15 in φ_J, at a fraction of the cost). When it does not survive (forces turn
 //      negative, a gap closes, the result is not MS or has another network) the chosen
 //      protocol re-jams from the affinely shifted state (jam_from); that is where the
-//      protocol can matter (SPEC §2). continuation = false re-jams with the protocol always;
-//   3. if the result is not MS (SPEC §10.9), nudge along the softest non-translation mode
+//      protocol can matter (docs/methods.md §2). continuation = false re-jams with the protocol always;
+//   3. if the result is not MS (docs/methods.md §10.9), nudge along the softest non-translation mode
 //      of the backbone's dynamical matrix (±nudge, then ±2·nudge, …) and re-jam. A state
 //      that stays non-MS (e.g. the straight chain of large disks) is kept and marked: it is
 //      real and passes with further strain, so the next step simply starts from it.
@@ -43,7 +43,7 @@
 // by the protocol and a further change gets a whole-step bracket (`refined` = false); so
 // do noisy steps and continuation = false without refine_events. With continuation =
 // false and refine_events, a change is bisected with protocol re-jams from the step's
-// start. Classification over the bracket [γ_lo, γ_hi] (SPEC §10.10):
+// start. Classification over the bracket [γ_lo, γ_hi] (docs/methods.md §10.10):
 //   * jump: the largest non-affine displacement of particles that are in the backbone on
 //     both sides (rattlers excluded; affine part and dilation removed by comparing
 //     fractional coordinates, mean translation removed) exceeds max(jump_displacement,
@@ -53,13 +53,13 @@
 //   * continuous: no finite displacement but another change (a contact only lost or only
 //     gained, e.g. a hyperstatic junction at γ = 0 losing its extra contact, or a rattler
 //     joining the backbone).
-// A jump must raise φ_J (SPEC §5). It is checked on refined brackets without noise, and a
+// A jump must raise φ_J (docs/methods.md §5). It is checked on refined brackets without noise, and a
 // jump that lowers φ_J is flagged (`phi_violation`), never altered. Like is compared with
 // like: φ_after (the new network at γ_hi) against the *old* network's φ_J at the same
 // strain γ_hi, from the constraint solve of the old network continued across the bracket
 // (its forces may have turned negative there; the Newton solve does not care). Comparing
 // with φ_before at γ_lo instead flags, on a branch falling with slope s < 0, every jump
-// smaller than |s|·(γ_hi − γ_lo) (N = 20 run 4: 9 of 10 flags, bench/RESULTS.md "## shear").
+// smaller than |s|·(γ_hi − γ_lo) (N = 20 run 4: 9 of 10 flags, bench/notes/2026-12-lab-notebook.md "## shear").
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -169,7 +169,7 @@ struct ShearEvent {
   double phi_before = 0, phi_after = 0;
   double displacement = 0;     ///< largest non-affine backbone displacement across the bracket
   Network lost, gained;
-  bool phi_violation = false;  ///< a jump that lowered φ_J (SPEC §5 says it cannot)
+  bool phi_violation = false;  ///< a jump that lowered φ_J (docs/methods.md §5 says it cannot)
   /// φ_J of the old network at gamma_hi (the reference of the φ check; see jump_lowers_phi),
   /// NaN where the check was not made (not a refined jump, noise) or no reference was found.
   double phi_old_branch = std::numeric_limits<double>::quiet_NaN();

@@ -1,8 +1,8 @@
 #pragma once
-// The integer-strain transition map (SPEC §5): every MS state of the γ = 0 catalog is
+// The integer-strain transition map (docs/methods.md §5): every MS state of the γ = 0 catalog is
 // sheared quasistatically to γ = 1 and the packing reached is identified in the catalog.
 //
-// Identification (SPEC §10.11). The γ = 1 lattice equals the γ = 0 one (a2 = (L, L) =
+// Identification (docs/methods.md §10.11). The γ = 1 lattice equals the γ = 0 one (a2 = (L, L) =
 // a1 + (0, L)), so the packing reached is the same periodic configuration in the γ = 0
 // cell: its positions are re-wrapped there (fractional u → u + v, i.e. "x → x − y" in the
 // sheared frame; Cartesian positions are unchanged) and compared by

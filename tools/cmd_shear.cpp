@@ -1,4 +1,4 @@
-// msfam shear — quasistatic shear at zero pressure of catalog packings (SPEC §5): φ_J(γ)
+// msfam shear — quasistatic shear at zero pressure of catalog packings (docs/methods.md §5): φ_J(γ)
 // per step, contact-network keys, positions at a stride, family-switch events. The file
 // (data/schema/trajectory.md) is rewritten atomically every --checkpoint steps and holds
 // the full state of every path, so `--resume` continues a killed run to the same result.
@@ -28,7 +28,7 @@ struct ShearArgs {
   double gamma_max = 1.0;
   double dgamma = 1e-3;
   // Default re-jam: the reference protocol's φ bisection with LM minimizations (as fast
-  // as, and more robust than, "fast" after small strain steps; bench/RESULTS.md "shear").
+  // as, and more robust than, "fast" after small strain steps; bench/notes/2026-12-lab-notebook.md "## shear").
   std::string protocol = "reference";
   std::string minimizer = "lm";
   double noise = 0;

@@ -1,4 +1,4 @@
-// msfam transitions — the integer-strain transition map of a γ = 0 catalog (SPEC §5):
+// msfam transitions — the integer-strain transition map of a γ = 0 catalog (docs/methods.md §5):
 // every state sheared quasistatically to γ = 1 and identified in the catalog. Output:
 // data/schema/map.md (read by `msfam orbits` and `msfam master chain`).
 #include <cmath>
@@ -24,7 +24,7 @@ struct TransitionsArgs {
   std::string output;
   double dgamma = 1e-3;
   // Default re-jam: the reference protocol's φ bisection with LM minimizations (as fast
-  // as, and more robust than, "fast" after small strain steps; bench/RESULTS.md "shear").
+  // as, and more robust than, "fast" after small strain steps; bench/notes/2026-12-lab-notebook.md "## shear").
   std::string protocol = "reference";
   std::string minimizer = "lm";
   double noise = 0;

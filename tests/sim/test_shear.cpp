@@ -566,7 +566,7 @@ TEST(Shear, RattlerReplacementKeepsContinuationsAtN20) {
 
 TEST(Shear, PhiCheckComparesWithTheOldBranchAtTheSameStrain) {
   // The φ check of a jump compares φ_after at γ_hi with the old branch at γ_hi, not with
-  // φ_before at γ_lo. Numbers of two N = 20 run-4 events (bench/RESULTS.md "## shear"):
+  // φ_before at γ_lo. Numbers of two N = 20 run-4 events (bench/notes/2026-12-lab-notebook.md "## shear"):
   // at γ = 90.7729863 the old branch falls with slope −0.1058 over a 9.77e-7 bracket and the
   // new network lies 4.5e-8 below φ_before but 5.9e-8 above the old branch: no violation
   // (the old rule, φ_after < φ_before − tol, flagged it); at γ = 109.9068 the branch rises
