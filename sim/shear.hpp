@@ -177,8 +177,9 @@ struct ShearEvent {
   int probes = 0;              ///< continuations spent on the bisection
   bool refined = false;        ///< bracket from the bisection (else: a protocol sub-step)
   /// The new state came from a protocol re-jam (a jump, or an event the continuation could
-  /// not resolve); false for events resolved by the continuation itself (kinks, contacts
-  /// lost by a network that stays jammed).
+  /// not resolve); false for events the event-driven shear resolved by continuation itself
+  /// (kinks, contacts lost by a network that stays jammed). The fixed-step shear marks
+  /// every event re-jammed.
   bool rejammed = true;
   BranchEnd cause = BranchEnd::Reached;  ///< event-driven shear: what ended the old branch
 };
