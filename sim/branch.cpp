@@ -76,7 +76,6 @@ bool Branch::start(const Cell& true_cell, const Vec& x, BranchPoint& out) {
 }
 
 bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
-  rattler_caged_ = false;
   const double h = gamma - near.gamma;
   Cell cell = near.cell;
   cell.gamma += h;
@@ -104,28 +103,6 @@ bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
     moved = std::max(moved, std::hypot(out.x[2 * k] - px, out.x[2 * k + 1] - py));
   }
   return moved <= std::max(1e-9, 0.25 * std::abs(h));
-}
-
-std::vector<Contact> touching_pairs(const Disks& disks, const Cell& cell, const Vec& x, double tolerance) {
-  std::vector<Contact> out;
-  const int n = disks.n();
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      const double s = disks.sigma(i, j);
-      const double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
-      cell.for_each_image(dx, dy, s * (1.0 + tolerance), [&](double vx, double vy, double r2, int, int) {
-        Contact c;
-        c.i = i;
-        c.j = j;
-        c.vx = vx;
-        c.vy = vy;
-        c.r = std::sqrt(r2);
-        c.sigma = s;
-        cell.image_offsets(dx, dy, vx, vy, c.m, c.n);
-        out.push_back(c);
-      });
-    }
-  return out;
 }
 
 bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPoint& out) {

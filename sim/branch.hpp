@@ -106,9 +106,6 @@ class Branch {
   /// Follow from p (margin > 0) towards gamma_end until an event or gamma_end.
   Result follow(BranchPoint p, double gamma_end);
 
-  /// Whether the last failed point_at/start failed because a rattler is caged.
-  [[nodiscard]] bool rattler_caged() const { return rattler_caged_; }
-
   /// Number of corrector calls made so far.
   [[nodiscard]] std::int64_t corrections() const { return corrections_; }
 
@@ -126,10 +123,6 @@ class Branch {
   std::int64_t corrections_ = 0;
   bool rattler_caged_ = false;  ///< the last failed correction was a caged rattler
 };
-
-/// Every pair image closer than σ_ij(1 + tolerance): the touching pairs of a configuration
-/// at (or within rounding of) zero overlap, with absolute image offsets.
-std::vector<Contact> touching_pairs(const Disks& disks, const Cell& cell, const Vec& x, double tolerance);
 
 /// Of an enlarged network (one contact more than a network that continues: a contact has
 /// just closed, or a junction that is hyperstatic at its strain), the contacts whose removal

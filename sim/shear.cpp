@@ -974,49 +974,6 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     // pivots would chatter).
     burst.push_back(lo.gamma);
     while (!burst.empty() && burst.front() < lo.gamma - opt.dgamma) burst.pop_front();
-    // A caged rattler joins the network: where its cage closes (located by bisection on
-    // whether it can still be pushed off) it touches three walls, and the backbone with it
-    // has one contact more than isostatic: the pivot decides which contact leaves.
-    if (fr.end == BranchEnd::Rattler && static_cast<int>(burst.size()) <= max_burst) {
-      BranchPoint free_at = lo, probe;
-      double caged = lo.gamma + 1e-8;
-      while (caged - free_at.gamma > opt.branch.event_tolerance) {
-        const double mid = 0.5 * (free_at.gamma + caged);
-        if (br.point_at(free_at, mid, probe)) free_at = std::move(probe);
-        else if (br.rattler_caged()) caged = mid;
-        else break;
-      }
-      const Backbone joined =
-          find_backbone(touching_pairs(pot.disks(), free_at.cell, free_at.x, 1e-9), pot.n());
-      Segment next;
-      int admissible = 0;
-      if (joined.size == br.backbone().size + 1 &&
-          static_cast<int>(joined.contacts.size()) == 2 * joined.size &&
-          pivot(pot, joined, g, free_at, opt, next, admissible) >= 0) {
-        ShearEvent ev;
-        ev.step = step;
-        ev.gamma_lo = free_at.gamma;
-        ev.gamma_hi = caged;
-        ev.cause = BranchEnd::Rattler;
-        ev.refined = true;
-        ev.probes = fr.corrections;
-        ev.phi_before = pot.disks().phi(free_at.cell.L);
-        ev.phi_after = pot.disks().phi(next.at.cell.L);
-        ev.rejammed = false;
-        const Network before = labeled(br.backbone().contacts, seg.wrap, g);
-        const Network after = labeled(next.branch->backbone().contacts, seg.wrap, g);
-        std::set_difference(before.begin(), before.end(), after.begin(), after.end(), std::back_inserter(ev.lost));
-        std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(ev.gained));
-        ev.type = EventType::Continuous;
-        stats.ambiguous += admissible > 1;
-        ++stats.pivots;
-        next.wrap = seg.wrap;
-        seg = std::move(next);
-        from_state = false;
-        events.push_back(std::move(ev));
-        continue;
-      }
-    }
     const bool stuck = fr.points == 0 && from_state && fr.end == BranchEnd::Fold;
     if (stuck || fr.end == BranchEnd::Rattler || static_cast<int>(burst.size()) > max_burst) {
       cur = window_state(pot, seg, lo, opt);

@@ -166,9 +166,8 @@ TEST(Branch, GapEventPivotsToTheOneNetworkWithPositiveForces) {
 TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
   // One unit of strain from 10 N = 6 packings and from every N = 4 packing (hyperstatic
   // junctions among them): the event-driven path ends in the same state as the fixed-step
-  // path with bisected events (δγ = 1e-3), and records the same numbers of each event type;
-  // among the events, rattlers whose cage closed and that joined the network by a pivot.
-  std::int64_t jumps_event = 0, jumps_step = 0, kinks_event = 0, kinks_step = 0, joins = 0;
+  // path with bisected events (δγ = 1e-3), and records the same numbers of each event type.
+  std::int64_t jumps_event = 0, jumps_step = 0, kinks_event = 0, kinks_step = 0;
   for (int n : {4, 6}) {
     const Potential pot(Disks::bidisperse(n));
     for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 10)) {
@@ -187,9 +186,6 @@ TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
       auto count = [](const PathOutcome& o, EventType t) {
         return std::count_if(o.events.begin(), o.events.end(), [t](const ShearEvent& e) { return e.type == t; });
       };
-      joins += std::count_if(oe.events.begin(), oe.events.end(), [](const ShearEvent& e) {
-        return e.cause == BranchEnd::Rattler && !e.rejammed;
-      });
       jumps_event += count(oe, EventType::Jump);
       jumps_step += count(os, EventType::Jump);
       kinks_event += count(oe, EventType::Kink);
@@ -199,13 +195,11 @@ TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
   }
   // a jump next to another change can be one event in one and two in the other
   EXPECT_NEAR(static_cast<double>(jumps_event), static_cast<double>(jumps_step), 1.0);
-  // the fixed-step shear's bisection brackets (1e-6 wide) can lump two changes into one
-  // "continuous" event or see a rattler joining as a kink; allow 10 % in the sample
-  EXPECT_NEAR(static_cast<double>(kinks_event), static_cast<double>(kinks_step), 0.1 * static_cast<double>(kinks_step));
+  // the fixed-step shear calls a kink "continuous" when its bisection bracket holds a
+  // second change; allow one such difference in the sample
+  EXPECT_NEAR(static_cast<double>(kinks_event), static_cast<double>(kinks_step), 1.0);
   EXPECT_GT(jumps_event, 0);
   EXPECT_GT(kinks_event, 0);
-  // caged rattlers that joined the network by a pivot, with the same destinations
-  EXPECT_GE(joins, 1);
 }
 
 TEST(Branch, RattlerPushedByAWallStaysOutOfOverlap) {
