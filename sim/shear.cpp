@@ -995,7 +995,6 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     // Resolved by the continuation: a contact closes (pivot of the enlarged network), or a
     // contact opens and what remains is still jammed.
     Segment next;
-    std::vector<Contact> lost, gained;
     bool resolved = false;
     if (fr.end == BranchEnd::GapZero) {
       Backbone enlarged = br.backbone();
@@ -1005,7 +1004,6 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
       if (k >= 0) {
         resolved = true;
         stats.ambiguous += admissible > 1;
-        gained.push_back(fr.beyond.closest);
       }
     } else if (fr.end == BranchEnd::ForceZero && fr.beyond.weakest >= 0) {
       std::vector<Contact> rest = br.backbone().contacts;
@@ -1013,13 +1011,6 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
       resolved = start_network(pot, find_backbone(rest, pot.n()), g, lo, opt.settle, opt, next);
     }
     if (resolved) {
-      // contacts lost: those of the old network the new one lacks (the opened contact and
-      // those of disks that became rattlers)
-      std::vector<Contact> now = next.branch->backbone().contacts;
-      auto key = [](const Contact& c) { return std::array<int, 4>{c.i, c.j, c.m, c.n}; };
-      for (const Contact& c : br.backbone().contacts)
-        if (std::none_of(now.begin(), now.end(), [&](const Contact& d) { return key(d) == key(c); }))
-          lost.push_back(c);
       // φ_J of the new network at the event strain itself
       BranchPoint at_event;
       double phi_after = pot.disks().phi(next.at.cell.L);
@@ -1028,9 +1019,12 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
         ev.displacement = moved(*next.branch, lo, at_event);
       }
       ev.phi_after = phi_after;
-      ev.type = lost.size() == 1 && gained.size() == 1 ? EventType::Kink : EventType::Continuous;
-      ev.lost = labeled(lost, seg.wrap, g);
-      ev.gained = labeled(gained, seg.wrap, g);
+      // lost: the opened contact and those of disks that became rattlers; gained: the closed one
+      const Network before = labeled(br.backbone().contacts, seg.wrap, g);
+      const Network after = labeled(next.branch->backbone().contacts, seg.wrap, g);
+      std::set_difference(before.begin(), before.end(), after.begin(), after.end(), std::back_inserter(ev.lost));
+      std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(ev.gained));
+      ev.type = ev.lost.size() == 1 && ev.gained.size() == 1 ? EventType::Kink : EventType::Continuous;
       ev.rejammed = false;
       ev.phi_violation = false;
       next.wrap = seg.wrap;
