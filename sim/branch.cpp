@@ -203,6 +203,44 @@ bool Branch::keep_rattlers_in_cage(BranchPoint& p) {
   return false;
 }
 
+template <class F>
+void Branch::for_each_open_image(const BranchPoint& p, double horizon, F&& visit) const {
+  std::vector<Key> net;
+  net.reserve(p.contacts.size());
+  for (const Contact& c : p.contacts) net.push_back(key_of(c));
+  std::sort(net.begin(), net.end());
+  const Disks& d = pot_->disks();
+  const int n = d.n();
+  for (int i = 0; i < n; ++i) {
+    if (idx_[static_cast<std::size_t>(i)] < 0) continue;
+    for (int j = i + 1; j < n; ++j) {
+      if (idx_[static_cast<std::size_t>(j)] < 0) continue;
+      const double s = d.sigma(i, j);
+      const double dx = p.x[2 * j] - p.x[2 * i], dy = p.x[2 * j + 1] - p.x[2 * i + 1];
+      p.cell.for_each_image(dx, dy, s * (1.0 + horizon), [&](double vx, double vy, double r2, int, int) {
+        Contact c;
+        c.i = i;
+        c.j = j;
+        p.cell.image_offsets(dx, dy, vx, vy, c.m, c.n);
+        if (std::binary_search(net.begin(), net.end(), key_of(c))) return;
+        c.r = std::sqrt(r2);
+        c.vx = vx;
+        c.vy = vy;
+        c.sigma = s;
+        visit(c, (c.r - s) / s);
+      });
+    }
+  }
+}
+
+std::vector<Contact> Branch::closed_gaps(const BranchPoint& p, double tolerance) const {
+  std::vector<Contact> out;
+  for_each_open_image(p, tolerance, [&](const Contact& c, double gap) {
+    if (gap < tolerance) out.push_back(c);
+  });
+  return out;
+}
+
 void Branch::measure(BranchPoint& p) const {
   // force margin
   double sum = 0, fmin = std::numeric_limits<double>::infinity();
@@ -217,44 +255,20 @@ void Branch::measure(BranchPoint& p) const {
   const double mean = p.force.empty() ? 1.0 : sum / static_cast<double>(p.force.size());
   p.force_margin = mean > 0 ? fmin / mean : -1.0;
   // gap margin over backbone pair images that are not contacts
-  std::vector<Key> net;
-  net.reserve(p.contacts.size());
-  for (const Contact& c : p.contacts) net.push_back(key_of(c));
-  std::sort(net.begin(), net.end());
-  const Disks& d = pot_->disks();
-  const int n = d.n();
   const double dL = p.tangent.size() > 0 ? p.tangent[2 * b_.size] : 0.0;
   p.gap_margin = opt_.gap_horizon;
   p.gap_rate = 0;
-  for (int i = 0; i < n; ++i) {
-    if (idx_[static_cast<std::size_t>(i)] < 0) continue;
-    for (int j = i + 1; j < n; ++j) {
-      if (idx_[static_cast<std::size_t>(j)] < 0) continue;
-      const double s = d.sigma(i, j);
-      const double dx = p.x[2 * j] - p.x[2 * i], dy = p.x[2 * j + 1] - p.x[2 * i + 1];
-      p.cell.for_each_image(dx, dy, s * (1.0 + opt_.gap_horizon), [&](double vx, double vy, double r2, int, int) {
-        Contact c;
-        c.i = i;
-        c.j = j;
-        p.cell.image_offsets(dx, dy, vx, vy, c.m, c.n);
-        if (std::binary_search(net.begin(), net.end(), key_of(c))) return;
-        c.r = std::sqrt(r2);
-        const double gap = (c.r - s) / s;
-        if (gap >= p.gap_margin) return;
-        c.vx = vx;
-        c.vy = vy;
-        c.sigma = s;
-        p.gap_margin = gap;
-        p.closest = c;
-        if (p.tangent.size() > 0) {
-          const int a = idx_[static_cast<std::size_t>(i)], bb = idx_[static_cast<std::size_t>(j)];
-          const double dvx = p.tangent[2 * bb] - p.tangent[2 * a] + dL * (c.m + c.n * p.cell.gamma) + p.cell.L * c.n;
-          const double dvy = p.tangent[2 * bb + 1] - p.tangent[2 * a + 1] + dL * c.n;
-          p.gap_rate = (vx * dvx + vy * dvy) / (c.r * s);
-        }
-      });
+  for_each_open_image(p, opt_.gap_horizon, [&](const Contact& c, double gap) {
+    if (gap >= p.gap_margin) return;
+    p.gap_margin = gap;
+    p.closest = c;
+    if (p.tangent.size() > 0) {
+      const int a = idx_[static_cast<std::size_t>(c.i)], bb = idx_[static_cast<std::size_t>(c.j)];
+      const double dvx = p.tangent[2 * bb] - p.tangent[2 * a] + dL * (c.m + c.n * p.cell.gamma) + p.cell.L * c.n;
+      const double dvy = p.tangent[2 * bb + 1] - p.tangent[2 * a + 1] + dL * c.n;
+      p.gap_rate = (c.vx * dvx + c.vy * dvy) / (c.r * c.sigma);
     }
-  }
+  });
   // stability margin: stiffness matrix of the network at jamming
   Backbone at = b_;
   at.contacts = p.contacts;

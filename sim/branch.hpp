@@ -109,7 +109,16 @@ class Branch {
   /// Number of corrector calls made so far.
   [[nodiscard]] std::int64_t corrections() const { return corrections_; }
 
+  /// The backbone pair images that are not network contacts and whose relative gap
+  /// (r − σ)/σ at p is below `tolerance`: the pairs that touch at p (at a gap event, the
+  /// closing pair and any that close with it by a symmetry of the packing).
+  [[nodiscard]] std::vector<Contact> closed_gaps(const BranchPoint& p, double tolerance) const;
+
  private:
+  /// visit(c, gap) for every backbone pair image c within relative gap `horizon` that is not
+  /// a contact of p's network (c.r, c.vx, c.vy, c.sigma set).
+  template <class F>
+  void for_each_open_image(const BranchPoint& p, double horizon, F&& visit) const;
   bool correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPoint& out);
   void measure(BranchPoint& p) const;
   bool keep_rattlers_in_cage(BranchPoint& p);

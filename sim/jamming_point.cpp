@@ -129,11 +129,25 @@ std::vector<double> network_forces(const Disks& disks, const Cell& cell, const V
   Vec r;
   Mat J;
   residuals(disks, cell, x, b, idx, r, &J);
-  const Mat At = J.transpose();
   Vec rhs = Vec::Zero(2 * b.size + 1);
   rhs[2 * b.size] = 1.0;
-  const Vec f = min_norm_solve(At, rhs);
-  if (balance_residual) *balance_residual = (At * f - rhs).cwiseAbs().maxCoeff();
+  Vec f;
+  if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) {
+    f = min_norm_solve(J.transpose(), rhs);  // isostatic: the unique solution
+  } else {
+    // Hyperstatic: force balance leaves a family of self-stresses; the one a compressed
+    // packing carries in the limit of zero overlap is the elastic one, which minimises
+    // Σ f_c²/k_c with the harmonic contact stiffness k_c = 1/σ_c² (docs/methods.md §2).
+    // With g_c = σ_c f_c that is the minimum-norm g of (J D⁻¹)ᵀ g = [0; 1], D = diag(σ_c).
+    Vec sigma(J.rows());
+    for (Eigen::Index k = 0; k < J.rows(); ++k) {
+      const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+      sigma[k] = disks.sigma(c.i, c.j);
+    }
+    const Mat At = (sigma.cwiseInverse().asDiagonal() * J).transpose();
+    f = min_norm_solve(At, rhs).cwiseQuotient(sigma);
+  }
+  if (balance_residual) *balance_residual = (J.transpose() * f - rhs).cwiseAbs().maxCoeff();
   return {f.data(), f.data() + f.size()};
 }
 

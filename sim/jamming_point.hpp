@@ -40,16 +40,20 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
                                  const Backbone& b, double tolerance = 4e-16,
                                  int max_iterations = 50);
 
-/// Tangent of a network's jamming point along the strain, at a solution (x, cell) of its
-/// constraints: J·dz = −∂r/∂γ with ∂r_c/∂γ = n̂_x·L·n_c (the image offset of contact c
-/// is L·(m + nγ, n)), minimum-norm so that it carries no translation. dz holds the 2N'
-/// backbone coordinates (backbone index order) and then dL/dγ. Empty if the backbone is.
 /// Contact forces of network b at (x, cell) from force balance [J_xᵀ; J_Lᵀ] f = [0; 1]
-/// (least squares, minimum norm; as in solve_jamming_point). `balance_residual`: the
+/// (least squares). Unique for an isostatic network; for a hyperstatic one, the elastic
+/// self-stress (the limit of a compressed packing's forces: minimum Σ σ_c² f_c², i.e.
+/// Σ f_c²/k_c with the harmonic stiffness k_c = 1/σ_c²). `balance_residual`: the
 /// residual's largest component (≈ 0 when the network can carry the load at (x, cell)).
 std::vector<double> network_forces(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
                                    double* balance_residual = nullptr);
 
+/// Tangent of a network's jamming point along the strain, at a solution (x, cell) of its
+/// constraints: J·dz = −∂r/∂γ with ∂r_c/∂γ = n̂_x·L·n_c (the image offset of contact c
+/// is L·(m + nγ, n)), minimum-norm so that it carries no translation. dz holds the 2N'
+/// backbone coordinates (backbone index order) and then dL/dγ. Empty if the backbone is.
+/// For a hyperstatic network whose constraints stay consistent along γ (a symmetric
+/// packing) the least-squares tangent is exact.
 Vec jamming_point_tangent(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b);
 
 }  // namespace msfam::sim

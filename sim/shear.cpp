@@ -802,34 +802,57 @@ void strained(const BranchPoint& p, double h, Cell& true_cell, Vec& x) {
   for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += h * x[i + 1];
 }
 
+/// Relative gap below which a pair counts as closing together with the pair of a gap event
+/// (located to 1e-12 in γ, its own gap there is ≲ 1e-11).
+constexpr double kSimultaneousGap = 1e-10;
+
+/// Strain past a hyperstatic network's start at which its constraints must still have an
+/// exact solution for it to be followed.
+constexpr double kConsistencyProbe = 1e-6;
+
 /// Start network b (shift g) at p's configuration strained by h: its margins must all be
-/// positive there.
+/// positive there. Isostatic networks, and hyperstatic ones whose constraints are
+/// consistent along γ.
 bool start_network(const Potential& pot, Backbone b, int g, const BranchPoint& p, double h,
                    const ShearOptions& opt, Segment& out) {
-  // Only isostatic networks are followed: a hyperstatic one has no continuation of its own
-  // (its constraints are consistent at its junction strain only); one contact too many is
-  // removed by the pivot, more are left to the protocol.
-  if (b.size < 2 || static_cast<int>(b.contacts.size()) != 2 * b.size - 1) return false;
+  const int nc = static_cast<int>(b.contacts.size());
+  if (b.size < 2 || nc < 2 * b.size - 1) return false;
+  const bool hyperstatic = nc > 2 * b.size - 1;
   auto br = std::make_unique<Branch>(pot, std::move(b), g, branch_options(opt));
   Cell cell;
   Vec x;
   strained(p, h, cell, x);
   BranchPoint q;
   if (!br->start(cell, x, q) || !(q.margin() > 0)) return false;
+  // A hyperstatic network is followed only where its constraints stay consistent along γ
+  // (a symmetric packing keeps a contact that the rest implies, docs/methods.md §5.1); at a
+  // generic junction they hold at one strain only, and kConsistencyProbe past it the
+  // Gauss–Newton solve finds no exact solution (residual ~ probe, far above 1e-13).
+  if (hyperstatic) {
+    BranchPoint probe;
+    if (!br->point_at(q, q.gamma + kConsistencyProbe, probe)) return false;
+  }
   out.branch = std::move(br);
   out.at = std::move(q);
   return true;
 }
 
-/// Of an enlarged network at point p (every constraint holds there), the reduction by one
-/// contact that continues past p: the admissible reductions (positive_reductions) are tried
-/// in contact order and the first whose margins are positive `settle` past p is taken.
-/// Returns the index of the removed contact (−1: none continues); `admissible` counts the
-/// reductions that continue.
+/// Of an enlarged network at point p (every constraint holds there), the network that
+/// continues past p: the enlarged network itself if its constraints stay consistent (then
+/// returns enlarged.contacts.size(): nothing removed), else the reduction by one contact —
+/// the admissible reductions (positive_reductions) are tried in contact order and the first
+/// whose margins are positive `settle` past p is taken. Returns the index of the removed
+/// contact (−1: none continues); `admissible` counts the reductions that continue.
 int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoint& p,
           const ShearOptions& opt, Segment& out, int& admissible) {
   admissible = 0;
   int chosen = -1;
+  // A closing contact that the network implies (a symmetric packing): the enlarged network
+  // itself continues, and no contact opens.
+  if (start_network(pot, enlarged, g, p, opt.settle, opt, out)) {
+    admissible = 1;
+    return static_cast<int>(enlarged.contacts.size());
+  }
   // Dropping any one contact of a disk with three makes it a rattler, and so gives the same
   // reduced network three times (at a 3-contact disk force balance makes the three forces
   // proportional: they reach zero together). Networks are counted once.
@@ -856,7 +879,8 @@ int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoi
 }
 
 /// The branch of an analysed state: its backbone network started at the state's strain;
-/// a hyperstatic one (a junction) is reduced by the pivot at once.
+/// a hyperstatic one is followed as it is where its constraints stay consistent (a
+/// symmetric packing), else (a junction) reduced by the pivot at once.
 bool segment_of_state(const Potential& pot, const ShearState& s, const ShearOptions& opt,
                       Segment& out, EventPathStats& stats) {
   if (!s.ms()) return false;
@@ -947,6 +971,7 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     if (!on_branch) {
       if (cur.cell.gamma >= gamma_end) break;
       if (!segment_of_state(pot, cur, opt, seg, stats)) {
+        ++stats.fallback_no_branch;
         fixed_step();
         continue;
       }
@@ -976,6 +1001,12 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     while (!burst.empty() && burst.front() < lo.gamma - opt.dgamma) burst.pop_front();
     const bool stuck = fr.points == 0 && from_state && fr.end == BranchEnd::Fold;
     if (stuck || fr.end == BranchEnd::Rattler || static_cast<int>(burst.size()) > max_burst) {
+      if (stuck)
+        ++stats.fallback_stuck;
+      else if (fr.end == BranchEnd::Rattler)
+        ++stats.fallback_rattler;
+      else
+        ++stats.fallback_burst;
       cur = window_state(pot, seg, lo, opt);
       on_branch = false;
       burst.clear();
@@ -997,8 +1028,17 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     Segment next;
     bool resolved = false;
     if (fr.end == BranchEnd::GapZero) {
+      // The closing pair, with any pair that closes at the same strain (a symmetry of the
+      // packing makes pairs of gaps equal to rounding).
       Backbone enlarged = br.backbone();
-      enlarged.contacts.push_back(fr.beyond.closest);
+      const std::size_t old_contacts = enlarged.contacts.size();
+      for (const Contact& c : br.closed_gaps(lo, kSimultaneousGap)) enlarged.contacts.push_back(c);
+      auto same_pair = [&](const Contact& c) {
+        const Contact& f = fr.beyond.closest;
+        return c.i == f.i && c.j == f.j && c.m == f.m && c.n == f.n;
+      };
+      if (std::none_of(enlarged.contacts.begin() + static_cast<std::ptrdiff_t>(old_contacts), enlarged.contacts.end(), same_pair))
+        enlarged.contacts.push_back(fr.beyond.closest);
       int admissible = 0;
       const int k = pivot(pot, enlarged, g, lo, opt, next, admissible);
       if (k >= 0) {

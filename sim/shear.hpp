@@ -192,6 +192,24 @@ struct EventPathStats {
   std::int64_t rejams = 0;         ///< events re-jammed by the protocol
   std::int64_t ambiguous = 0;      ///< pivots with more than one admissible network
   std::int64_t stepping = 0;       ///< fixed protocol steps (non-MS states, failed starts)
+  // why the fixed steps were taken (each counts the fallbacks, not the steps)
+  std::int64_t fallback_no_branch = 0;  ///< the state is not MS or its network cannot start
+  std::int64_t fallback_stuck = 0;      ///< a branch started from a state folds at once
+  std::int64_t fallback_rattler = 0;    ///< a rattler's cage closed
+  std::int64_t fallback_burst = 0;      ///< more than 8 events within one dgamma
+  EventPathStats& operator+=(const EventPathStats& o) {
+    branch_points += o.branch_points;
+    corrections += o.corrections;
+    pivots += o.pivots;
+    rejams += o.rejams;
+    ambiguous += o.ambiguous;
+    stepping += o.stepping;
+    fallback_no_branch += o.fallback_no_branch;
+    fallback_stuck += o.fallback_stuck;
+    fallback_rattler += o.fallback_rattler;
+    fallback_burst += o.fallback_burst;
+    return *this;
+  }
 };
 
 /// The φ check of a jump: the old branch's φ_J at gamma_hi is, in order of preference,

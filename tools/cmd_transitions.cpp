@@ -191,12 +191,7 @@ void run_transitions(const TransitionsArgs& a) {
     w_rejams.push_back(o.work.rejams);
     w_ambiguous.push_back(o.work.ambiguous);
     w_stepping.push_back(o.work.stepping);
-    work.branch_points += o.work.branch_points;
-    work.corrections += o.work.corrections;
-    work.pivots += o.work.pivots;
-    work.rejams += o.work.rejams;
-    work.ambiguous += o.work.ambiguous;
-    work.stepping += o.work.stepping;
+    work += o.work;
     if (!o.ms_end) ++not_ms_end;
     else if (o.dest < 0) ++unidentified;
     for (const auto& e : o.events) {
@@ -274,6 +269,10 @@ void run_transitions(const TransitionsArgs& a) {
                      {"rejams", work.rejams},
                      {"ambiguous_pivots", work.ambiguous},
                      {"stepping_steps", work.stepping},
+                     {"fallbacks", {{"no_branch", work.fallback_no_branch},
+                                    {"stuck", work.fallback_stuck},
+                                    {"caged_rattler", work.fallback_rattler},
+                                    {"burst", work.fallback_burst}}},
                      {"not_ms_at_end", not_ms_end},
                      {"unidentified", unidentified},
                      {"protocol", a.protocol},
