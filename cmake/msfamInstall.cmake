@@ -26,7 +26,7 @@ foreach(_dir sim graph markov)
   install(DIRECTORY ${_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/${_dir}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.inc")
 endforeach()
-install(FILES tools/io/h5.hpp tools/io/cli.hpp tools/io/catalog_file.hpp tools/io/parameters.hpp
+install(FILES tools/io/h5.hpp tools/io/cli.hpp tools/io/catalog_file.hpp tools/io/parameters.hpp tools/io/map_file.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/io)
 install(FILES ${PROJECT_BINARY_DIR}/tools/msfam_version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
 

@@ -40,6 +40,8 @@ PathOutcome shear_to_one(const Potential& pot, const Packing& start, const Shear
     out.steps = out.work.branch_points + out.work.stepping;
     out.not_ms_steps = fin.ms() ? 0 : 1;
     out.recoveries = fin.recoveries > 0;
+    out.end_cell = fin.cell;
+    out.end_x = fin.x;
     if (final_state) *final_state = std::move(fin);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -54,6 +56,8 @@ PathOutcome shear_to_one(const Potential& pot, const Packing& start, const Shear
     if (path.records[k].recoveries > 0) ++out.recoveries;
   }
   out.events = std::move(path.events);
+  out.end_cell = path.current.cell;
+  out.end_x = path.current.x;
   if (final_state) *final_state = std::move(path.current);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -89,9 +93,11 @@ TransitionResult transition_map(const Potential& pot, const Catalog& catalog,
   const int repeats = std::max(1, opt.repeats);
   const bool noisy = opt.shear.noise > 0;
   std::map<std::pair<int, int>, std::int64_t> counts;
-  int round_begin = 0;
-  while (round_begin < static_cast<int>(res.states.size())) {
-    const int round_end = static_cast<int>(res.states.size());
+  const int C = res.catalog_states;
+  int round_begin = std::clamp(opt.start_begin, 0, C);
+  int round_end = opt.start_end < 0 ? C : std::clamp(opt.start_end, round_begin, C);
+  int next_new = C;  // first state not yet scheduled: new states are appended from C on
+  while (round_begin < round_end) {
     std::vector<Task> tasks;
     for (int s = round_begin; s < round_end; ++s)
       for (int r = 0; r < repeats; ++r) tasks.push_back({s, r});
@@ -101,13 +107,21 @@ TransitionResult transition_map(const Potential& pot, const Catalog& catalog,
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
     for (std::int64_t t = 0; t < ntasks; ++t) {
       const Task task = tasks[static_cast<std::size_t>(t)];
+      const Packing& start = res.states[static_cast<std::size_t>(task.state)].packing;
       ShearOptions so = opt.shear;
       so.stream = (static_cast<std::uint64_t>(task.state) << 32) | static_cast<std::uint64_t>(task.repeat);
-      ShearState fin;
-      PathOutcome o = shear_to_one(pot, res.states[static_cast<std::size_t>(task.state)].packing, so, &fin);
+      const PathOutcome* stored = opt.finished ? opt.finished(start, task.state, task.repeat) : nullptr;
+      PathOutcome o = stored ? *stored : shear_to_one(pot, start, so);
       o.start = task.state;
       o.repeat = task.repeat;
-      if (o.ms_end) reached[static_cast<std::size_t>(t)] = at_zero_strain(pot, fin, so.analysis);
+      o.dest = -1;  // assigned below, in this run's numbering
+      if (!stored && opt.path_done) opt.path_done(start, o);
+      if (o.ms_end) {
+        ShearState fin;
+        fin.cell = o.end_cell;
+        fin.x = o.end_x;
+        reached[static_cast<std::size_t>(t)] = at_zero_strain(pot, fin, so.analysis);
+      }
       outcomes[static_cast<std::size_t>(t)] = std::move(o);
       if (opt.progress) opt.progress(1);
     }
@@ -128,8 +142,9 @@ TransitionResult transition_map(const Potential& pot, const Catalog& catalog,
       if (o.dest >= 0) ++counts[{o.start, o.dest}];
       res.paths.push_back(std::move(o));
     }
-    round_begin = round_end;
     if (!opt.follow_new) break;
+    round_begin = next_new;
+    round_end = next_new = static_cast<int>(res.states.size());
   }
   res.dest.assign(res.states.size(), -1);
   if (!noisy)

@@ -24,6 +24,8 @@
 
 namespace msfam::sim {
 
+struct PathOutcome;
+
 struct TransitionOptions {
   ShearOptions shear;
   int repeats = 1;                 ///< per start (noisy runs; 1 when deterministic)
@@ -33,6 +35,17 @@ struct TransitionOptions {
   double phi_tolerance = 1e-9;     ///< first key for the identification
   double position_tolerance = 1e-6;  ///< same_state tolerance per disk (σ_s)
   std::function<void(std::int64_t)> progress;  ///< called with tasks done (any thread)
+  /// Round 0 shears the catalog states [start_begin, start_end) (a slice of the map; -1 =
+  /// to the end); the new states it finds are followed as usual.
+  int start_begin = 0;
+  int start_end = -1;
+  /// Paths finished by an earlier run (a checkpoint, the slices of a merge): returns the
+  /// stored outcome of shearing `start` (state `state`, repeat `repeat`), or nullptr.
+  /// A stored path is not sheared again; its state reached is identified anew from its
+  /// end configuration, so the result is the one of an uninterrupted run.
+  std::function<const PathOutcome*(const Packing& start, int state, int repeat)> finished;
+  /// Called (from any thread, the caller serialises) for every path sheared in this call.
+  std::function<void(const Packing& start, const PathOutcome&)> path_done;
 };
 
 /// The result of shearing one start state by one unit of strain.
@@ -48,6 +61,8 @@ struct PathOutcome {
   std::vector<ShearEvent> events;
   EventPathStats work;             ///< event-driven paths: continuation steps, solves, re-jams
   double seconds = 0;
+  Cell end_cell;                   ///< the configuration reached (γ = start + 1), before the
+  Vec end_x;                       ///< re-wrap into the γ = 0 cell (at_zero_strain)
 };
 
 /// A state of the map: a catalog state or one found while shearing.

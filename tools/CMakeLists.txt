@@ -9,8 +9,9 @@ target_include_directories(msfam_io PUBLIC
 target_link_libraries(msfam_io PUBLIC hdf5::hdf5 CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
 
-# msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md).
-add_library(msfam_catalog_io io/catalog_file.cpp io/parameters.cpp)
+# msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md) and map files
+# of transitions, their slices and checkpoints (data/schema/map.md).
+add_library(msfam_catalog_io io/catalog_file.cpp io/parameters.cpp io/map_file.cpp)
 add_library(msfam::catalog_io ALIAS msfam_catalog_io)
 target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam::warnings)
 

@@ -1,16 +1,21 @@
 // msfam enumerate — distinct MS packings at one strain from random starts.
-// msfam merge     — combine trial slices of one run into the file the whole run gives.
+// msfam merge     — combine trial slices of one run (or state slices of one transitions
+//                   run) into the file the whole run gives.
 // msfam explore   — kick every known packing of a catalog and re-jam, add the symmetry
 //                   images, until kicks rarely find a new class (sim/explore.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 
 #include <fmt/core.h>
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/h5.hpp"
+#include "io/map_file.hpp"
 #include "io/parameters.hpp"
+#include "sim/transitions.hpp"
 
 namespace msfam {
 namespace {
@@ -42,20 +47,7 @@ constexpr std::int64_t kAdaptiveTrialCap = 10'000'000;
 
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t trials) {
   if (s.empty()) return {0, trials};
-  const auto colon = s.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("no colon");
-    std::size_t used_a = 0, used_b = 0;
-    const std::int64_t a = std::stoll(s.substr(0, colon), &used_a);
-    const std::int64_t b = std::stoll(s.substr(colon + 1), &used_b);
-    if (used_a != colon || used_b != s.size() - colon - 1) throw std::invalid_argument("junk");
-    if (a < 0 || b < a) throw UsageError("--trial-range " + s + ": need 0 <= A <= B");
-    return {a, b};
-  } catch (const UsageError&) {
-    throw;
-  } catch (const std::exception&) {
-    throw UsageError("--trial-range must be A:B with integers, got '" + s + "'");
-  }
+  return cli::parse_range("--trial-range", s);
 }
 
 /// Trials that reached an MS packing only after a nudge and re-jam (docs/methods.md §10.9).
@@ -229,9 +221,7 @@ void setup_enumerate(CLI::App& app) {
   });
 }
 
-void run_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {
-  if (inputs.empty()) throw UsageError("merge needs at least one input file");
-  cli::check_output_path(output);
+void run_catalog_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {
   std::vector<io::CatalogRun> runs;
   for (const auto& path : inputs) {
     try {
@@ -276,14 +266,150 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
     print_table(out, out.result.seconds);
 }
 
+/// Slices of one `transitions` run (--state-range) into the whole run's map
+/// (docs/methods.md §5.2): the stored paths are replayed through sim::transition_map in
+/// the whole run's order, so states are identified and numbered as there; a path no
+/// slice sheared from exactly the start the whole run has (a new state whose first
+/// finder lies in another slice) is sheared here.
+void run_map_merge(const std::vector<std::string>& inputs, const std::string& output, const std::string& catalog_override,
+                   int threads, bool json) {
+  struct Slice {
+    std::string path;
+    nlohmann::json parameters;
+    std::int64_t begin = 0, end = 0;
+    std::vector<io::StoredPath> paths;
+  };
+  std::vector<Slice> slices;
+  for (const auto& path : inputs) {
+    Slice sl;
+    sl.path = path;
+    try {
+      const io::H5Reader in(path);
+      const std::string stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
+      if (stage != "transitions") throw UsageError(path + " is not a transitions map (stage '" + stage + "'): merge maps with maps");
+      sl.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+      if (!sl.parameters.contains("state_begin"))
+        throw UsageError(path + " has no state range (written before --state-range existed)");
+      sl.begin = sl.parameters.at("state_begin").get<std::int64_t>();
+      sl.end = sl.parameters.at("state_end").get<std::int64_t>();
+      sl.paths = io::read_path_table(in, static_cast<int>(in.attr_int("/", "n")));
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw UsageError("cannot read map slice " + path + ": " + e.what());
+    }
+    if (io::without_state_range(sl.parameters) != io::without_state_range(slices.empty() ? sl.parameters : slices.front().parameters))
+      throw UsageError(path + " was made with other parameters than " + slices.front().path + " (" +
+                       io::first_difference(io::without_state_range(sl.parameters), io::without_state_range(slices.front().parameters)) +
+                       " differs)");
+    slices.push_back(std::move(sl));
+  }
+  std::vector<const Slice*> by_range;
+  for (const auto& sl : slices) by_range.push_back(&sl);
+  std::sort(by_range.begin(), by_range.end(), [](const Slice* x, const Slice* y) { return x->begin < y->begin; });
+  for (std::size_t k = 1; k < by_range.size(); ++k)
+    if (by_range[k]->begin < by_range[k - 1]->end)
+      throw UsageError(fmt::format("state ranges overlap: {} has [{}, {}), {} has [{}, {})", by_range[k - 1]->path,
+                                   by_range[k - 1]->begin, by_range[k - 1]->end, by_range[k]->path, by_range[k]->begin,
+                                   by_range[k]->end));
+  io::TransitionsSettings settings;
+  try {
+    settings = io::TransitionsSettings::from_parameters(slices.front().parameters);
+  } catch (const std::exception& e) {
+    throw UsageError(slices.front().path + ": " + e.what());
+  }
+  io::CatalogRun cat;
+  const std::string catalog_path = catalog_override.empty() ? settings.catalog : catalog_override;
+  try {
+    cat = io::read_catalog(catalog_path);
+  } catch (const std::exception& e) {
+    throw UsageError("cannot read the slices' catalog " + catalog_path + " (give --catalog): " + e.what());
+  }
+  const int C = cat.result.catalog.distinct_polarized();
+  std::int64_t covered = 0;
+  for (const Slice* sl : by_range) {
+    if (sl->begin != covered) break;
+    covered = sl->end;
+  }
+  if (covered != C || by_range.front()->begin != 0)
+    throw UsageError(fmt::format("the slices do not cover the catalog's states [0, {}) without gaps (covered up to {})", C,
+                                 by_range.front()->begin == 0 ? covered : 0));
+  settings.state_begin = 0;
+  settings.state_end = C;
+  sim::TransitionOptions opt = settings.options();
+  opt.threads = cli::resolve_threads(threads);
+  nlohmann::json params = slices.front().parameters;
+  params["state_begin"] = 0;
+  params["state_end"] = C;
+  // The settings rebuilt from the file must give its parameters again: else this merge
+  // would shear with other options than the slices did.
+  if (const nlohmann::json rebuilt = settings.parameters(cat, opt); rebuilt != params)
+    throw UsageError("cannot rebuild the slices' settings from their parameters (" + io::first_difference(rebuilt, params) +
+                     " differs; other catalog, or slices of another msfam version)");
+  io::FinishedPaths finished(settings.noise > 0);
+  std::size_t stored = 0;
+  for (auto& sl : slices) {
+    stored += sl.paths.size();
+    for (auto& p : sl.paths) finished.add(std::move(p));
+  }
+  // Every catalog start must be found: a miss means the slices were sheared from another catalog.
+  for (int s = 0; s < C; ++s)
+    for (int r = 0; r < settings.repeats; ++r)
+      if (!finished.find(cat.result.catalog.states()[static_cast<std::size_t>(s)].packing, s, r))
+        throw UsageError(fmt::format("no slice has the path of catalog state {} (repeat {}) from the state in {}: "
+                                     "the slices were made from another catalog",
+                                     s, r, catalog_path));
+  std::mutex count_mutex;
+  std::int64_t sheared = 0;
+  opt.finished = [&](const sim::Packing& start, int state, int repeat) { return finished.find(start, state, repeat); };
+  opt.path_done = [&](const sim::Packing&, const sim::PathOutcome&) {
+    const std::lock_guard<std::mutex> lock(count_mutex);
+    ++sheared;
+  };
+  const sim::Potential pot(sim::Disks{cat.result.catalog.states().front().packing.diameter}, sim::PairLaw{cat.alpha});
+  const sim::TransitionResult res = sim::transition_map(pot, cat.result.catalog, opt);
+  io::write_map_file(output, params, cat.n, res, settings);
+  if (json) {
+    nlohmann::json j = io::map_summary(res, cat.n, settings, opt.shear.event_driven);
+    j.update({{"merged_slices", slices.size()},
+              {"stored_paths", stored},
+              {"restored_paths", res.paths.size() - static_cast<std::size_t>(sheared)},
+              {"sheared_paths", sheared}});
+    cli::print_json(j);
+  } else {
+    io::print_map_table(res, cat.n, settings);
+  }
+}
+
+void run_merge(const std::vector<std::string>& inputs, const std::string& output, const std::string& catalog,
+               int threads, bool json) {
+  if (inputs.empty()) throw UsageError("merge needs at least one input file");
+  cli::check_output_path(output);
+  bool map = false;
+  try {
+    const io::H5Reader in(inputs.front());
+    map = in.has_attr("/", "stage") && in.attr_string("/", "stage") == "transitions";
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
+  }
+  if (map) return run_map_merge(inputs, output, catalog, threads, json);
+  if (!catalog.empty()) throw UsageError("--catalog is for merging transition maps");
+  run_catalog_merge(inputs, output, json);
+}
+
 void setup_merge(CLI::App& app) {
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto output = std::make_shared<std::string>();
+  auto catalog = std::make_shared<std::string>();
+  auto threads = std::make_shared<int>(0);
   auto json = std::make_shared<bool>(false);
-  app.add_option("inputs", *inputs, "catalog slices (enumerate --trial-range)")->required();
-  app.add_option("-o,--output", *output, "merged catalog (HDF5)")->required();
+  app.add_option("inputs", *inputs, "catalog slices (enumerate --trial-range) or map slices (transitions --state-range)")
+      ->required();
+  app.add_option("-o,--output", *output, "merged catalog or map (HDF5)")->required();
+  app.add_option("--catalog", *catalog, "map slices: their catalog, if not at the path they recorded");
+  cli::add_threads_option(app, *threads);
   app.add_flag("--json", *json, "print a JSON summary on stdout");
-  app.callback([=] { run_merge(*inputs, *output, *json); });
+  app.callback([=] { run_merge(*inputs, *output, *catalog, *threads, *json); });
 }
 
 struct ExploreArgs {
@@ -409,7 +535,7 @@ void setup_explore(CLI::App& app) {
 const bool registered_enumerate = cli::register_command(
     {"enumerate", "enumerate distinct MS packings at one strain", setup_enumerate});
 const bool registered_merge = cli::register_command(
-    {"merge", "merge catalog slices of one enumeration run", setup_merge});
+    {"merge", "merge catalog slices of one enumeration run, or map slices of one transitions run", setup_merge});
 const bool registered_explore = cli::register_command(
     {"explore", "kick and re-jam every known packing, add its symmetry images, until kicks rarely find a new class", setup_explore});
 

@@ -44,6 +44,23 @@ void set_command_line(int argc, char** argv) {
   command_line_storage() = s;
 }
 
+std::pair<std::int64_t, std::int64_t> parse_range(const std::string& option, const std::string& text) {
+  const auto colon = text.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    std::size_t used_a = 0, used_b = 0;
+    const std::int64_t a = std::stoll(text.substr(0, colon), &used_a);
+    const std::int64_t b = std::stoll(text.substr(colon + 1), &used_b);
+    if (used_a != colon || used_b != text.size() - colon - 1) throw std::invalid_argument("junk");
+    if (a < 0 || b < a) throw UsageError(option + " " + text + ": need 0 <= A <= B");
+    return {a, b};
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw UsageError(option + " must be A:B with integers, got '" + text + "'");
+  }
+}
+
 CLI::Option* add_threads_option(CLI::App& app, int& threads) {
   threads = 0;
   return app.add_option("--threads", threads, "worker threads (0 = all cores)");

@@ -12,6 +12,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -40,6 +41,10 @@ const std::vector<Command>& commands();
 /// The full command line as typed (set by main), recorded in every output file.
 const std::string& command_line();
 void set_command_line(int argc, char** argv);
+
+/// Parse "A:B" (integers, 0 <= A <= B) given to `option` (e.g. "--trial-range"); a
+/// UsageError names the option and the text otherwise.
+std::pair<std::int64_t, std::int64_t> parse_range(const std::string& option, const std::string& text);
 
 /// --threads K (default: all cores). Returns the option; `threads` is filled in.
 CLI::Option* add_threads_option(CLI::App& app, int& threads);

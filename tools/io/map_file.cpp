@@ -1,0 +1,507 @@
+#include "io/map_file.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+#include "io/cli.hpp"
+#include "io/h5.hpp"
+#include "io/parameters.hpp"
+
+namespace msfam::io {
+
+using cli::UsageError;
+
+sim::TransitionOptions TransitionsSettings::options() const {
+  if (!(dgamma > 0 && dgamma <= 0.1)) throw UsageError("--dgamma must be in (0, 0.1]");
+  if (!(noise >= 0) || !std::isfinite(noise)) throw UsageError("--noise must be >= 0");
+  if (repeats < 1) throw UsageError("--repeats must be >= 1");
+  if (repeats > 1 && noise == 0) throw UsageError("--repeats > 1 needs --noise > 0 (the map is deterministic)");
+  if (max_new < 0) throw UsageError("--max-new must be >= 0");
+  if (!(event_resolution > 0)) throw UsageError("--event-resolution must be > 0");
+  sim::TransitionOptions opt;
+  try {
+    opt.shear = sim::ShearOptions::for_protocol(protocol);
+    if (!minimizer.empty()) opt.shear.protocol.set_minimizer(minimizer);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  opt.shear.dgamma = dgamma;
+  opt.shear.noise = noise;
+  opt.shear.seed = seed;
+  opt.shear.event_resolution = event_resolution;
+  opt.shear.refine_events = !no_refine;
+  opt.shear.continuation = !no_continuation;
+  opt.shear.rattler_replacement = !no_rattler_replacement;
+  opt.shear.event_driven = !stepping;
+  opt.shear.branch.max_step = max_step;
+  opt.shear.branch.event_tolerance = event_tolerance;
+  opt.shear.branch.min_step = std::min(opt.shear.branch.min_step, event_tolerance);
+  opt.shear.branch.first_step = std::min(opt.shear.branch.first_step, max_step);
+  opt.shear.jump_offset = jump_offset;
+  if (const std::string why = opt.shear.branch.validate(); !why.empty()) throw UsageError(why);
+  if (!(jump_offset > 0 && jump_offset <= 1e-2)) throw UsageError("--jump-offset must be in (0, 1e-2]");
+  if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
+  opt.repeats = repeats;
+  opt.follow_new = follow_new;
+  opt.max_new = max_new;
+  opt.start_begin = static_cast<int>(state_begin);
+  opt.start_end = static_cast<int>(state_end);
+  return opt;
+}
+
+nlohmann::json TransitionsSettings::parameters(const CatalogRun& cat, const sim::TransitionOptions& opt) const {
+  nlohmann::json params = {{"catalog", catalog},
+                           {"n", cat.n},
+                           {"alpha", cat.alpha},
+                           {"catalog_protocol", cat.protocol},
+                           {"dgamma", dgamma},
+                           {"protocol", protocol},
+                           {"noise", noise},
+                           {"repeats", repeats},
+                           {"seed", seed},
+                           {"follow_new", follow_new},
+                           {"max_new", max_new},
+                           {"phi_tolerance", opt.phi_tolerance},
+                           {"position_tolerance", opt.position_tolerance},
+                           {"state_begin", state_begin},
+                           {"state_end", state_end}};
+  params.update(shear_parameters(opt.shear));
+  return params;
+}
+
+TransitionsSettings TransitionsSettings::from_parameters(const nlohmann::json& p) {
+  TransitionsSettings s;
+  try {
+    s.catalog = p.at("catalog").get<std::string>();
+    s.dgamma = p.at("dgamma").get<double>();
+    s.protocol = p.at("protocol").get<std::string>();
+    // "gn" is LM on the Gauss-Newton matrix (ProtocolOptions::set_minimizer).
+    s.minimizer = p.at("lm_gauss_newton").get<bool>() ? "gn" : p.at("minimizer").get<std::string>();
+    s.noise = p.at("noise").get<double>();
+    s.repeats = p.at("repeats").get<int>();
+    s.seed = p.at("seed").get<std::uint64_t>();
+    s.follow_new = p.at("follow_new").get<bool>();
+    s.max_new = p.at("max_new").get<int>();
+    s.event_resolution = p.at("event_resolution").get<double>();
+    s.no_refine = !p.at("refine_events").get<bool>();
+    s.no_continuation = !p.at("continuation").get<bool>();
+    s.no_rattler_replacement = !p.at("rattler_replacement").get<bool>();
+    s.stepping = !p.at("event_driven").get<bool>();
+    s.max_step = p.at("max_step").get<double>();
+    s.event_tolerance = p.at("event_tolerance").get<double>();
+    s.jump_offset = p.at("jump_offset").get<double>();
+    s.state_begin = p.at("state_begin").get<std::int64_t>();
+    s.state_end = p.at("state_end").get<std::int64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("parameters of a transitions run: ") + e.what());
+  }
+  return s;
+}
+
+nlohmann::json without_state_range(nlohmann::json parameters) {
+  parameters.erase("state_begin");
+  parameters.erase("state_end");
+  return parameters;
+}
+
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  for (const auto& [k, v] : a.items())
+    if (!b.contains(k) || b.at(k) != v) return k;
+  for (const auto& [k, v] : b.items())
+    if (!a.contains(k)) return k;
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------
+// The path table
+
+namespace {
+
+std::vector<std::int64_t> flat_contacts(const sim::Network& net) {
+  std::vector<std::int64_t> v;
+  for (const auto& c : net) v.insert(v.end(), {c.i, c.j, c.m, c.n});
+  return v;
+}
+
+template <class T>
+const T& at(const std::vector<T>& v, std::size_t k, const std::string& what) {
+  if (k >= v.size()) throw std::runtime_error("path table: " + what + " is too short");
+  return v[k];
+}
+
+}  // namespace
+
+void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths) {
+  std::vector<std::int64_t> p_start, p_rep, p_dest, p_ms, p_steps, p_notms, p_rec, p_nev;
+  std::vector<double> p_phi0, p_phi1, p_sec;
+  std::vector<std::int64_t> w_points, w_corr, w_pivots, w_rejams, w_ambiguous, w_stepping;
+  std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol, e_rejammed, e_cause;
+  std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_pob, e_disp;
+  std::vector<std::int64_t> c_lost, c_gained;
+  std::vector<double> s_L, s_gamma, s_x, f_L, f_gamma, f_x;
+  const auto coords = static_cast<std::size_t>(2 * n);
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    const sim::PathOutcome& o = paths[k].outcome;
+    p_start.push_back(o.start);
+    p_rep.push_back(o.repeat);
+    p_dest.push_back(o.dest);
+    p_ms.push_back(o.ms_end);
+    p_steps.push_back(o.steps);
+    p_notms.push_back(o.not_ms_steps);
+    p_rec.push_back(o.recoveries);
+    p_nev.push_back(static_cast<std::int64_t>(o.events.size()));
+    p_phi0.push_back(o.phi_start);
+    p_phi1.push_back(o.phi_end);
+    p_sec.push_back(o.seconds);
+    w_points.push_back(o.work.branch_points);
+    w_corr.push_back(o.work.corrections);
+    w_pivots.push_back(o.work.pivots);
+    w_rejams.push_back(o.work.rejams);
+    w_ambiguous.push_back(o.work.ambiguous);
+    w_stepping.push_back(o.work.stepping);
+    for (const auto& e : o.events) {
+      e_path.push_back(static_cast<std::int64_t>(k));
+      e_type.push_back(static_cast<std::int64_t>(e.type));
+      e_gamma.push_back(e.gamma());
+      e_lo.push_back(e.gamma_lo);
+      e_hi.push_back(e.gamma_hi);
+      e_pb.push_back(e.phi_before);
+      e_pa.push_back(e.phi_after);
+      e_pob.push_back(e.phi_old_branch);
+      e_disp.push_back(e.displacement);
+      e_lost.push_back(static_cast<std::int64_t>(e.lost.size()));
+      e_gained.push_back(static_cast<std::int64_t>(e.gained.size()));
+      e_viol.push_back(e.phi_violation);
+      e_rejammed.push_back(e.rejammed);
+      e_cause.push_back(static_cast<std::int64_t>(e.cause));
+      const auto lost = flat_contacts(e.lost), gained = flat_contacts(e.gained);
+      c_lost.insert(c_lost.end(), lost.begin(), lost.end());
+      c_gained.insert(c_gained.end(), gained.begin(), gained.end());
+    }
+    const StoredPath& sp = paths[k];
+    if (sp.start_x.size() != static_cast<Eigen::Index>(coords) || o.end_x.size() != static_cast<Eigen::Index>(coords))
+      throw std::runtime_error(fmt::format("path {}: start or end configuration has not {} coordinates", k, coords));
+    s_L.push_back(sp.start_cell.L);
+    s_gamma.push_back(sp.start_cell.gamma);
+    f_L.push_back(o.end_cell.L);
+    f_gamma.push_back(o.end_cell.gamma);
+    for (std::size_t i = 0; i < coords; ++i) {
+      s_x.push_back(sp.start_x[static_cast<Eigen::Index>(i)]);
+      f_x.push_back(o.end_x[static_cast<Eigen::Index>(i)]);
+    }
+  }
+  out.write("/paths/start", p_start);
+  out.write("/paths/repeat", p_rep);
+  out.write("/paths/dest", p_dest);
+  out.write("/paths/ms_end", p_ms);
+  out.write("/paths/steps", p_steps);
+  out.write("/paths/not_ms_steps", p_notms);
+  out.write("/paths/recoveries", p_rec);
+  out.write("/paths/events", p_nev);
+  out.write("/paths/phi_start", p_phi0);
+  out.write("/paths/phi_end", p_phi1);
+  out.write("/paths/seconds", p_sec);
+  out.write("/events/path", e_path);
+  out.write("/events/type", e_type);
+  out.write("/events/gamma", e_gamma);
+  out.write("/events/gamma_lo", e_lo);
+  out.write("/events/gamma_hi", e_hi);
+  out.write("/events/phi_before", e_pb);
+  out.write("/events/phi_after", e_pa);
+  out.write("/events/phi_old_branch", e_pob);
+  out.write("/events/displacement", e_disp);
+  out.write("/events/lost", e_lost);
+  out.write("/events/gained", e_gained);
+  out.write("/events/phi_violation", e_viol);
+  out.write("/events/rejammed", e_rejammed);
+  out.write("/events/cause", e_cause);
+  out.write("/paths/branch_points", w_points);
+  out.write("/paths/corrections", w_corr);
+  out.write("/paths/pivots", w_pivots);
+  out.write("/paths/rejams", w_rejams);
+  out.write("/paths/ambiguous", w_ambiguous);
+  out.write("/paths/stepping_steps", w_stepping);
+  out.write("/event_contacts/lost", c_lost, {c_lost.size() / 4, 4});
+  out.write("/event_contacts/gained", c_gained, {c_gained.size() / 4, 4});
+  const auto P = static_cast<hsize_t>(paths.size());
+  out.write("/path_states/start_box_length", s_L);
+  out.write("/path_states/start_gamma", s_gamma);
+  out.write("/path_states/start_positions", s_x, {P, static_cast<hsize_t>(n), 2});
+  out.write("/path_states/end_box_length", f_L);
+  out.write("/path_states/end_gamma", f_gamma);
+  out.write("/path_states/end_positions", f_x, {P, static_cast<hsize_t>(n), 2});
+}
+
+std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
+  auto ints = [&](const char* name) { return in.read_int(name).data; };
+  auto reals = [&](const char* name) { return in.read_double(name).data; };
+  const auto p_start = ints("/paths/start"), p_rep = ints("/paths/repeat"), p_dest = ints("/paths/dest"),
+             p_ms = ints("/paths/ms_end"), p_steps = ints("/paths/steps"), p_notms = ints("/paths/not_ms_steps"),
+             p_rec = ints("/paths/recoveries"), p_nev = ints("/paths/events");
+  const auto p_phi0 = reals("/paths/phi_start"), p_phi1 = reals("/paths/phi_end"), p_sec = reals("/paths/seconds");
+  const auto w_points = ints("/paths/branch_points"), w_corr = ints("/paths/corrections"),
+             w_pivots = ints("/paths/pivots"), w_rejams = ints("/paths/rejams"),
+             w_ambiguous = ints("/paths/ambiguous"), w_stepping = ints("/paths/stepping_steps");
+  const auto e_path = ints("/events/path"), e_type = ints("/events/type"), e_lost = ints("/events/lost"),
+             e_gained = ints("/events/gained"), e_viol = ints("/events/phi_violation"),
+             e_rejammed = ints("/events/rejammed"), e_cause = ints("/events/cause");
+  const auto e_lo = reals("/events/gamma_lo"), e_hi = reals("/events/gamma_hi"), e_pb = reals("/events/phi_before"),
+             e_pa = reals("/events/phi_after"), e_pob = reals("/events/phi_old_branch"),
+             e_disp = reals("/events/displacement");
+  const auto c_lost = ints("/event_contacts/lost"), c_gained = ints("/event_contacts/gained");
+  const auto s_L = reals("/path_states/start_box_length"), s_gamma = reals("/path_states/start_gamma"),
+             s_x = reals("/path_states/start_positions"), f_L = reals("/path_states/end_box_length"),
+             f_gamma = reals("/path_states/end_gamma"), f_x = reals("/path_states/end_positions");
+  const std::size_t P = p_start.size();
+  const auto coords = static_cast<std::size_t>(2 * n);
+  if (s_x.size() != P * coords || f_x.size() != P * coords)
+    throw std::runtime_error(in.path() + ": /path_states positions do not have " + std::to_string(P) + " x " +
+                             std::to_string(n) + " x 2 entries");
+  std::vector<StoredPath> paths(P);
+  for (std::size_t k = 0; k < P; ++k) {
+    sim::PathOutcome& o = paths[k].outcome;
+    o.start = static_cast<int>(p_start[k]);
+    o.repeat = static_cast<int>(at(p_rep, k, "/paths/repeat"));
+    o.dest = static_cast<int>(at(p_dest, k, "/paths/dest"));
+    o.ms_end = at(p_ms, k, "/paths/ms_end") != 0;
+    o.steps = at(p_steps, k, "/paths/steps");
+    o.not_ms_steps = at(p_notms, k, "/paths/not_ms_steps");
+    o.recoveries = at(p_rec, k, "/paths/recoveries");
+    o.phi_start = at(p_phi0, k, "/paths/phi_start");
+    o.phi_end = at(p_phi1, k, "/paths/phi_end");
+    o.seconds = at(p_sec, k, "/paths/seconds");
+    o.work.branch_points = at(w_points, k, "/paths/branch_points");
+    o.work.corrections = at(w_corr, k, "/paths/corrections");
+    o.work.pivots = at(w_pivots, k, "/paths/pivots");
+    o.work.rejams = at(w_rejams, k, "/paths/rejams");
+    o.work.ambiguous = at(w_ambiguous, k, "/paths/ambiguous");
+    o.work.stepping = at(w_stepping, k, "/paths/stepping_steps");
+    o.end_cell = {at(f_L, k, "/path_states/end_box_length"), at(f_gamma, k, "/path_states/end_gamma")};
+    o.end_x = Eigen::Map<const sim::Vec>(f_x.data() + k * coords, static_cast<Eigen::Index>(coords));
+    paths[k].start_cell = {at(s_L, k, "/path_states/start_box_length"), at(s_gamma, k, "/path_states/start_gamma")};
+    paths[k].start_x = Eigen::Map<const sim::Vec>(s_x.data() + k * coords, static_cast<Eigen::Index>(coords));
+    o.events.reserve(static_cast<std::size_t>(at(p_nev, k, "/paths/events")));
+  }
+  std::size_t lost_at = 0, gained_at = 0;
+  auto network = [&](const std::vector<std::int64_t>& flat, std::size_t& pos, std::int64_t count, const char* what) {
+    if (count < 0 || pos + 4 * static_cast<std::size_t>(count) > flat.size())
+      throw std::runtime_error(in.path() + ": " + what + " has fewer contacts than /events counts");
+    sim::Network net(static_cast<std::size_t>(count));
+    for (auto& c : net) {
+      c = {static_cast<int>(flat[pos]), static_cast<int>(flat[pos + 1]), static_cast<int>(flat[pos + 2]),
+           static_cast<int>(flat[pos + 3])};
+      pos += 4;
+    }
+    return net;
+  };
+  for (std::size_t e = 0; e < e_path.size(); ++e) {
+    const auto k = static_cast<std::size_t>(e_path[e]);
+    if (k >= P) throw std::runtime_error(in.path() + ": /events/path[" + std::to_string(e) + "] is out of range");
+    sim::ShearEvent ev;
+    ev.type = static_cast<sim::EventType>(at(e_type, e, "/events/type"));
+    ev.gamma_lo = at(e_lo, e, "/events/gamma_lo");
+    ev.gamma_hi = at(e_hi, e, "/events/gamma_hi");
+    ev.phi_before = at(e_pb, e, "/events/phi_before");
+    ev.phi_after = at(e_pa, e, "/events/phi_after");
+    ev.phi_old_branch = at(e_pob, e, "/events/phi_old_branch");
+    ev.displacement = at(e_disp, e, "/events/displacement");
+    ev.lost = network(c_lost, lost_at, at(e_lost, e, "/events/lost"), "/event_contacts/lost");
+    ev.gained = network(c_gained, gained_at, at(e_gained, e, "/events/gained"), "/event_contacts/gained");
+    ev.phi_violation = at(e_viol, e, "/events/phi_violation") != 0;
+    ev.rejammed = at(e_rejammed, e, "/events/rejammed") != 0;
+    ev.cause = static_cast<sim::BranchEnd>(at(e_cause, e, "/events/cause"));
+    paths[k].outcome.events.push_back(std::move(ev));
+  }
+  for (std::size_t k = 0; k < P; ++k)
+    if (static_cast<std::int64_t>(paths[k].outcome.events.size()) != p_nev[k])
+      throw std::runtime_error(in.path() + ": /paths/events[" + std::to_string(k) + "] does not match /events/path");
+  return paths;
+}
+
+// ---------------------------------------------------------------------------------------
+// Finished paths
+
+FinishedPaths::Key FinishedPaths::key(const sim::Cell& cell, const sim::Vec& x, int state, int repeat) const {
+  std::vector<std::uint64_t> bits(static_cast<std::size_t>(x.size()) + 2);
+  std::memcpy(&bits[0], &cell.L, sizeof(double));
+  std::memcpy(&bits[1], &cell.gamma, sizeof(double));
+  std::memcpy(bits.data() + 2, x.data(), sizeof(double) * static_cast<std::size_t>(x.size()));
+  return {noisy_ ? state : -1, repeat, std::move(bits)};
+}
+
+void FinishedPaths::add(StoredPath path) {
+  Key k = key(path.start_cell, path.start_x, path.outcome.start, path.outcome.repeat);
+  paths_.emplace(std::move(k), std::move(path.outcome));
+}
+
+const sim::PathOutcome* FinishedPaths::find(const sim::Packing& start, int state, int repeat) const {
+  const auto it = paths_.find(key(start.cell, start.x, state, repeat));
+  return it == paths_.end() ? nullptr : &it->second;
+}
+
+// ---------------------------------------------------------------------------------------
+// Map files and checkpoints
+
+void write_map_file(const std::string& path, const nlohmann::json& parameters, int n,
+                    const sim::TransitionResult& res, const TransitionsSettings& settings) {
+  const int K = static_cast<int>(res.states.size());
+  H5Writer out(path);
+  cli::write_provenance(out, "transitions", parameters);
+  std::vector<std::int64_t> dest(res.dest.begin(), res.dest.end());
+  std::vector<double> phi;
+  for (const auto& s : res.states) phi.push_back(s.packing.phi_j);
+  out.write("/map/dest", dest);
+  out.write("/map/phi_j", phi);
+  std::vector<std::int64_t> tf, tt, tc;
+  for (const auto& c : res.transitions) {
+    tf.push_back(c.from);
+    tt.push_back(c.to);
+    tc.push_back(c.count);
+  }
+  out.write("/map/transitions/from", tf);
+  out.write("/map/transitions/to", tt);
+  out.write("/map/transitions/count", tc);
+  out.attr("/", "n", static_cast<std::int64_t>(n));
+  out.attr("/", "states", static_cast<std::int64_t>(K));
+  out.attr("/", "catalog_states", static_cast<std::int64_t>(res.catalog_states));
+  out.attr("/", "repeats", static_cast<std::int64_t>(settings.repeats));
+  out.attr("/", "new_states", static_cast<std::int64_t>(res.new_states()));
+  out.attr("/", "dgamma", settings.dgamma);
+  out.attr("/", "noise", settings.noise);
+  out.attr("/", "protocol", settings.protocol);
+  out.attr("/", "seconds", res.seconds);
+  // new states: positions at γ = 0 (mapped back from γ = 1)
+  {
+    std::vector<double> pos, posj, box, boxj;
+    std::vector<std::int64_t> from, bb;
+    std::vector<std::uint8_t> ratt;
+    for (int k = res.catalog_states; k < K; ++k) {
+      const auto& p = res.states[static_cast<std::size_t>(k)].packing;
+      for (int i = 0; i < 2 * n; ++i) pos.push_back(p.x[i]);
+      for (int i = 0; i < 2 * n; ++i) posj.push_back(p.x_jam[i]);
+      box.push_back(p.cell.L);
+      boxj.push_back(p.jam_cell.L);
+      from.push_back(res.states[static_cast<std::size_t>(k)].found_from);
+      bb.push_back(p.backbone_size);
+      ratt.insert(ratt.end(), p.rattler.begin(), p.rattler.end());
+    }
+    const auto nn = static_cast<hsize_t>(K - res.catalog_states);
+    out.write("/new_states/positions", pos, {nn, static_cast<hsize_t>(n), 2});
+    out.write("/new_states/positions_jamming", posj, {nn, static_cast<hsize_t>(n), 2});
+    out.write("/new_states/box_length", box);
+    out.write("/new_states/box_length_jamming", boxj);
+    out.write("/new_states/found_from", from);
+    out.write("/new_states/backbone_size", bb);
+    out.write("/new_states/rattler", ratt, {nn, static_cast<hsize_t>(n)});
+  }
+  // one row per (start, repeat) path, and the events along them
+  std::vector<StoredPath> rows;
+  rows.reserve(res.paths.size());
+  for (const auto& o : res.paths) {
+    const sim::Packing& start = res.states[static_cast<std::size_t>(o.start)].packing;
+    rows.push_back({o, start.cell, start.x});
+  }
+  write_path_table(out, n, rows);
+  out.commit();
+}
+
+void write_checkpoint(const std::string& path, const nlohmann::json& parameters, int n,
+                      const std::vector<StoredPath>& paths) {
+  H5Writer out(path);
+  cli::write_provenance(out, "transitions-checkpoint", parameters);
+  out.attr("/", "n", static_cast<std::int64_t>(n));
+  write_path_table(out, n, paths);
+  out.commit();
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  const H5Reader in(path);
+  if (!in.has_attr("/", "stage") || in.attr_string("/", "stage") != "transitions-checkpoint")
+    throw std::runtime_error(path + " is not a transitions checkpoint");
+  Checkpoint c;
+  c.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+  c.paths = read_path_table(in, static_cast<int>(in.attr_int("/", "n")));
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------
+// Summaries
+
+namespace {
+struct EventTally {
+  std::int64_t jumps = 0, kinks = 0, continuous = 0, violations = 0, not_ms_end = 0, unidentified = 0;
+  sim::EventPathStats work;
+};
+EventTally tally(const sim::TransitionResult& res) {
+  EventTally t;
+  for (const auto& o : res.paths) {
+    t.work.branch_points += o.work.branch_points;
+    t.work.corrections += o.work.corrections;
+    t.work.pivots += o.work.pivots;
+    t.work.rejams += o.work.rejams;
+    t.work.ambiguous += o.work.ambiguous;
+    t.work.stepping += o.work.stepping;
+    if (!o.ms_end) ++t.not_ms_end;
+    else if (o.dest < 0) ++t.unidentified;
+    for (const auto& e : o.events) {
+      t.jumps += e.type == sim::EventType::Jump;
+      t.kinks += e.type == sim::EventType::Kink;
+      t.continuous += e.type == sim::EventType::Continuous;
+      t.violations += e.phi_violation;
+    }
+  }
+  return t;
+}
+}  // namespace
+
+nlohmann::json map_summary(const sim::TransitionResult& res, int n, const TransitionsSettings& settings,
+                           bool event_driven) {
+  const EventTally t = tally(res);
+  return {{"n", n},
+          {"states", res.catalog_states},
+          {"total_states", res.states.size()},
+          {"new_states", res.new_states()},
+          {"seconds", res.seconds},
+          {"map", res.dest},
+          {"repeats", settings.repeats},
+          {"transitions", res.transitions.size()},
+          {"jumps", t.jumps},
+          {"kinks", t.kinks},
+          {"continuous", t.continuous},
+          {"jump_phi_violations", t.violations},
+          {"event_driven", event_driven},
+          {"branch_points", t.work.branch_points},
+          {"corrections", t.work.corrections},
+          {"pivots", t.work.pivots},
+          {"rejams", t.work.rejams},
+          {"ambiguous_pivots", t.work.ambiguous},
+          {"stepping_steps", t.work.stepping},
+          {"not_ms_at_end", t.not_ms_end},
+          {"unidentified", t.unidentified},
+          {"protocol", settings.protocol},
+          {"dgamma", settings.dgamma},
+          {"noise", settings.noise},
+          {"seed", settings.seed},
+          {"state_begin", settings.state_begin},
+          {"state_end", settings.state_end},
+          {"paths", res.paths.size()}};
+}
+
+void print_map_table(const sim::TransitionResult& res, int n, const TransitionsSettings& settings) {
+  const EventTally t = tally(res);
+  const double paths = static_cast<double>(res.paths.size());
+  std::cout << fmt::format(
+      "N = {}  catalog states {}  new states {}  dgamma {}  protocol {}  {:.2f} s\n"
+      "per path: {:.2f} jumps, {:.2f} kinks, {:.2f} other continuous changes; "
+      "{} jumps lowered phi_J; {} paths not MS at gamma=1\n",
+      n, res.catalog_states, res.new_states(), settings.dgamma, settings.protocol, res.seconds, t.jumps / paths,
+      t.kinks / paths, t.continuous / paths, t.violations, t.not_ms_end);
+  for (std::size_t s = 0; s < res.states.size(); ++s)
+    std::cout << fmt::format("{:>4} -> {:>4}   phi_J {:.12f}\n", s, res.dest[s], res.states[s].packing.phi_j);
+}
+
+}  // namespace msfam::io
