@@ -328,12 +328,12 @@ void run_map_merge(const std::vector<std::string>& inputs, const std::string& ou
   const int C = cat.result.catalog.distinct_polarized();
   std::int64_t covered = 0;
   for (const Slice* sl : by_range) {
-    if (sl->begin != covered) break;
+    if (sl->begin != covered)
+      throw UsageError(fmt::format("the slices leave states [{}, {}) out (next slice: {})", covered, sl->begin, sl->path));
     covered = sl->end;
   }
-  if (covered != C || by_range.front()->begin != 0)
-    throw UsageError(fmt::format("the slices do not cover the catalog's states [0, {}) without gaps (covered up to {})", C,
-                                 by_range.front()->begin == 0 ? covered : 0));
+  if (covered != C)
+    throw UsageError(fmt::format("the slices cover states [0, {}) but the catalog {} has {}", covered, catalog_path, C));
   settings.state_begin = 0;
   settings.state_end = C;
   sim::TransitionOptions opt = settings.options();

@@ -20,6 +20,8 @@ gtest_discover_tests(sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 # Command-line behaviour: exit codes, one-line errors, no half-written files.
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.bad_input PROPERTIES LABELS "sim;cli")
+add_test(NAME cli.map_slices COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_map_slices_cli.sh $<TARGET_FILE:msfam>)
+set_tests_properties(cli.map_slices PROPERTIES LABELS "sim;cli")
 add_test(NAME cli.shear COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_cli.sh $<TARGET_FILE:msfam>)
 set_tests_properties(cli.shear PROPERTIES LABELS "sim;cli")
 add_test(NAME long.shear_n20 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shear_long.sh $<TARGET_FILE:msfam> 200)
