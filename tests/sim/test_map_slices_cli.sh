@@ -125,7 +125,7 @@ run transitions --catalog "$dir/cat.h5" --threads 2 --state-range "$((a - 2)):$b
 run transitions --catalog "$dir/cat.h5" --threads 2 --state-range "0:$a" --max-step 0.01 -o "$dir/other.h5" >/dev/null
 says() { grep -q "$1" "$dir/err" || { echo "FAIL: the message does not say '$1'"; fail=1; }; }
 expect_usage_error "merge overlapping slices" merge "$dir/n6.s1.h5" "$dir/overlap.h5" "$dir/n6.s3.h5" -o "$dir/bad.h5"
-says overlap
+says "ranges overlap"
 expect_usage_error "merge other parameters"   merge "$dir/other.h5" "$dir/n6.s2.h5" "$dir/n6.s3.h5" -o "$dir/bad.h5"
 says "other parameters"
 expect_usage_error "merge with a gap"         merge "$dir/n6.s1.h5" "$dir/n6.s3.h5" -o "$dir/bad.h5"
