@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "io/h5.hpp"
 
 namespace msfam::graph {
@@ -67,6 +69,16 @@ TransitionMap read_transition_map(const std::string& path) {
     throw std::runtime_error(path + ": attribute states = " + std::to_string(k) +
                              " but /map/dest has " + std::to_string(m.dest.size()) + " entries");
   m.catalog_states = in.attr_int("/", "catalog_states");
+  // A slice of a map (`transitions --state-range`) leaves the other starts unknown (-1):
+  // not a map to analyse until `msfam merge` has joined the slices.
+  if (in.has_attr("/", "parameters")) {
+    const auto p = nlohmann::json::parse(in.attr_string("/", "parameters"), nullptr, false);
+    if (p.is_object() && p.contains("state_begin") && p.contains("state_end") &&
+        (p["state_begin"] != 0 || p["state_end"] != m.catalog_states))
+      throw std::runtime_error(path + " is a slice of a map (catalog states [" + p["state_begin"].dump() + ", " +
+                               p["state_end"].dump() + ") of " + std::to_string(m.catalog_states) +
+                               "): merge the slices first (msfam merge)");
+  }
   m.repeats = in.attr_int("/", "repeats");
   m.transitions.states = k;
   if (in.exists("/map/transitions")) {

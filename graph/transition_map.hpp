@@ -34,6 +34,7 @@ struct TransitionMap {
 /// Reads and validates a map file; errors (missing file, missing dataset or attribute,
 /// inconsistent sizes, out-of-range states) are std::runtime_error with one line that
 /// names the file. Attributes n, states, catalog_states, repeats are required. /map/transitions is optional (read as empty if absent).
+/// A slice of a map (provenance parameters state_begin, state_end not the whole catalog) is refused.
 [[nodiscard]] TransitionMap read_transition_map(const std::string& path);
 
 /// Writes the datasets and the attributes n, states, catalog_states, repeats of

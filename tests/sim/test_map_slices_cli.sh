@@ -131,6 +131,11 @@ says "other parameters"
 expect_usage_error "merge with a gap"         merge "$dir/n6.s1.h5" "$dir/n6.s3.h5" -o "$dir/bad.h5"
 expect_usage_error "merge a map and a catalog" merge "$dir/n6.s1.h5" "$dir/cat.h5" -o "$dir/bad.h5"
 expect_usage_error "merge other catalog"      merge "$dir"/n6.s{1,2,3}.h5 --catalog "$dir/small.h5" -o "$dir/bad.h5"
+"$msfam" orbits --map "$dir/n6.s2.h5" >/dev/null 2>"$dir/err"
+if [ $? -ne 0 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "slice of a map" "$dir/err"; then
+  echo "ok   orbits refuses a slice: $(cat "$dir/err")"
+else echo "FAIL orbits on a slice: $(cat "$dir/err")"; fail=1; fi
+"$msfam" orbits --map "$dir/n6.merged.h5" >/dev/null 2>&1 || { echo "FAIL orbits cannot read the merged map"; fail=1; }
 expect_usage_error "bad state range"          transitions --catalog "$dir/cat.h5" --state-range 5:3 -o "$dir/bad.h5"
 expect_usage_error "state range past the end" transitions --catalog "$dir/cat.h5" --state-range "0:$((C + 1))" -o "$dir/bad.h5"
 expect_usage_error "negative checkpoint"      transitions --catalog "$dir/cat.h5" --checkpoint-every -1 -o "$dir/bad.h5"
