@@ -5,8 +5,9 @@
 // Slices and checkpoints (docs/methods.md §5.2): `--state-range A:B` shears only catalog
 // states A..B-1 (and the new states they lead to); `msfam merge` of the slices writes the
 // whole run's file. The finished paths are written atomically to OUT.checkpoint.h5 every
-// --checkpoint-every seconds; `--resume` restores them and shears only the rest, so a
-// killed run continues to the file the uninterrupted run writes.
+// --checkpoint-every seconds; `--resume` restores them (or the paths of a finished OUT)
+// and shears only the rest, so a killed run continues to the file the uninterrupted run
+// writes.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -65,25 +66,27 @@ void run_transitions(const TransitionsArgs& a) {
   opt.threads = cli::resolve_threads(a.threads);
   const nlohmann::json params = settings.parameters(cat, opt);
 
-  // Restore the finished paths of a checkpoint made with the same parameters.
+  // Restore the finished paths of a checkpoint, else of a finished map at -o (its path
+  // table is a complete checkpoint), made with the same parameters.
   const std::string ckpt = checkpoint_path(a.output);
   io::FinishedPaths finished(settings.noise > 0);
   std::vector<io::StoredPath> done;  // what the next checkpoint holds
-  bool resumed = false;
-  if (a.resume && std::filesystem::exists(ckpt)) {
+  const std::string source = !a.resume ? "" : std::filesystem::exists(ckpt) ? ckpt
+                                            : std::filesystem::exists(a.output) ? a.output : "";
+  if (!source.empty()) {
     io::Checkpoint c;
     try {
-      c = io::read_checkpoint(ckpt);
+      c = io::read_checkpoint(source);
     } catch (const std::exception& e) {
-      throw UsageError("--resume: cannot read " + ckpt + ": " + e.what());
+      throw UsageError("--resume: cannot read " + source + ": " + e.what());
     }
     if (c.parameters != params)
-      throw UsageError("--resume: " + ckpt + " was made with other parameters (" +
+      throw UsageError("--resume: " + source + " was made with other parameters (" +
                        io::first_difference(c.parameters, params) + " differs)");
     done = std::move(c.paths);
     for (const auto& p : done) finished.add(p);
-    resumed = true;
   }
+  const bool resumed = !source.empty();
   const std::size_t restored = done.size();
   std::mutex checkpoint_mutex;
   std::int64_t checkpoints = 0;
@@ -151,7 +154,7 @@ void setup_transitions(CLI::App& app) {
   app.add_option("--checkpoint-every", a->checkpoint_every,
                  "write the finished paths to OUT.checkpoint.h5 every this many seconds (0: after every path)")
       ->default_val(300);
-  app.add_flag("--resume", a->resume, "restore the paths of OUT.checkpoint.h5 (same parameters) and shear only the rest");
+  app.add_flag("--resume", a->resume, "restore the paths of OUT.checkpoint.h5, else of a finished OUT (same parameters), and shear only the rest");
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.callback([a] { run_transitions(*a); });
 }

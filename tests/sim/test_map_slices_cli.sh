@@ -161,6 +161,14 @@ if diffs=$(same_maps "$dir/whole.h5" "$dir/killed.h5") && [ "$(json_field "$dir/
 else
   echo "FAIL resumed run differs from the whole run in: ${diffs:-} ($(cat "$dir/resumed.json"))"; fail=1
 fi
+# --resume of a finished map takes every path from it and shears nothing.
+run transitions --catalog "$dir/cat.h5" --threads 2 --resume -o "$dir/killed.h5" --json >"$dir/again.json"
+if diffs=$(same_maps "$dir/whole.h5" "$dir/killed.h5") && [ "$(json_field "$dir/again.json" sheared_paths)" = 0 ]; then
+  echo "ok   --resume of a finished map: nothing sheared, same file"
+else
+  echo "FAIL --resume of a finished map: differs in ${diffs:-} ($(cat "$dir/again.json"))"; fail=1
+fi
+expect_usage_error "resume a map of other parameters" transitions --catalog "$dir/cat.h5" --max-step 0.01 --resume -o "$dir/killed.h5"
 cp "$dir/kept_checkpoint.h5" "$ck"
 expect_usage_error "resume other parameters" transitions --catalog "$dir/cat.h5" --max-step 0.01 --resume -o "$dir/killed.h5"
 says "other parameters"

@@ -420,8 +420,11 @@ void write_checkpoint(const std::string& path, const nlohmann::json& parameters,
 
 Checkpoint read_checkpoint(const std::string& path) {
   const H5Reader in(path);
-  if (!in.has_attr("/", "stage") || in.attr_string("/", "stage") != "transitions-checkpoint")
-    throw std::runtime_error(path + " is not a transitions checkpoint");
+  const std::string stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
+  if (stage != "transitions-checkpoint" && stage != "transitions")
+    throw std::runtime_error(path + " is neither a transitions checkpoint nor a map");
+  if (stage == "transitions" && !in.exists("/path_states"))
+    throw std::runtime_error(path + " is a map without /path_states (written before checkpoints existed)");
   Checkpoint c;
   c.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
   c.paths = read_path_table(in, static_cast<int>(in.attr_int("/", "n")));

@@ -109,7 +109,8 @@ struct Checkpoint {
   nlohmann::json parameters;
   std::vector<StoredPath> paths;
 };
-/// Throws std::runtime_error naming the file if it is not a transitions checkpoint.
+/// Reads a checkpoint, or a finished map (stage `transitions`: its path table holds every
+/// path). Throws std::runtime_error naming the file if it is neither.
 Checkpoint read_checkpoint(const std::string& path);
 
 /// The first top-level key whose value differs between a and b ("" if none).
