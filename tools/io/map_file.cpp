@@ -121,12 +121,6 @@ std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
 
 namespace {
 
-std::vector<std::int64_t> flat_contacts(const sim::Network& net) {
-  std::vector<std::int64_t> v;
-  for (const auto& c : net) v.insert(v.end(), {c.i, c.j, c.m, c.n});
-  return v;
-}
-
 template <class T>
 const T& at(const std::vector<T>& v, std::size_t k, const std::string& what) {
   if (k >= v.size()) throw std::runtime_error("path table: " + what + " is too short");
@@ -141,7 +135,7 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
   std::vector<std::int64_t> w_points, w_corr, w_pivots, w_rejams, w_ambiguous, w_stepping;
   std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol, e_rejammed, e_cause;
   std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_pob, e_disp;
-  std::vector<std::int64_t> c_lost, c_gained;
+  std::vector<std::int64_t> c_event, c_change, c_i, c_j, c_m, c_n;  // as in trajectory files
   std::vector<double> s_L, s_gamma, s_x, f_L, f_gamma, f_x;
   const auto coords = static_cast<std::size_t>(2 * n);
   for (std::size_t k = 0; k < paths.size(); ++k) {
@@ -178,9 +172,15 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
       e_viol.push_back(e.phi_violation);
       e_rejammed.push_back(e.rejammed);
       e_cause.push_back(static_cast<std::int64_t>(e.cause));
-      const auto lost = flat_contacts(e.lost), gained = flat_contacts(e.gained);
-      c_lost.insert(c_lost.end(), lost.begin(), lost.end());
-      c_gained.insert(c_gained.end(), gained.begin(), gained.end());
+      for (int change : {-1, 1})
+        for (const auto& c : change < 0 ? e.lost : e.gained) {
+          c_event.push_back(static_cast<std::int64_t>(e_path.size()) - 1);
+          c_change.push_back(change);
+          c_i.push_back(c.i);
+          c_j.push_back(c.j);
+          c_m.push_back(c.m);
+          c_n.push_back(c.n);
+        }
     }
     const StoredPath& sp = paths[k];
     if (sp.start_x.size() != static_cast<Eigen::Index>(coords) || o.end_x.size() != static_cast<Eigen::Index>(coords))
@@ -225,8 +225,12 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
   out.write("/paths/rejams", w_rejams);
   out.write("/paths/ambiguous", w_ambiguous);
   out.write("/paths/stepping_steps", w_stepping);
-  out.write("/event_contacts/lost", c_lost, {c_lost.size() / 4, 4});
-  out.write("/event_contacts/gained", c_gained, {c_gained.size() / 4, 4});
+  out.write("/events/contacts/event", c_event);
+  out.write("/events/contacts/change", c_change);
+  out.write("/events/contacts/i", c_i);
+  out.write("/events/contacts/j", c_j);
+  out.write("/events/contacts/m", c_m);
+  out.write("/events/contacts/n", c_n);
   const auto P = static_cast<hsize_t>(paths.size());
   out.write("/path_states/start_box_length", s_L);
   out.write("/path_states/start_gamma", s_gamma);
@@ -252,7 +256,9 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
   const auto e_lo = reals("/events/gamma_lo"), e_hi = reals("/events/gamma_hi"), e_pb = reals("/events/phi_before"),
              e_pa = reals("/events/phi_after"), e_pob = reals("/events/phi_old_branch"),
              e_disp = reals("/events/displacement");
-  const auto c_lost = ints("/event_contacts/lost"), c_gained = ints("/event_contacts/gained");
+  const auto c_event = ints("/events/contacts/event"), c_change = ints("/events/contacts/change"),
+             c_i = ints("/events/contacts/i"), c_j = ints("/events/contacts/j"), c_m = ints("/events/contacts/m"),
+             c_n = ints("/events/contacts/n");
   const auto s_L = reals("/path_states/start_box_length"), s_gamma = reals("/path_states/start_gamma"),
              s_x = reals("/path_states/start_positions"), f_L = reals("/path_states/end_box_length"),
              f_gamma = reals("/path_states/end_gamma"), f_x = reals("/path_states/end_positions");
@@ -286,22 +292,18 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
     paths[k].start_x = Eigen::Map<const sim::Vec>(s_x.data() + k * coords, static_cast<Eigen::Index>(coords));
     o.events.reserve(static_cast<std::size_t>(at(p_nev, k, "/paths/events")));
   }
-  std::size_t lost_at = 0, gained_at = 0;
-  auto network = [&](const std::vector<std::int64_t>& flat, std::size_t& pos, std::int64_t count, const char* what) {
-    if (count < 0 || pos + 4 * static_cast<std::size_t>(count) > flat.size())
-      throw std::runtime_error(in.path() + ": " + what + " has fewer contacts than /events counts");
-    sim::Network net(static_cast<std::size_t>(count));
-    for (auto& c : net) {
-      c = {static_cast<int>(flat[pos]), static_cast<int>(flat[pos + 1]), static_cast<int>(flat[pos + 2]),
-           static_cast<int>(flat[pos + 3])};
-      pos += 4;
-    }
-    return net;
-  };
+  std::vector<sim::ShearEvent> events(e_path.size());
+  for (std::size_t r = 0; r < c_event.size(); ++r) {
+    const auto e = static_cast<std::size_t>(c_event[r]);
+    if (e >= events.size()) throw std::runtime_error(in.path() + ": /events/contacts/event[" + std::to_string(r) + "] is out of range");
+    const sim::LabeledContact c{static_cast<int>(at(c_i, r, "/events/contacts/i")), static_cast<int>(at(c_j, r, "/events/contacts/j")),
+                                static_cast<int>(at(c_m, r, "/events/contacts/m")), static_cast<int>(at(c_n, r, "/events/contacts/n"))};
+    (at(c_change, r, "/events/contacts/change") < 0 ? events[e].lost : events[e].gained).push_back(c);
+  }
   for (std::size_t e = 0; e < e_path.size(); ++e) {
     const auto k = static_cast<std::size_t>(e_path[e]);
     if (k >= P) throw std::runtime_error(in.path() + ": /events/path[" + std::to_string(e) + "] is out of range");
-    sim::ShearEvent ev;
+    sim::ShearEvent& ev = events[e];
     ev.type = static_cast<sim::EventType>(at(e_type, e, "/events/type"));
     ev.gamma_lo = at(e_lo, e, "/events/gamma_lo");
     ev.gamma_hi = at(e_hi, e, "/events/gamma_hi");
@@ -309,8 +311,9 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
     ev.phi_after = at(e_pa, e, "/events/phi_after");
     ev.phi_old_branch = at(e_pob, e, "/events/phi_old_branch");
     ev.displacement = at(e_disp, e, "/events/displacement");
-    ev.lost = network(c_lost, lost_at, at(e_lost, e, "/events/lost"), "/event_contacts/lost");
-    ev.gained = network(c_gained, gained_at, at(e_gained, e, "/events/gained"), "/event_contacts/gained");
+    if (static_cast<std::int64_t>(ev.lost.size()) != at(e_lost, e, "/events/lost") ||
+        static_cast<std::int64_t>(ev.gained.size()) != at(e_gained, e, "/events/gained"))
+      throw std::runtime_error(in.path() + ": /events/contacts do not match /events/lost, /events/gained at event " + std::to_string(e));
     ev.phi_violation = at(e_viol, e, "/events/phi_violation") != 0;
     ev.rejammed = at(e_rejammed, e, "/events/rejammed") != 0;
     ev.cause = static_cast<sim::BranchEnd>(at(e_cause, e, "/events/cause"));

@@ -3,7 +3,7 @@
 // resuming are built on (docs/methods.md §5.2):
 //  - TransitionsSettings: the settings that decide a run's result, to and from the
 //    file's `parameters` attribute (so `msfam merge` can shear what the slices did not);
-//  - the path table (/paths, /events, /event_contacts, /path_states): every sheared path
+//  - the path table (/paths, /events, /events/contacts, /path_states): every sheared path
 //    with the configuration it started from and the one it reached, enough to restore
 //    its sim::PathOutcome exactly;
 //  - FinishedPaths: stored paths found again by the bits of their start configuration,
@@ -71,7 +71,7 @@ struct StoredPath {
   sim::Vec start_x;
 };
 
-/// Writes /paths/*, /events/*, /event_contacts/* and /path_states/* (data/schema/map.md)
+/// Writes /paths/*, /events/*, /events/contacts/* and /path_states/* (data/schema/map.md)
 /// for the paths in the given order; n = particles.
 void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths);
 /// Reads them back, outcomes restored field by field as write_path_table stored them.
