@@ -37,6 +37,7 @@ add_subdirectory(sim)
 add_subdirectory(graph)
 add_subdirectory(markov)
 add_subdirectory(tools)
+add_subdirectory(python)   # msfam._core bindings when pybind11 is found
 
 # install() rules and the exported package msfamConfig.cmake (find_package(msfam)).
 include(msfamInstall)

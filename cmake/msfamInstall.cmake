@@ -1,6 +1,6 @@
 # install() rules and the exported CMake package (find_package(msfam)):
 #   lib/libmsfam_*.a, include/msfam/{sim,graph,markov,io}/*.hpp, bin/msfam,
-#   share/msfam/export_gsd.py, lib/cmake/msfam/{msfamConfig,msfamConfigVersion,msfamTargets}.cmake.
+#   share/msfam/{export_gsd.py,draw_packing.py,python/msfam}, lib/cmake/msfam/{msfamConfig,msfamConfigVersion,msfamTargets}.cmake.
 # Consumers include headers as "sim/potential.hpp" (include/msfam is on the include path).
 include(CMakePackageConfigHelpers)
 set(MSFAM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/msfam)
@@ -20,7 +20,10 @@ install(TARGETS msfam_sim msfam_graph msfam_markov msfam_io msfam_catalog_io msf
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
 install(TARGETS msfam EXPORT msfamTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(PROGRAMS tools/export_gsd.py DESTINATION ${CMAKE_INSTALL_DATADIR}/msfam)
+install(PROGRAMS tools/export_gsd.py tools/draw_packing.py DESTINATION ${CMAKE_INSTALL_DATADIR}/msfam)
+# The readers draw_packing.py imports (it looks in share/msfam/python when installed).
+install(DIRECTORY python/msfam DESTINATION ${CMAKE_INSTALL_DATADIR}/msfam/python
+        FILES_MATCHING PATTERN "*.py")
 
 foreach(_dir sim graph markov)
   install(DIRECTORY ${_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/${_dir}

@@ -28,10 +28,11 @@ set(MSFAM_COMMAND_SOURCES
   cmd_families.cpp
   cmd_family_graph.cpp
   cmd_export.cpp
-
+  graph_export.cpp
+  cmd_draw.cpp
 )
-add_executable(msfam msfam.cpp ${MSFAM_COMMAND_SOURCES})
+add_executable(msfam msfam.cpp io/script.cpp ${MSFAM_COMMAND_SOURCES})
 target_link_libraries(msfam PRIVATE msfam::io msfam::catalog_io msfam::sim msfam::graph msfam::markov msfam::warnings)
-# `msfam export --format gsd` runs tools/export_gsd.py (installed beside the binary in
-# share/msfam, else found in the source tree).
+# `msfam export --format gsd` and `msfam draw` run tools/export_gsd.py and
+# tools/draw_packing.py (installed in share/msfam, else found in the source tree; io/script.hpp).
 target_compile_definitions(msfam PRIVATE MSFAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,4 +1,6 @@
 // msfam export --catalog CAT.h5 --index I --format extxyz|gsd|lammps -o FILE [--json]
+// msfam export --map MAP.h5 | --family-graph FG.h5 --format graphml|edges -o FILE
+//   (the graph: tools/graph_export.hpp)
 //
 // One catalog state (data/schema/catalog.md, row I of /packings) at its exact jamming
 // point (`positions_jamming`, `box_length_jamming`, `diameters`, `gamma`) in a format
@@ -19,33 +21,29 @@
 // Output goes to a temporary file renamed onto FILE.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <array>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <set>
 #include <sstream>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
 #include "io/h5.hpp"
+#include "io/script.hpp"
+#include "graph_export.hpp"
 #include "msfam_version.hpp"
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
 
 struct Options {
-  std::string catalog;
+  std::string catalog, map, family_graph;
   std::int64_t index = -1;
   std::string format;
   std::string output;
@@ -169,22 +167,6 @@ std::string lammps(const State& s, const Options& opt) {
   return o.str();
 }
 
-fs::path gsd_script() {
-  if (const char* env = std::getenv("MSFAM_EXPORT_GSD")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path() / ".." / "share" / "msfam" / "export_gsd.py";
-    if (fs::is_regular_file(installed)) return installed;
-  }
-  return fs::path(MSFAM_SOURCE_DIR) / "tools" / "export_gsd.py";
-}
-
-std::string python() {
-  if (const char* env = std::getenv("MSFAM_PYTHON")) return env;
-  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-}
-
 /// Runs tools/export_gsd.py on a JSON description of the frame; it writes `tmp`.
 void write_gsd(const State& s, const std::string& tmp) {
   nlohmann::json j;
@@ -208,42 +190,60 @@ void write_gsd(const State& s, const std::string& tmp) {
   j["gamma"] = s.gamma;
   j["msfam_version"] = MSFAM_VERSION;
   const std::string json_path = tmp + ".json";
-  const std::string err_path = tmp + ".err";
   {
     std::ofstream f(json_path);
     f << j.dump();  // nlohmann dumps doubles in shortest round-trip form
     if (!f) throw std::runtime_error("cannot write " + json_path);
   }
-  const std::string py = python(), script = gsd_script().string();
-  std::vector<std::string> args = {py, script, json_path, tmp};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, py.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  if (rc == 0) waitpid(pid, &status, 0);
-  std::string last;
-  {
-    std::ifstream e(err_path);
-    for (std::string line; std::getline(e, line);)
-      if (!line.empty()) last = line;
+  const auto script = msfam::cli::find_script("export_gsd.py", "MSFAM_EXPORT_GSD");
+  msfam::cli::ScriptResult res;
+  try {
+    res = msfam::cli::run_script(script, {json_path, tmp});
+  } catch (...) {
+    fs::remove(json_path);
+    throw;
   }
   fs::remove(json_path);
-  fs::remove(err_path);
-  if (rc != 0) throw std::runtime_error("gsd export: cannot run " + py);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  if (res.exit_status != 0) {
     fs::remove(tmp);
-    throw std::runtime_error("gsd export (" + script + ") failed: " + (last.empty() ? "no message" : last));
+    throw std::runtime_error("gsd export (" + script.string() + ") failed: " +
+                             (res.last_error.empty() ? "no message" : res.last_error));
   }
 }
 
+/// --map / --family-graph: the graph as GraphML or an edge list (tools/graph_export.hpp).
+void run_graph(const Options& opt) {
+  if (!opt.catalog.empty() || opt.index != -1)
+    throw msfam::cli::UsageError("--catalog/--index do not combine with --map or --family-graph");
+  if (!opt.map.empty() && !opt.family_graph.empty())
+    throw msfam::cli::UsageError("give one of --map, --family-graph");
+  const std::string& in = opt.map.empty() ? opt.family_graph : opt.map;
+  if (!fs::is_regular_file(in)) throw msfam::cli::UsageError(in + " does not exist");
+  msfam::cli::check_output_path(opt.output);
+  const double t0 = msfam::cli::now_seconds();
+  const auto g = msfam::tools::export_graph(in, !opt.family_graph.empty(), opt.format);
+  const std::string tmp = opt.output + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp);
+    f << g.text;
+    f.close();
+    if (!f) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + tmp);
+    }
+  }
+  fs::rename(tmp, opt.output);
+  if (opt.json)
+    msfam::cli::print_json({{"stage", "export"}, {"input", in}, {"graph", g.kind}, {"format", opt.format},
+                            {"output", opt.output}, {"nodes", g.nodes}, {"edges", g.edges},
+                            {"seconds", msfam::cli::now_seconds() - t0}});
+}
+
 void run(const Options& opt) {
+  if (!opt.map.empty() || !opt.family_graph.empty()) return run_graph(opt);
+  if (opt.catalog.empty() || opt.index == -1)
+    throw msfam::cli::UsageError("give --catalog CAT.h5 --index I (a state), or --map / --family-graph (a graph)");
   if (opt.format != "extxyz" && opt.format != "gsd" && opt.format != "lammps")
     throw msfam::cli::UsageError("--format must be extxyz, gsd or lammps, got '" + opt.format + "'");
   msfam::cli::check_output_path(opt.output);
@@ -280,15 +280,18 @@ void run(const Options& opt) {
 
 void setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
-  sub.add_option("--catalog", opt->catalog, "catalog file (msfam enumerate / merge / explore)")->required();
-  sub.add_option("--index", opt->index, "state (row of /packings, 0-based)")->required();
-  sub.add_option("--format", opt->format, "extxyz, gsd or lammps")->required();
+  sub.add_option("--catalog", opt->catalog, "catalog file (msfam enumerate / merge / explore)");
+  sub.add_option("--index", opt->index, "state (row of /packings, 0-based)");
+  sub.add_option("--map", opt->map, "transition map (msfam transitions): export its graph");
+  sub.add_option("--family-graph", opt->family_graph, "family graph (msfam family-graph): export it");
+  sub.add_option("--format", opt->format, "extxyz, gsd or lammps for a state; graphml or edges for a graph")
+      ->required();
   sub.add_option("-o,--output", opt->output, "output file")->required();
   sub.add_flag("--json", opt->json, "print a JSON summary");
   sub.callback([opt] { run(*opt); });
 }
 
 const bool registered = msfam::cli::register_command(
-    {"export", "one catalog state as extended XYZ, GSD (HOOMD) or a LAMMPS data file", setup});
+    {"export", "a catalog state as extended XYZ, GSD (HOOMD) or a LAMMPS data file; a map or family graph as GraphML or an edge list", setup});
 
 }  // namespace

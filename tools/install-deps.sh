@@ -6,9 +6,12 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
+# pybind11-dev + python3-dev: the bindings msfam._core; python3-pil, python3-networkx,
+# chromium: tests of msfam draw, the graph export and the HTML report of tools/reproduce.sh.
 $SUDO apt-get install -y -q --no-install-recommends \
   build-essential cmake pkg-config git \
   libeigen3-dev libboost-graph-dev libsuitesparse-dev libhdf5-dev \
   libcli11-dev libfmt-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libnauty2-dev \
-  python3 python3-numpy python3-h5py python3-matplotlib python3-gsd python3-ase
+  python3 python3-numpy python3-h5py python3-matplotlib python3-gsd python3-ase \
+  python3-pil python3-networkx pybind11-dev python3-dev chromium

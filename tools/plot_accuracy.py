@@ -7,8 +7,9 @@ jamming.png: CPU seconds per MS packing (x, log) against φ_J error (y, log), on
 row, a line per method family (protocol + minimizer, Newton finish or not); rows that
 missed or split states are drawn hollow; the Pareto front (no other row is both faster
 and more accurate) of the rows that found the whole reference catalog is the black line.
-shear.png: CPU seconds per unit strain per start against the wrong-transition fraction,
-Pareto front marked. Prints the Pareto rows.
+Colours: minimizer; line style: protocol; marker: Newton finish or not.
+shear.png: CPU seconds per unit strain per start of each shear setting (bars, log axis),
+each labelled with its wrong destinations against the reference map. Prints the rows.
 """
 import argparse
 import os
@@ -48,18 +49,22 @@ def jamming(path, outdir):
         extra = g["extra"][()]
         ref = (int(f.attrs["reference_distinct"]), int(f.attrs["reference_distinct_polarized"]))
         n = int(f.attrs["n"])
-    fig, ax = plt.subplots(figsize=(8.5, 6))
+    # One colour per minimizer, one line style per protocol, one marker per finish
+    # (circle: Newton finish, square: none): twelve method families and no colour repeats.
+    colour = {"cg": "C0", "fire": "C1", "lm": "C2", "gn": "C3"}
+    style = {"fast": "-", "reference": "--"}
+    fig, ax = plt.subplots(figsize=(9, 6))
     fams = {}
     for i in range(len(label)):
         fams.setdefault((proto[i], mini[i], bool(newton[i])), []).append(i)
-    for k, (fam, rows) in enumerate(sorted(fams.items())):
+    for fam, rows in sorted(fams.items()):
         rows = sorted(rows, key=lambda i: t[i])
-        c = f"C{k % 10}"
-        name = f"{fam[0]} {fam[1]}" + ("" if fam[2] else " (no Newton)")
-        ax.plot(t[rows], err[rows], "-", color=c, lw=0.8, label=name)
-        for i in rows:
-            ok = missed[i] == 0 and extra[i] == 0
-            ax.plot(t[i], err[i], "o" if fam[2] else "s", color=c, mfc=c if ok else "none", ms=6)
+        c = colour.get(fam[1], "0.4")
+        name = f"{fam[0]}, {fam[1]}" + (", Newton finish" if fam[2] else ", no Newton")
+        marker = "o" if fam[2] else "s"
+        ax.plot(t[rows], err[rows], style.get(fam[0], ":"), marker=marker, color=c, lw=0.9, ms=6, label=name)
+        bad = [i for i in rows if missed[i] != 0 or extra[i] != 0]
+        ax.plot(t[bad], err[bad], marker, color=c, mfc="white", ms=6, ls="none")
     good = [i for i in range(len(label)) if missed[i] == 0 and extra[i] == 0 and np.isfinite(t[i])]
     if good:
         front = [good[i] for i in pareto(t[good], err[good])]
@@ -70,41 +75,46 @@ def jamming(path, outdir):
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("CPU seconds per MS packing")
-    ax.set_ylabel("φ_J error (median): |φ_protocol − φ_J| without Newton, trial spread with")
-    ax.set_title(f"N={n}: jamming methods (filled: all {ref[0]}/{ref[1]} found, none split)", fontsize=10)
-    ax.legend(fontsize=7, loc="center right")
-    fig.tight_layout()
-    fig.savefig(os.path.join(outdir, "jamming.png"), dpi=120)
+    ax.set_ylabel(r"median error of $\phi_J$")
+    ax.set_title(f"N = {n}: jamming methods; filled: all {ref[0]}/{ref[1]} found, none split; hollow: "
+                 "missed or split\n"
+                 r"error: $|\phi_\mathrm{protocol} - \phi_J|$ without Newton finish, spread over trials with it",
+                 fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.savefig(os.path.join(outdir, "jamming.png"), dpi=120, bbox_inches="tight")
 
 
 def shear(path, outdir):
+    """Bars of the cost per setting, each labelled with its wrong destinations out of the
+    starts (a log axis of the wrong fraction shows nothing when every setting is right)."""
     with h5py.File(path, "r") as f:
         g = f["shear"]
         label = strings(g["label"])
         t = g["cpu_seconds_per_unit_strain"][()]
-        wrong = g["wrong_fraction"][()]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    floor = 0.5 / 68  # draw zero on the log axis
-    y = np.maximum(wrong, floor)
-    is_ref = np.array([lab == "reference" for lab in label])
-    ax.plot(t[~is_ref], y[~is_ref], "o", color="C0")
-    ax.plot(t[is_ref], y[is_ref], "*", color="C3", ms=12, label="reference map (by definition 0)")
-    for i, lab in enumerate(label):
-        ax.annotate(lab, (t[i], y[i]), fontsize=6, xytext=(3, 3), textcoords="offset points")
-    rows = [i for i in range(len(label)) if not is_ref[i]]
-    front = [rows[i] for i in pareto(t[rows], wrong[rows])]
-    ax.plot(t[front], y[front], "k-", lw=2, alpha=0.5, label="Pareto front")
-    print("shear Pareto front:")
-    for i in front:
-        print(f"  {label[i]}: {t[i]:.3g} s per unit strain per start, wrong {wrong[i]:.3f}")
+        wrong = g["wrong"][()]
+        unidentified = g["unidentified"][()]
+        starts = g["starts"][()]
+        n = int(f.attrs["n"])
+    fig, ax = plt.subplots(figsize=(8, 0.45 * len(label) + 1.5))
+    y = np.arange(len(label))
+    colours = ["C3" if w > 0 else ("0.5" if lab == "reference" else "C2") for w, lab in zip(wrong, label)]
+    ax.barh(y, t, color=colours)
+    for i in range(len(label)):
+        note = "reference map" if label[i] == "reference" else f"{wrong[i]}/{starts[i]} wrong"
+        if unidentified[i]:
+            note += f", {unidentified[i]} unidentified"
+        ax.annotate(note, (t[i], y[i]), xytext=(4, 0), textcoords="offset points", va="center", fontsize=8)
+    ax.set_yticks(y, label, fontsize=8)
+    ax.invert_yaxis()
     ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.axhline(floor, color="0.7", lw=0.5)
+    ax.set_xlim(t.min() / 2, t.max() * 8)
     ax.set_xlabel("CPU seconds per unit strain per start")
-    ax.set_ylabel(f"wrong-transition fraction (0 drawn at {floor:.3g})")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(outdir, "shear.png"), dpi=120)
+    right = int(np.sum((wrong == 0) & (np.array(label) != "reference")))
+    ax.set_title(f"N = {n}: shear settings against the reference map "
+                 f"({right} of {len(label) - 1} with every destination right)", fontsize=9)
+    fig.savefig(os.path.join(outdir, "shear.png"), dpi=120, bbox_inches="tight")
+    for i in range(len(label)):
+        print(f"  {label[i]}: {t[i]:.3g} s per unit strain per start, wrong {wrong[i]}/{starts[i]}")
 
 
 def main():

@@ -3,11 +3,13 @@
 
     tools/plot_families.py FAMILIES.h5 -o OUTDIR [--shear TRAJ.h5] [--prefix NAME]
 
-Writes OUTDIR/NAME_map.png (every family's arc phi_J(gamma); kinks blue circles, jumps
-red triangles at the end they leave from; with --shear the phi_J(gamma) of `msfam shear`
-trajectories in the same strain range drawn over it), NAME_length.png (P(family length),
-semilog, with the exponential of decay length xi), NAME_curvature.png (P(C), the mean
-d^2 phi_J/dgamma^2 per family), NAME_count.png (N_s^p(gamma)/<N_s^p> of the map, with the
+Writes OUTDIR/NAME_map.png (every family's arc phi_J(gamma) in one colour; kinks blue
+circles, jumps red triangles at the end they leave from, with a connector to the packing
+the jump lands on; with --shear the phi_J(gamma) of `msfam shear`
+trajectories in the same strain range drawn over it), NAME_length.png (Kaplan-Meier survival of the
+family lengths, families clipped by the range counted as censored, with exp(-l/xi) of the
+censored MLE xi), NAME_curvature.png (histogram of C, the mean d^2 phi_J/dgamma^2 per
+family, logarithmic bins and axis), NAME_count.png (N_s^p(gamma)/<N_s^p> of the map, with the
 grid and refinement enumerations' counts), and NAME_grid_missed.png (fraction of exact families a grid
 of spacing dgamma never samples, against dgamma). With --shear it also prints how far
 each MS shear step's phi_J lies from the nearest family arc at its strain (cubic Hermite
@@ -23,6 +25,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 
 
 def load(path):
@@ -89,18 +92,30 @@ def main():
     real = (d["valid"] == 1) & (d["length"] >= 1e-7)
     g0, g1 = d["params"]["gamma_min"], d["params"]["gamma_max"]
 
-    # family map
+    # family map: every arc in one colour (a cycle of colours over hundreds of families
+    # made unrelated ones look alike); kink ends blue circles, jump ends red triangles,
+    # and each jump drawn as a connector from the end it leaves (gamma, phi_end) to the
+    # packing it lands on (gamma, phi_next): solid red for forward shear (upper ends),
+    # dotted grey for backward (lower ends).
     fig, ax = plt.subplots(figsize=(8, 6))
     off = d["sample_offset"]
-    for k in np.flatnonzero(real):
-        s = slice(off[k], off[k + 1])
-        ax.plot(d["s_gamma"][s], d["s_phi"][s], lw=0.8)
+    arcs = [np.column_stack([d["s_gamma"][off[k]:off[k + 1]], d["s_phi"][off[k]:off[k + 1]]])
+            for k in np.flatnonzero(real)]
+    ax.add_collection(LineCollection(arcs, colors="#303030", linewidths=0.7, label="family $\\phi_J(\\gamma)$"))
+    for side, colour, style, lab in (("upper", "tab:red", "-", "jump (forward shear)"),
+                                     ("lower", "0.55", ":", "jump (backward shear)")):
+        e = d[side]
+        sel = real & (e["type"] == 2) & np.isfinite(e["phi_next"])
+        segs = [[(g, p0), (g, p1)] for g, p0, p1 in zip(e["gamma"][sel], e["phi_end"][sel], e["phi_next"][sel])]
+        if segs:
+            ax.add_collection(LineCollection(segs, colors=colour, linestyles=style, linewidths=0.6, label=lab))
     for side in ("lower", "upper"):
         e = d[side]
-        for t, m, c, lab in ((1, "o", "tab:blue", "kink"), (2, "^", "tab:red", "jump")):
+        for t, m, c, lab in ((1, "o", "tab:blue", "kink end"), (2, "^", "tab:red", "jump end")):
             sel = real & (e["type"] == t)
             ax.plot(e["gamma"][sel], e["phi_end"][sel], m, ms=2.5, color=c, ls="none",
                     label=lab if side == "upper" else None)
+    ax.autoscale_view()
     if a.shear:
         with h5py.File(a.shear, "r") as f:
             tr, g, phi, ms = (f["steps"][k][()] for k in ("trajectory", "gamma", "phi_j", "ms"))
@@ -113,39 +128,61 @@ def main():
             print(f"shear: {dist.size} MS steps, {(dist < 1e-9).sum()} within 1e-9 of a family arc, "
                   f"{(dist < 1e-6).sum()} within 1e-6, largest distance {dist.max():.3g}")
     ax.set_xlabel("shear strain $\\gamma$")
-    ax.set_ylabel("$\\phi_J$")
+    ax.set_ylabel("jamming packing fraction $\\phi_J$")
     ax.set_title(f"N = {d['n']}: {int(real.sum())} geometrical families")
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(out("map"), dpi=150)
     plt.close(fig)
 
-    # P(length)
+    # Family lengths. A family clipped by the strain range (an end of type 0) is only a
+    # lower bound on its length (right-censored), so the distribution is shown as the
+    # Kaplan–Meier survival function S(l) = P(length > l), which uses the censored
+    # lengths as such, against exp(-l/xi) with the file's censored maximum-likelihood xi
+    # (xi = total length / uncensored families); censored lengths are marked on the curve.
     L = d["length"][real]
+    censored = ((d["lower"]["type"] == 0) | (d["upper"]["type"] == 0))[real]
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    bins = np.linspace(0, L.max() if L.size else 1, 25)
-    h, e = np.histogram(L, bins=bins, density=True)
-    c = 0.5 * (e[1:] + e[:-1])
-    ax.semilogy(c[h > 0], h[h > 0], "o", label="families")
-    if np.isfinite(d["xi"]) and d["xi"] > 0:
-        ax.semilogy(c, np.exp(-c / d["xi"]) / d["xi"], "-", label=f"$e^{{-\\ell/\\xi}}/\\xi$, $\\xi$ = {d['xi']:.4f}")
+    if L.size:
+        order = np.argsort(L, kind="stable")
+        Ls, cs = L[order], censored[order]
+        at_risk = np.arange(len(Ls), 0, -1)
+        S = np.cumprod(np.where(cs, 1.0, 1.0 - 1.0 / at_risk))
+        ax.step(np.concatenate([[0], Ls]), np.concatenate([[1], S]), where="post",
+                label=f"Kaplan–Meier, {int((~cs).sum())} complete families")
+        if cs.any():
+            ax.plot(Ls[cs], S[cs], "+", color="k", ms=6, label=f"{int(cs.sum())} clipped by the range (censored)")
+        if np.isfinite(d["xi"]) and d["xi"] > 0:
+            ll = np.linspace(0, Ls.max(), 200)
+            ax.plot(ll, np.exp(-ll / d["xi"]), "--", color="tab:red",
+                    label=f"$e^{{-\\ell/\\xi}}$, $\\xi$ = {d['xi']:.4f} (censored MLE)")
+        ax.set_yscale("log")
     ax.set_xlabel("family length $\\ell$ (strain)")
-    ax.set_ylabel("P($\\ell$)")
-    ax.set_title(f"N = {d['n']}: family lengths (clipped families included)")
-    ax.legend()
+    ax.set_ylabel("$S(\\ell)$ = P(length > $\\ell$)")
+    ax.set_title(f"N = {d['n']}: family lengths ({L.size} families)")
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out("length"), dpi=150)
     plt.close(fig)
 
-    # P(C)
+    # Curvature C = (phi'_end - phi'_begin)/length, the family's mean d^2 phi_J/dgamma^2:
+    # a long tail, so logarithmic bins on a logarithmic axis (|C|; the sign split if both occur).
     C = d["mean_curvature"][real & np.isfinite(d["mean_curvature"])]
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.hist(C, bins=40, density=True)
-    ax.axvline(C.mean() if C.size else 0, color="k", ls="--", label=f"C = {C.mean() if C.size else 0:.3f}")
-    ax.set_xlabel("$\\langle d^2\\phi_J/d\\gamma^2\\rangle$ per family")
-    ax.set_ylabel("P(C)")
-    ax.set_title(f"N = {d['n']}: family curvature")
-    ax.legend()
+    pos, neg = C[C > 0], -C[C < 0]
+    A = np.abs(C[C != 0])
+    if A.size:
+        bins = np.logspace(np.log10(A.min()), np.log10(A.max()) + 1e-9, 30)
+        if pos.size:
+            ax.hist(pos, bins=bins, histtype="stepfilled", alpha=0.7, label=f"C > 0 ({pos.size})")
+        if neg.size:
+            ax.hist(neg, bins=bins, histtype="step", color="k", label=f"C < 0, |C| ({neg.size})")
+        ax.set_xscale("log")
+        ax.axvline(np.median(A), color="k", ls="--", label=f"median |C| = {np.median(A):.3g}")
+    ax.set_xlabel("$|C|$, $C = \\langle d^2\\phi_J/d\\gamma^2\\rangle$ over the family")
+    ax.set_ylabel("families per bin")
+    ax.set_title(f"N = {d['n']}: family curvature (mean C = {C.mean() if C.size else float('nan'):.3g})")
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out("curvature"), dpi=150)
     plt.close(fig)

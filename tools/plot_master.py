@@ -34,7 +34,13 @@ def plot_tap(path, out):
                                                  "steps_to_reversible", "steps")}
         params = json.loads(f.attrs["parameters"])
     ramps = phi.shape[0]
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
+    # Left: phi against lambda per ramp. Right: the time series, phi and entropy on top
+    # (twin axes, one legend), the forcing lambda(t) below on its own ticked axis.
+    fig = plt.figure(figsize=(12, 5.2))
+    gs = fig.add_gridspec(2, 2, width_ratios=(1, 1), height_ratios=(2, 1), hspace=0.08)
+    ax = fig.add_subplot(gs[:, 0])
+    ax2 = fig.add_subplot(gs[0, 1])
+    ax4 = fig.add_subplot(gs[1, 1], sharex=ax2)
     for r in range(ramps):
         if r == 0:
             style = dict(color="C3", lw=2.2, marker="o", ms=3, label="first up ramp (branch I)")
@@ -51,19 +57,21 @@ def plot_tap(path, out):
         attrs["gap"], attrs["hysteresis_area"], attrs["reversible_slope"]), fontsize=9)
     ax.legend(fontsize=8)
     t = np.arange(1, len(step_phi) + 1)
-    ax2.plot(t, step_phi, color="C0", lw=0.8)
-    ax2.set_xlabel("master-equation step")
+    h1, = ax2.plot(t, step_phi, color="C0", lw=0.8, label=r"$\phi$")
     ax2.set_ylabel(r"$\phi$", color="C0")
     ax3 = ax2.twinx()
-    ax3.plot(t, step_s / params["subdomains"], color="C1", lw=0.6, alpha=0.8)
+    h2, = ax3.plot(t, step_s / params["subdomains"], color="C1", lw=0.6, alpha=0.8,
+                   label="entropy per subdomain")
     ax3.set_ylabel("entropy per subdomain (nats)", color="C1")
-    ax4 = ax2.twinx()
-    ax4.plot(t, step_lam, color="0.7", lw=0.5)
-    ax4.set_yticks([])
+    ax2.legend(handles=[h1, h2], fontsize=8, loc="lower right")
+    plt.setp(ax2.get_xticklabels(), visible=False)
+    ax4.plot(t, step_lam, color="0.3", lw=0.8, label=r"forcing $\lambda(t)$")
+    ax4.set_ylabel(r"$\lambda$")
+    ax4.set_xlabel("master-equation step $t$")
+    ax4.legend(fontsize=8, loc="upper right")
     ax2.set_title("m={m}, subdomains={subdomains}, {steps_per_lambda} steps/lambda, {cycles} cycles".format(
         **params), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out, dpi=130)
+    fig.savefig(out, dpi=130, bbox_inches="tight")
 
 
 def plot_sweep(path, out):

@@ -11,6 +11,9 @@ data/SCHEMA.md) and returns the matching object:
 | shear | `Trajectory` (`.paths`) |
 | families | `FamilyMap` (`.families`, each with its samples) |
 | anything else | `RawFile` (provenance plus every dataset as numpy arrays) |
+
+`msfam.core` holds the bindings to the simulator (energy, gradient, Hessian, jamming,
+analysis) when the compiled module msfam._core was built (`msfam.core.available`).
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ from .families import Family, FamilyEnd, FamilyMap, read_families
 from .orbits import ClosedClass, Orbit, OrbitReport, read_orbits
 from .trajectory import Path, Trajectory, read_trajectory
 from .transition_map import TransitionMap, read_map
+from . import core  # noqa: E402  (bindings; core.available says whether they were built)
 
 __version__ = "0.1.0"
 
@@ -64,4 +68,4 @@ def load(path: str) -> AnyFile:
 __all__ = ["load", "read_catalog", "read_map", "read_orbits", "read_trajectory", "read_families",
            "read_raw", "Catalog", "State", "Cell", "Contacts", "EigenClass", "TransitionMap",
            "OrbitReport", "Orbit", "ClosedClass", "Trajectory", "Path", "FamilyMap", "Family",
-           "FamilyEnd", "RawFile", "Provenance", "MsfamFileError"]
+           "FamilyEnd", "RawFile", "Provenance", "MsfamFileError", "core"]

@@ -6,3 +6,12 @@ set_tests_properties(python.readers PROPERTIES LABELS "tools;python" TIMEOUT 300
 add_test(NAME install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.consumer PROPERTIES LABELS "default;install" TIMEOUT 300)
+add_test(NAME cli.draw COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_draw_cli.sh $<TARGET_FILE:msfam>)
+set_tests_properties(cli.draw PROPERTIES LABELS "tools;cli" TIMEOUT 300)
+if(MSFAM_HAVE_PYTHON_CORE)
+  add_test(NAME python.bindings
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh $<TARGET_FILE:msfam> ${PROJECT_BINARY_DIR}/python)
+  set_tests_properties(python.bindings PROPERTIES LABELS "tools;python" TIMEOUT 300)
+endif()
+add_test(NAME cli.graph_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_graph_export.sh $<TARGET_FILE:msfam>)
+set_tests_properties(cli.graph_export PROPERTIES LABELS "tools;cli" TIMEOUT 300)
