@@ -31,10 +31,12 @@ set_target_properties(msfam_core PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${MSFAM_PYTHON_PACKAGE_DIR}
                       POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(msfam_core PRIVATE msfam::sim msfam::warnings)
-# The readers beside the module (copied on every build: they are plain files).
-add_custom_command(TARGET msfam_core POST_BUILD
-                   COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/msfam
-                           ${MSFAM_PYTHON_PACKAGE_DIR}
-                   COMMENT "msfam: Python package in ${MSFAM_PYTHON_PACKAGE_DIR}")
+# The readers beside the module, copied on every build (plain files; a target without
+# outputs always runs, so an edited reader reaches the build tree).
+add_custom_target(msfam_python_package ALL
+                  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/msfam
+                          ${MSFAM_PYTHON_PACKAGE_DIR}
+                  COMMENT "msfam: Python package in ${MSFAM_PYTHON_PACKAGE_DIR}")
+add_dependencies(msfam_python_package msfam_core)
 set(MSFAM_HAVE_PYTHON_CORE ON PARENT_SCOPE)
 install(TARGETS msfam_core LIBRARY DESTINATION ${CMAKE_INSTALL_DATADIR}/msfam/python/msfam)

@@ -39,7 +39,10 @@ Packing analyze(const Potential& pot, const JamResult& jr, const AnalysisOptions
   p.x = jr.x;
   wrap_positions(p.cell, p.x);
   p.phi_protocol = jr.phi;
-  p.energy_per_particle = jr.energy_per_particle;
+  // V/N of the stored (wrapped) positions, not the protocol's value before wrapping: at
+  // overlaps δ ~ 1e-8 the ~1e-16 rounding of a wrap moves V by ~1e-8 relative, and the
+  // catalog's energy_per_particle is documented as V/N of its `positions`.
+  p.energy_per_particle = pot.energy(p.cell, p.x) / pot.n();
   const Backbone b = find_backbone(pot.contacts(p.cell, p.x), pot.n());
   p.rattler = b.rattler;
   p.contacts = b.contacts;

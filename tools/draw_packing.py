@@ -330,7 +330,7 @@ def main(argv=None):
         draw(snap, ax, a.margin, hl, colour or LOST, label)
     if sup:
         fig.suptitle(sup, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.93) if sup else (0, 0, 1, 1))
     tmp = f"{a.output}.tmp.{os.getpid()}"
     try:
         fig.savefig(tmp, dpi=a.dpi, bbox_inches="tight", format=fmt)

@@ -44,7 +44,7 @@ def main():
         ax.set_xlabel("trials")
         ax.set_ylabel("count")
         eps = params.get("until_complete", 0)
-        title = f"N={n}, γ={gamma:g}, {params.get('protocol', '')}"
+        title = rf"N = {n}, $\gamma$ = {gamma:g}, {params.get('protocol', '')}"
         if complete:
             ax.axvline(t[-1], color="k", ls=":", lw=1)
             title += f"\nstopped at {t[-1]} trials (GT < {eps:g}): {r['distinct'][-1]}/{r['distinct_polarized'][-1]}"

@@ -33,7 +33,7 @@ def main():
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     ax.scatter(phi[keep], per[keep], s=14)
     ax.set_yscale("log")
-    ax.set_xlabel("mean φ_J of the family")
+    ax.set_xlabel(r"family mean $\langle\phi_J\rangle$")
     ax.set_ylabel("trajectories jumping onto it / family length")
     ax.set_title((a.title + "\n" if a.title else "") + f"{keep.sum()} families entered; Pearson r = {r:.2f} (all families)")
     fig.tight_layout()

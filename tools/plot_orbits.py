@@ -102,7 +102,7 @@ def plot_tree(r, out_png, max_states):
         g = np.arange(0, 2 * max(T, tmax) + 1)
         ys = phi[states[g % T]]
         ax.plot(g, ys, "-o", color=colors(o % 10), lw=1.8, ms=3,
-                label=f"orbit {o}: T={T}, ⟨φ_J⟩={phi[states].mean():.4f}, "
+                label=rf"orbit {o}: T={T}, $\langle\phi_J\rangle$={phi[states].mean():.4f}, "
                       f"starts={int(np.sum(orbit[det] == o))}")
     if 0 < len(tree) <= 5000:  # dots only while they stay readable
         ax.scatter(x[tree], phi[tree], s=4, c=cols, zorder=3)
@@ -114,8 +114,8 @@ def plot_tree(r, out_png, max_states):
     ax.set_xlim(lo, 2 * tmax + 0.5)
     ax.autoscale(axis="y")
     ax.axvline(0, color="0.6", lw=0.8, ls=":")
-    ax.set_xlabel("shifted strain γ' = γ − (transient − orbit entry position)")
-    ax.set_ylabel("φ_J")
+    ax.set_xlabel(r"shifted strain $\gamma'$ = $\gamma$ − (transient − orbit entry position)")
+    ax.set_ylabel(r"$\phi_J$")
     title = f"N = {r['n']}: integer-strain evolution of {len(starts)} starts"
     if undetermined:
         title += f" ({undetermined} undetermined, not drawn)"
@@ -130,7 +130,7 @@ def plot_contraction(r, out_png):
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
     ax.step(r["strain"], r["fraction"], where="post", color="C0")
     ax.plot(r["strain"], r["fraction"], "o", ms=3, color="C0")
-    ax.set_xlabel("strain γ (units of the box length)")
+    ax.set_xlabel(r"strain $\gamma$ (units of the box length)")
     ax.set_ylabel("distinct states visited / starts")
     ax.set_yscale("log")
     ax.set_title(f"N = {r['n']}: contraction of {r['starts']} starts")

@@ -40,13 +40,6 @@ def _need():
     return _core
 
 
-def Configuration(positions, diameters, L: float, gamma: float = 0.0, alpha: float = 2.0):
-    """Disks at `positions` [N, 2] in the cell (L, gamma): energy(), gradient(), hessian(),
-    contacts(), analyze(), jam() (see msfam._core.Configuration)."""
-    return _need().Configuration(np.asarray(positions, float), list(map(float, diameters)), float(L),
-                                 float(gamma), float(alpha))
-
-
 @dataclass(frozen=True)
 class Analysis:
     """A jammed state analysed as sim::analyze does (docs/methods.md §2–§4)."""
@@ -90,20 +83,58 @@ class Analysis:
                    contacts=contacts, minimizations=int(d["minimizations"]), evaluations=int(d["evaluations"]))
 
 
+class Configuration:
+    """Disks at `positions` [N, 2] (diameters, small = 1) in the cell (L, gamma) with the
+    pair law V2 = (1/alpha)(1 − r/σ_ij)^alpha (docs/methods.md §1)."""
+
+    def __init__(self, positions, diameters, L: float, gamma: float = 0.0, alpha: float = 2.0):
+        self._c = _need().Configuration(np.asarray(positions, float), list(map(float, diameters)), float(L),
+                                        float(gamma), float(alpha))
+
+    n = property(lambda self: self._c.n)
+    L = property(lambda self: self._c.L)
+    gamma = property(lambda self: self._c.gamma)
+    positions = property(lambda self: self._c.positions)
+    phi = property(lambda self: self._c.phi, doc="packing fraction Σ π d²/4 / L²")
+
+    def energy(self) -> float:
+        """V = Σ over overlapping pair images of V2 (units of ε)."""
+        return self._c.energy()
+
+    def gradient(self) -> np.ndarray:
+        """∂V/∂x as [N, 2]."""
+        return self._c.gradient()
+
+    def hessian(self) -> np.ndarray:
+        """2N × 2N Hessian in the order (x0, y0, x1, y1, …)."""
+        return self._c.hessian()
+
+    def contacts(self) -> dict:
+        """Every overlapping pair image: i < j, image offsets m, n, distance r, σ_ij."""
+        return self._c.contacts()
+
+    def analyze(self, ms_threshold: float = 1e-10) -> "Analysis":
+        """This state as a protocol's stop (inside 1e-16 < V/N < 2e-16): contacts, rattlers,
+        MS test, exact φ_J, forces, fingerprint."""
+        return Analysis.from_dict(self._c.analyze(ms_threshold))
+
+    def jam(self, protocol: str = "fast", from_start: bool = True, ms_threshold: float = 1e-10) -> "Analysis":
+        """Run the protocol ("reference", "fast", …, optionally ":cg|fire|lm|gn") from these
+        positions at the cell's φ and analyse its stop. from_start: the random-start
+        schedule (jam_from_start); else a re-jam of a nearby state (jam_from)."""
+        return Analysis.from_dict(self._c.jam(protocol, from_start, ms_threshold))
+
+
 def analyze(positions, diameters, L: float, gamma: float = 0.0, alpha: float = 2.0,
             ms_threshold: float = 1e-10) -> Analysis:
-    """Analyse a state inside the protocol's target window (1e-16 < V/N < 2e-16): contacts,
-    rattlers, MS test, exact φ_J, forces, fingerprint."""
-    return Analysis.from_dict(Configuration(positions, diameters, L, gamma, alpha).analyze(ms_threshold))
+    """Configuration(...).analyze()."""
+    return Configuration(positions, diameters, L, gamma, alpha).analyze(ms_threshold)
 
 
 def jam(positions, diameters, L: float, gamma: float = 0.0, protocol: str = "fast", from_start: bool = True,
         alpha: float = 2.0, ms_threshold: float = 1e-10) -> Analysis:
-    """Run the jamming protocol `protocol` ("reference", "fast", …, optionally ":cg|fire|lm|gn")
-    from `positions` at the cell's φ (from_start: the random-start schedule; else a re-jam
-    of a nearby state) and analyse where it stops."""
-    c = Configuration(positions, diameters, L, gamma, alpha)
-    return Analysis.from_dict(c.jam(protocol, from_start, ms_threshold))
+    """Configuration(...).jam(protocol, from_start)."""
+    return Configuration(positions, diameters, L, gamma, alpha).jam(protocol, from_start, ms_threshold)
 
 
 def from_state(state, protocol_state: bool = True):

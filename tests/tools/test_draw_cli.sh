@@ -19,6 +19,8 @@ RED=bf0d0d SMALL=8fb8de LARGE=f4a261 LOST=1f5fbf GAINED=1a9e3f
   || { echo "FAIL enumerate"; exit 1; }
 "$msfam" shear --in "$dir/cat.h5" --index 0 --gamma-max 0.3 --dgamma 0.01 --frame-stride 1 --threads 1 \
   -o "$dir/traj.h5" >/dev/null 2>&1 || { echo "FAIL shear"; exit 1; }
+"$msfam" shear --in "$dir/cat.h5" --index 0 --gamma-max 0.05 --dgamma 0.01 --frame-stride 0 --threads 1 \
+  -o "$dir/noframes.h5" >/dev/null 2>&1 || { echo "FAIL shear --frame-stride 0"; exit 1; }
 "$msfam" transitions --catalog "$dir/cat.h5" --threads 2 -o "$dir/map.h5" >/dev/null 2>&1 \
   || { echo "FAIL transitions"; exit 1; }
 for ext in png svg pdf; do
@@ -57,6 +59,7 @@ bad "needs --index" --catalog "$dir/cat.h5"
 bad "exactly one of" --trajectory "$dir/traj.h5"
 bad "frame must be in" --trajectory "$dir/traj.h5" --frame 100000
 bad "event must be in" --trajectory "$dir/traj.h5" --event 100000
+bad "has no frames" --trajectory "$dir/noframes.h5" --frame 0
 echo not-hdf5 >"$dir/junk.h5"
 bad "not an msfam file" --catalog "$dir/junk.h5" --index 0
 "$msfam" draw --catalog "$dir/cat.h5" --index 0 -o "$dir/s0.jpg" 2>"$dir/err"
