@@ -32,9 +32,6 @@ set(MSFAM_COMMAND_SOURCES
   cmd_draw.cpp
 )
 add_executable(msfam msfam.cpp io/script.cpp ${MSFAM_COMMAND_SOURCES})
-# GCC 12 warns about Boost.Graph's own edge iterator (boost::optional) in write_graphml: a
-# known false positive of -Wmaybe-uninitialized, silenced for that file only.
-set_source_files_properties(graph_export.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_link_libraries(msfam PRIVATE msfam::io msfam::catalog_io msfam::sim msfam::graph msfam::markov msfam::warnings)
 # `msfam export --format gsd` and `msfam draw` run tools/export_gsd.py and
 # tools/draw_packing.py (installed in share/msfam, else found in the source tree; io/script.hpp).

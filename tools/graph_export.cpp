@@ -1,5 +1,8 @@
-// GraphML through Boost.Graph's write_graphml (boost/graph/graphml.hpp; doubles written
-// with 17 significant digits by lexical_cast, so they read back exactly).
+// GraphML written here rather than by Boost.Graph's write_graphml: Boost formats values
+// through an ostringstream of default precision, 6 significant digits, which loses φ_J
+// (needed to 1e-15 to tell states apart). Doubles are written in the shortest form that
+// reads back as the same double (fmt "{}"); the GraphML 1.0 schema, keys typed double /
+// long / int.
 //
 // Transition map: one node per state (K, catalog order then new states), attributes
 // phi_j (the state's φ_J) and catalog (1 for the first catalog_states); one directed edge
@@ -15,9 +18,9 @@
 
 #include <memory>
 #include <sstream>
+#include <utility>
+#include <vector>
 
-#include <boost/graph/adjacency_list.hpp>
-#include <boost/graph/graphml.hpp>
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
@@ -28,15 +31,51 @@ namespace msfam::tools {
 
 namespace {
 
-struct Node {
-  double phi_j = 0, length = 0;
-  int catalog = 0;
-  long jump_events = 0, kink_events = 0, trajectories = 0;
+/// A graph with typed attributes, written as GraphML 1.0.
+struct Graphml {
+  struct Key {
+    std::string name, type;  ///< attr.name, attr.type ("double", "long", "int")
+    bool node;
+  };
+  std::vector<Key> keys;
+  std::vector<std::vector<std::string>> node_values;           ///< per node, one value per node key
+  std::vector<std::pair<std::pair<long, long>, std::vector<std::string>>> edges;
+  long nodes = 0;
+
+  [[nodiscard]] std::string text() const {
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      << "<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\" "
+         "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
+         "xsi:schemaLocation=\"http://graphml.graphdrawing.org/xmlns "
+         "http://graphml.graphdrawing.org/xmlns/1.0/graphml.xsd\">\n";
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      x << "  <key id=\"d" << k << "\" for=\"" << (keys[k].node ? "node" : "edge") << "\" attr.name=\""
+        << keys[k].name << "\" attr.type=\"" << keys[k].type << "\"/>\n";
+    x << "  <graph id=\"G\" edgedefault=\"directed\">\n";
+    auto data = [&](const std::vector<std::string>& values, bool node) {
+      std::size_t v = 0;
+      for (std::size_t k = 0; k < keys.size(); ++k)
+        if (keys[k].node == node) x << "      <data key=\"d" << k << "\">" << values.at(v++) << "</data>\n";
+    };
+    for (long n = 0; n < nodes; ++n) {
+      x << "    <node id=\"n" << n << "\">\n";
+      data(node_values[static_cast<std::size_t>(n)], true);
+      x << "    </node>\n";
+    }
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      x << "    <edge id=\"e" << e << "\" source=\"n" << edges[e].first.first << "\" target=\"n"
+        << edges[e].first.second << "\">\n";
+      data(edges[e].second, false);
+      x << "    </edge>\n";
+    }
+    x << "  </graph>\n</graphml>\n";
+    return x.str();
+  }
 };
-struct Edge {
-  long count = 0, deterministic = 0, jumps = 0, kinks = 0;
-};
-using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, Node, Edge>;
+
+std::string num(double v) { return fmt::format("{}", v); }
+std::string num(long v) { return std::to_string(v); }
 
 std::unique_ptr<io::H5Reader> open(const std::string& path) {
   try {
@@ -53,8 +92,7 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     throw cli::UsageError("--format must be graphml or edges for a graph, got '" + format + "'");
   const auto in = open(path);
   const std::string stage = in->has_attr("/", "stage") ? in->attr_string("/", "stage") : "";
-  Graph g;
-  boost::dynamic_properties dp;
+  Graphml g;
   GraphText out;
   std::ostringstream o;
   if (!family_graph) {
@@ -64,25 +102,24 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     const auto phi = in->read_double("/map/phi_j").data;
     const long catalog_states = in->has_attr("/", "catalog_states") ? in->attr_int("/", "catalog_states")
                                                                     : static_cast<long>(dest.size());
+    g.keys = {{"phi_j", "double", true}, {"catalog", "int", true}, {"count", "long", false},
+              {"deterministic", "int", false}};
+    g.nodes = static_cast<long>(dest.size());
     for (std::size_t k = 0; k < dest.size(); ++k)
-      boost::add_vertex(Node{phi.at(k), 0, static_cast<long>(k) < catalog_states ? 1 : 0, 0, 0, 0}, g);
+      g.node_values.push_back({num(phi.at(k)), static_cast<long>(k) < catalog_states ? "1" : "0"});
     const auto from = in->read_int("/map/transitions/from").data;
     const auto to = in->read_int("/map/transitions/to").data;
     const auto count = in->read_int("/map/transitions/count").data;
     o << "# msfam " << MSFAM_VERSION << " transition map " << path << ": " << dest.size()
       << " nodes (states), " << from.size() << " edges; columns: from to count deterministic\n";
     for (std::size_t e = 0; e < from.size(); ++e) {
-      const auto a = static_cast<std::size_t>(from[e]), b = static_cast<std::size_t>(to[e]);
-      if (a >= dest.size() || b >= dest.size())
-        throw std::runtime_error(fmt::format("{}: transition {} → {} outside the {} states", path, a, b, dest.size()));
-      const long det = dest[a] == to[e] ? 1 : 0;
-      boost::add_edge(a, b, Edge{count[e], det, 0, 0}, g);
+      const long a = from[e], b = to[e];
+      if (a < 0 || b < 0 || a >= g.nodes || b >= g.nodes)
+        throw std::runtime_error(fmt::format("{}: transition {} → {} outside the {} states", path, a, b, g.nodes));
+      const long det = dest[static_cast<std::size_t>(a)] == b ? 1 : 0;
+      g.edges.push_back({{a, b}, {num(static_cast<long>(count[e])), num(det)}});
       o << a << " " << b << " " << count[e] << " " << det << "\n";
     }
-    dp.property("phi_j", boost::get(&Node::phi_j, g));
-    dp.property("catalog", boost::get(&Node::catalog, g));
-    dp.property("count", boost::get(&Edge::count, g));
-    dp.property("deterministic", boost::get(&Edge::deterministic, g));
     out.kind = "transition map";
   } else {
     if (stage != "family-graph" || !in->exists("/families/length"))
@@ -92,8 +129,13 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     const auto jumps_in = in->read_int("/families/jump_events").data;
     const auto kinks_in = in->read_int("/families/kink_events").data;
     const auto traj = in->read_int("/families/trajectories").data;
+    g.keys = {{"length", "double", true},       {"mean_phi_j", "double", true}, {"jump_events", "long", true},
+              {"kink_events", "long", true},    {"trajectories", "long", true}, {"jumps", "long", false},
+              {"kinks", "long", false}};
+    g.nodes = static_cast<long>(length.size());
     for (std::size_t k = 0; k < length.size(); ++k)
-      boost::add_vertex(Node{mean_phi.at(k), length[k], 0, jumps_in.at(k), kinks_in.at(k), traj.at(k)}, g);
+      g.node_values.push_back({num(length[k]), num(mean_phi.at(k)), num(static_cast<long>(jumps_in.at(k))),
+                               num(static_cast<long>(kinks_in.at(k))), num(static_cast<long>(traj.at(k)))});
     const auto from = in->read_int("/edges/from").data;
     const auto to = in->read_int("/edges/to").data;
     const auto jumps = in->read_int("/edges/jumps").data;
@@ -101,30 +143,17 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     o << "# msfam " << MSFAM_VERSION << " family graph " << path << ": " << length.size()
       << " nodes (families), " << from.size() << " edges; columns: from to jumps kinks\n";
     for (std::size_t e = 0; e < from.size(); ++e) {
-      const auto a = static_cast<std::size_t>(from[e]), b = static_cast<std::size_t>(to[e]);
-      if (a >= length.size() || b >= length.size())
-        throw std::runtime_error(fmt::format("{}: edge {} → {} outside the {} families", path, a, b, length.size()));
-      boost::add_edge(a, b, Edge{0, 0, jumps[e], kinks[e]}, g);
+      const long a = from[e], b = to[e];
+      if (a < 0 || b < 0 || a >= g.nodes || b >= g.nodes)
+        throw std::runtime_error(fmt::format("{}: edge {} → {} outside the {} families", path, a, b, g.nodes));
+      g.edges.push_back({{a, b}, {num(static_cast<long>(jumps[e])), num(static_cast<long>(kinks[e]))}});
       o << a << " " << b << " " << jumps[e] << " " << kinks[e] << "\n";
     }
-    dp.property("mean_phi_j", boost::get(&Node::phi_j, g));
-    dp.property("length", boost::get(&Node::length, g));
-    dp.property("jump_events", boost::get(&Node::jump_events, g));
-    dp.property("kink_events", boost::get(&Node::kink_events, g));
-    dp.property("trajectories", boost::get(&Node::trajectories, g));
-    dp.property("jumps", boost::get(&Edge::jumps, g));
-    dp.property("kinks", boost::get(&Edge::kinks, g));
     out.kind = "family graph";
   }
-  out.nodes = static_cast<long>(boost::num_vertices(g));
-  out.edges = static_cast<long>(boost::num_edges(g));
-  if (format == "edges") {
-    out.text = o.str();
-  } else {
-    std::ostringstream x;
-    boost::write_graphml(x, g, dp, true);
-    out.text = x.str();
-  }
+  out.nodes = g.nodes;
+  out.edges = static_cast<long>(g.edges.size());
+  out.text = format == "edges" ? o.str() : g.text();
   return out;
 }
 
