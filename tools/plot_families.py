@@ -36,7 +36,7 @@ def load(path):
         d["s_phi"] = F["samples/phi_j"][()]
         d["s_dphi"] = F["samples/dphi_dgamma"][()]
         for side in ("lower", "upper"):
-            d[side] = {k: F[side][k][()] for k in ("type", "gamma", "phi_end")}
+            d[side] = {k: F[side][k][()] for k in ("type", "gamma", "phi_end", "phi_next")}
         d["curve_gamma"] = f["curve/gamma"][()]
         d["curve_n"] = f["curve/n_states"][()]
         d["grid_gamma"] = f["grid/gamma"][()]
@@ -172,7 +172,7 @@ def main():
     pos, neg = C[C > 0], -C[C < 0]
     A = np.abs(C[C != 0])
     if A.size:
-        bins = np.logspace(np.log10(A.min()), np.log10(A.max()) + 1e-9, 30)
+        bins = np.logspace(np.log10(A.min()), np.log10(A.max()) + 1e-9, int(np.clip(2 * np.sqrt(A.size), 8, 30)))
         if pos.size:
             ax.hist(pos, bins=bins, histtype="stepfilled", alpha=0.7, label=f"C > 0 ({pos.size})")
         if neg.size:

@@ -10,7 +10,8 @@
 #
 #   tools/reproduce.sh [-o OUTDIR] [--msfam BIN] [--quick] [--families-n6] [--threads K]
 #
-# --quick: fewer trials (N = 4 2000, N = 6 5000) and a shorter shear; the same tables.
+# --quick: a shorter shear (to γ = 0.3), 10^4 trials at γ = 0.23 and a coarser N = 4 family
+# enumeration; the same tables (the counts still reach the published values).
 # Needs the build (tools/build.sh) and Debian's python3 with numpy, h5py, matplotlib.
 # Every command run is appended to OUTDIR/commands.txt; the report is OUTDIR/report.html.
 set -euo pipefail
@@ -25,7 +26,7 @@ while [ $# -gt 0 ]; do
     --quick) quick=1; shift ;;
     --families-n6) fam6=1; shift ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: error: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -39,7 +40,7 @@ run() {  # run CMD… > stdout file given as first argument ('-' for none)
   if [ "$sink" = - ]; then "$@" >/dev/null; else "$@" >"$sink"; fi
 }
 t4=5000 t6=20000 t23=20000 gmax=1 fam4_trials=2000
-if [ $quick -eq 1 ]; then t4=2000 t6=5000 t23=5000 gmax=0.3 fam4_trials=500; fi
+if [ $quick -eq 1 ]; then t23=10000 gmax=0.3 fam4_trials=500; fi
 th=(--threads "$threads")
 [ "$threads" = 0 ] && th=()
 

@@ -26,12 +26,12 @@ if [ -z "$total" ] || [ -z "$loaded" ] || [ "$loaded" != "$total" ] || [ "$total
 else echo "ok   report: $loaded of $total images decoded in Chromium"; fi
 if grep -E 'CONSOLE.*(Uncaught|Error|error)' "$dir/console.log"; then echo "FAIL console errors"; fail=1
 else echo "ok   no console errors"; fi
-rows=$(grep -c '<td>yes</td>' "$dir/dom.html")
+rows=$(grep -o '<td>yes</td>' "$dir/dom.html" | wc -l)
 if grep -q '<td>NO</td>' "$dir/dom.html" || [ "$rows" -lt 3 ]; then
   echo "FAIL counts table: $rows matching rows"; fail=1
 else echo "ok   counts table: $rows rows equal to the published values"; fi
 shot="${MSFAM_REPORT_SCREENSHOT:-$dir/report.png}"
-"$chrome" "${flags[@]}" --window-size=1200,2400 --screenshot="$shot" "file://$report" >/dev/null 2>&1
-if /usr/bin/python3 "$here/check_image.py" "$shot" --min-size 1000 2000; then echo "ok   screenshot $shot"
+"$chrome" "${flags[@]}" --window-size=1200,6000 --screenshot="$shot" "file://$report" >/dev/null 2>&1
+if /usr/bin/python3 "$here/check_image.py" "$shot" --min-size 1000 5000; then echo "ok   screenshot $shot"
 else fail=1; fi
 exit $fail
