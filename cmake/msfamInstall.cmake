@@ -31,7 +31,7 @@ foreach(_dir sim graph markov)
 endforeach()
 install(FILES tools/io/h5.hpp tools/io/cli.hpp tools/io/catalog_file.hpp tools/io/parameters.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/io)
-install(FILES ${PROJECT_BINARY_DIR}/tools/msfam_version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
+install(FILES ${PROJECT_BINARY_DIR}/tools/msfam_version.hpp ${PROJECT_BINARY_DIR}/tools/msfam_git.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
 
 install(EXPORT msfamTargets NAMESPACE msfam:: DESTINATION ${MSFAM_INSTALL_CMAKEDIR})
 configure_package_config_file(cmake/msfamConfig.cmake.in ${PROJECT_BINARY_DIR}/msfamConfig.cmake

@@ -1,8 +1,18 @@
 configure_file(msfam_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/msfam_version.hpp @ONLY)
+# msfam_git.hpp: `git describe` of the source tree, regenerated at every build (a target
+# without outputs always runs; the file changes only when the description does).
+add_custom_target(msfam_git_describe
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/msfam_git.hpp.in
+                          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/msfam_git.hpp
+                          -P ${PROJECT_SOURCE_DIR}/cmake/msfamGitDescribe.cmake
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/msfam_git.hpp
+                  COMMENT "msfam: git describe")
 
 # msfam::io — HDF5 files, provenance, CLI plumbing shared by every subcommand.
 add_library(msfam_io io/h5.cpp io/cli.cpp)
 add_library(msfam::io ALIAS msfam_io)
+add_dependencies(msfam_io msfam_git_describe)
 target_include_directories(msfam_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
@@ -32,6 +42,7 @@ set(MSFAM_COMMAND_SOURCES
   cmd_draw.cpp
 )
 add_executable(msfam msfam.cpp io/script.cpp ${MSFAM_COMMAND_SOURCES})
+add_dependencies(msfam msfam_git_describe)
 target_link_libraries(msfam PRIVATE msfam::io msfam::catalog_io msfam::sim msfam::graph msfam::markov msfam::warnings)
 # `msfam export --format gsd` and `msfam draw` run tools/export_gsd.py and
 # tools/draw_packing.py (installed in share/msfam, else found in the source tree; io/script.hpp).

@@ -132,7 +132,8 @@ std::string extxyz(const State& s, const Options& opt) {
   o << "Lattice=\"" << g17(L) << " 0 0 " << g17(s.gamma * L) << " " << g17(L) << " 0 0 0 1\" "
     << "Properties=species:S:1:pos:R:3:radius:R:1:rattler:I:1 pbc=\"T T F\" "
     << "gamma=" << g17(s.gamma) << " box_length=" << g17(L) << " phi_j=" << g17(s.phi_j)
-    << " msfam_index=" << opt.index << " msfam_version=\"" << MSFAM_VERSION << "\"";
+    << " msfam_index=" << opt.index << " msfam_version=\"" << MSFAM_VERSION << "\""
+    << " msfam_git_describe=\"" << MSFAM_GIT_DESCRIBE << "\"";
   for (std::size_t t = 0; t < s.type_diameter.size(); ++t)
     o << " species_" << symbols[t] << "_diameter=" << g17(s.type_diameter[t]);
   o << "\n";
@@ -153,7 +154,7 @@ std::string lammps(const State& s, const Options& opt) {
   std::ostringstream o;
   o << "LAMMPS data file: msfam catalog " << opt.catalog << " state " << opt.index
     << " at its jamming point (gamma = " << g17(s.gamma) << ", phi_J = " << g17(s.phi_j)
-    << ", msfam " << MSFAM_VERSION << "); atom_style sphere, dimension 2\n\n";
+    << ", msfam " << MSFAM_VERSION << " " << MSFAM_GIT_DESCRIBE << "); atom_style sphere, dimension 2\n\n";
   o << s.n << " atoms\n" << s.type_diameter.size() << " atom types\n\n";
   o << "0 " << g17(L) << " xlo xhi\n0 " << g17(L) << " ylo yhi\n-0.5 0.5 zlo zhi\n";
   o << g17(tilt * L) << " 0 0 xy xz yz\n\n";
@@ -189,6 +190,7 @@ void write_gsd(const State& s, const std::string& tmp) {
   j["phi_j"] = s.phi_j;
   j["gamma"] = s.gamma;
   j["msfam_version"] = MSFAM_VERSION;
+  j["msfam_git_describe"] = MSFAM_GIT_DESCRIBE;
   const std::string json_path = tmp + ".json";
   {
     std::ofstream f(json_path);

@@ -110,7 +110,7 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     const auto from = in->read_int("/map/transitions/from").data;
     const auto to = in->read_int("/map/transitions/to").data;
     const auto count = in->read_int("/map/transitions/count").data;
-    o << "# msfam " << MSFAM_VERSION << " transition map " << path << ": " << dest.size()
+    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") transition map " << path << ": " << dest.size()
       << " nodes (states), " << from.size() << " edges; columns: from to count deterministic\n";
     for (std::size_t e = 0; e < from.size(); ++e) {
       const long a = from[e], b = to[e];
@@ -140,7 +140,7 @@ GraphText export_graph(const std::string& path, bool family_graph, const std::st
     const auto to = in->read_int("/edges/to").data;
     const auto jumps = in->read_int("/edges/jumps").data;
     const auto kinks = in->read_int("/edges/kinks").data;
-    o << "# msfam " << MSFAM_VERSION << " family graph " << path << ": " << length.size()
+    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") family graph " << path << ": " << length.size()
       << " nodes (families), " << from.size() << " edges; columns: from to jumps kinks\n";
     for (std::size_t e = 0; e < from.size(); ++e) {
       const long a = from[e], b = to[e];

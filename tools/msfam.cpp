@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   msfam::cli::set_command_line(argc, argv);
   CLI::App app{"msfam — mechanically stable packings of bidisperse disks under shear"};
-  app.set_version_flag("--version", std::string(MSFAM_VERSION));
+  app.set_version_flag("--version", std::string(MSFAM_VERSION) + " (" + MSFAM_GIT_DESCRIBE + ")");
   app.require_subcommand(1);
   for (const auto& cmd : msfam::cli::commands()) {
     CLI::App* sub = app.add_subcommand(cmd.name, cmd.description);

@@ -160,7 +160,8 @@ def provenance(out):
     for sub in ("n4", "n6"):
         p = os.path.join(out, sub, "catalog.h5")
         if os.path.exists(p):
-            versions.add(msfam.load(p).provenance.msfam_version)
+            prov = msfam.load(p).provenance
+            versions.add(f"{prov.msfam_version} ({prov.git_describe or 'no git describe'})")
     return describe, sorted(versions), cmds
 
 

@@ -40,6 +40,7 @@ class Provenance:
     command_line: str
     parameters: Dict[str, Any]
     seed: Optional[int] = None
+    git_describe: str = ""   # `git describe` of the build (msfam_git_describe; absent before 2026-12-19)
     attrs: Dict[str, Any] = field(default_factory=dict, repr=False)  # every root attribute
 
     @classmethod
@@ -54,7 +55,8 @@ class Provenance:
         seed = attrs.get("seed")
         return cls(stage=attrs["stage"], msfam_version=attrs.get("msfam_version", ""),
                    command_line=attrs.get("command_line", ""), parameters=params,
-                   seed=None if seed is None else int(seed), attrs=attrs)
+                   seed=None if seed is None else int(seed),
+                   git_describe=attrs.get("msfam_git_describe", ""), attrs=attrs)
 
 
 def read_stage(path: str) -> str:

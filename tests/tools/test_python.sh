@@ -22,6 +22,19 @@ py=/usr/bin/python3
 "$msfam" families --n 4 --gamma-range 0:0.1 --dgamma 0.05 --seed 1 --threads 2 --json -o "$dir/fam.h5" \
   >"$dir/fam.json" 2>/dev/null || { echo "FAIL families"; exit 1; }
 PYTHONPATH="$root/python" $py "$here/check_python.py" "$dir" || exit 1
+# Provenance: every file names the commit it was built from (msfam_git_describe), and
+# that commit exists in this repository (git describe's hash, with or without -dirty).
+if git -C "$root" rev-parse --git-dir >/dev/null 2>&1; then
+  for f in cat map orb traj fam; do
+    d=$(PYTHONPATH="$root/python" $py -c 'import msfam, sys; print(msfam.load(sys.argv[1]).provenance.git_describe)' "$dir/$f.h5")
+    hash=$(echo "$d" | sed -E 's/-dirty$//; s/^.*-g([0-9a-f]+)$/\1/')
+    if [ -z "$d" ] || [ "$d" = unknown ] || ! git -C "$root" cat-file -e "$hash^{commit}" 2>/dev/null; then
+      echo "FAIL $f.h5: msfam_git_describe '$d' names no commit of this repository"; exit 1
+    fi
+  done
+  echo "ok   msfam_git_describe = $d in every file"
+  "$msfam" --version | grep -q "($d)" || { echo "FAIL msfam --version: $("$msfam" --version)"; exit 1; }
+fi
 # pip install from the folder, offline, with Debian's setuptools (no build isolation).
 if $py -m pip --version >/dev/null 2>&1; then
   cp -r "$root/python" "$dir/src"   # build in a copy: no build/ or egg-info in the tree

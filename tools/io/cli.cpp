@@ -57,6 +57,7 @@ int resolve_threads(int threads) {
 void write_provenance(io::H5Writer& out, const std::string& stage,
                       const nlohmann::json& parameters) {
   out.attr("/", "msfam_version", std::string(MSFAM_VERSION));
+  out.attr("/", "msfam_git_describe", std::string(MSFAM_GIT_DESCRIBE));
   out.attr("/", "command_line", command_line());
   out.attr("/", "stage", stage);
   out.attr("/", "parameters", parameters.dump());
