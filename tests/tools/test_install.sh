@@ -33,3 +33,18 @@ m="$dir/prefix/bin/msfam"
 env -u MSFAM_EXPORT_GSD "$m" export --catalog "$dir/c.h5" --index 0 --format gsd -o "$dir/s.gsd" 2>"$dir/err" \
   || { echo "FAIL installed export gsd: $(cat "$dir/err")"; exit 1; }
 echo "ok   installed binary: enumerate, export --format gsd (share/msfam/export_gsd.py)"
+# msfam draw from the prefix: share/msfam/draw_packing.py with the installed readers
+# (share/msfam/python/msfam), run from outside the source tree.
+for f in share/msfam/draw_packing.py share/msfam/python/msfam/__init__.py; do
+  [ -e "$dir/prefix/$f" ] || { echo "FAIL: $f not installed"; exit 1; }
+done
+(cd "$dir" && env -u MSFAM_DRAW_PACKING "$m" draw --catalog "$dir/c.h5" --index 0 -o "$dir/s.png" 2>"$dir/err") \
+  && [ "$(head -c 4 "$dir/s.png" | tail -c 3)" = PNG ] || { echo "FAIL installed draw: $(cat "$dir/err")"; exit 1; }
+echo "ok   installed binary: draw (share/msfam/draw_packing.py, share/msfam/python/msfam)"
+# The bindings, when built, are installed beside the readers and import from there.
+if [ -e "$build/python/msfam/__init__.py" ] && ls "$build"/python/msfam/_core*.so >/dev/null 2>&1; then
+  (cd "$dir" && PYTHONPATH="$dir/prefix/share/msfam/python" /usr/bin/python3 -c \
+    'import msfam, sys; assert msfam.core.available, "no _core"; assert msfam.__file__.startswith(sys.argv[1]), msfam.__file__' \
+    "$dir/prefix") || { echo "FAIL installed msfam._core"; exit 1; }
+  echo "ok   installed msfam._core imports from share/msfam/python"
+fi
