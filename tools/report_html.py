@@ -63,8 +63,21 @@ def esc(x):
     return html.escape(str(x))
 
 
+# Symbols typed as in docs/methods.md, shown with real sub- and superscripts.
+_SYMBOLS = (("N_s^p", "N<sub>s</sub><sup>p</sup>"), ("N_s", "N<sub>s</sub>"), ("φ_J", "φ<sub>J</sub>"),
+            ("γ_t^max", "γ<sub>t</sub><sup>max</sup>"))
+
+
+def pretty(x):
+    """esc(x) with the symbols of _SYMBOLS typeset."""
+    t = esc(x)
+    for plain, marked in _SYMBOLS:
+        t = t.replace(plain, marked)
+    return t
+
+
 def table(head, rows):
-    h = "".join(f"<th>{esc(c)}</th>" for c in head)
+    h = "".join(f"<th>{pretty(c)}</th>" for c in head)
     body = "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in rows)
     return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
 
@@ -138,7 +151,7 @@ def figures_section(out):
             continue
         data = base64.b64encode(open(p, "rb").read()).decode()
         parts.append(f'<figure><img alt="{esc(name)}" src="data:image/png;base64,{data}">'
-                     f"<figcaption>{esc(caption)} <code>{esc(name)}</code></figcaption></figure>")
+                     f"<figcaption>{pretty(caption)} <code>{esc(name)}</code></figcaption></figure>")
     images = len(parts)
     if missing:
         parts.append(f"<p>Not made in this run: {esc(', '.join(missing))}.</p>")

@@ -4,12 +4,7 @@
 # checked by tests/tools/check_image.py (size, grey-level variance, colours of the disks,
 # the contacts and the highlights present). Bad input exits 2 with one line and writes
 # nothing.
-set -u
-msfam="$1"
-here="$(cd "$(dirname "$0")" && pwd)"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-py=/usr/bin/python3
+source "$(dirname "$0")/setup.sh"
 fail=0
 check() { $py "$here/check_image.py" "$@" || fail=1; }
 # Colours of tools/draw_packing.py: contact red, the small and large species' fills,

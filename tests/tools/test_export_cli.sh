@@ -2,14 +2,9 @@
 # msfam export: usage errors (exit 2, one line, no file left), and round trips of every
 # format for states at γ = 0.3 (tilt kept) and γ = 0.7 (LAMMPS tilt reduced to −0.3 L),
 # read back with ASE, gsd and a LAMMPS data parser (check_export.py), to 1e-12.
-set -u
-msfam="$1"
-here="$(cd "$(dirname "$0")" && pwd)"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+source "$(dirname "$0")/setup.sh"
 fail=0
 source "$here/../sim/cli_lib.sh"
-py=/usr/bin/python3
 
 for g in 0.3 0.7; do
   "$msfam" enumerate --n 6 --gamma "$g" --trials 120 --seed 1 --threads 1 -o "$dir/c$g.h5" >/dev/null 2>&1 \

@@ -2,13 +2,7 @@
 # msfam export --map / --family-graph --format graphml|edges, read back with NetworkX
 # (Debian python3-networkx) by check_graph.py: node and edge counts, attributes, edges
 # equal to the HDF5 file's. Bad input exits 2.
-set -u
-msfam="$1"
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-py=/usr/bin/python3
+source "$(dirname "$0")/setup.sh"
 $py -c 'import networkx' 2>/dev/null || { echo "FAIL python3-networkx is not installed (tools/install-deps.sh)"; exit 1; }
 run() { "$@" >/dev/null 2>"$dir/err" || { echo "FAIL $*: $(cat "$dir/err")"; exit 1; }; }
 run "$msfam" enumerate --n 6 --trials 400 --seed 1 --threads 2 -o "$dir/cat.h5"

@@ -4,13 +4,7 @@
 # orbit table equal to what the binary printed with --json (a short shear trajectory and
 # an N = 4 family map too); contacts decoded per state
 # touch (r = σ) at the jamming point; `pip install ./python` works offline.
-set -u
-msfam="$1"
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-py=/usr/bin/python3
+source "$(dirname "$0")/setup.sh"
 "$msfam" enumerate --n 6 --trials 3000 --seed 1 --threads 2 --json -o "$dir/cat.h5" >"$dir/cat.json" 2>/dev/null \
   || { echo "FAIL enumerate"; exit 1; }
 "$msfam" transitions --catalog "$dir/cat.h5" --threads 2 --json -o "$dir/map.h5" >"$dir/map.json" 2>/dev/null \

@@ -4,12 +4,7 @@
 # body[data-images-loaded], equals body[data-images] and is at least 8), no console
 # errors, the counts table says the catalogs match the published values, and a
 # screenshot is written (kept in $MSFAM_REPORT_SCREENSHOT if set).
-set -u
-msfam="$1"
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+source "$(dirname "$0")/setup.sh"
 bash "$root/tools/reproduce.sh" --quick --msfam "$msfam" --threads 2 -o "$dir/out" >"$dir/log" 2>&1 \
   || { echo "FAIL reproduce.sh"; tail -20 "$dir/log"; exit 1; }
 report="$dir/out/report.html"
