@@ -15,6 +15,7 @@
 
 #include "io/cli.hpp"
 #include "io/script.hpp"
+#include "msfam_version.hpp"
 
 namespace {
 
@@ -73,6 +74,7 @@ void run(const Options& opt) {
     throw std::runtime_error("draw (" + script.string() + ") failed: " + (msg.empty() ? "no message" : msg));
   if (opt.json)
     msfam::cli::print_json({{"stage", "draw"},
+                            {"version", MSFAM_VERSION},
                             {"output", opt.output},
                             {"catalog", opt.catalog},
                             {"map", opt.map},

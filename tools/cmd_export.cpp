@@ -237,7 +237,7 @@ void run_graph(const Options& opt) {
   }
   fs::rename(tmp, opt.output);
   if (opt.json)
-    msfam::cli::print_json({{"stage", "export"}, {"input", in}, {"graph", g.kind}, {"format", opt.format},
+    msfam::cli::print_json({{"stage", "export"}, {"version", MSFAM_VERSION}, {"input", in}, {"graph", g.kind}, {"format", opt.format},
                             {"output", opt.output}, {"nodes", g.nodes}, {"edges", g.edges},
                             {"seconds", msfam::cli::now_seconds() - t0}});
 }
