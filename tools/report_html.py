@@ -47,6 +47,9 @@ FIGURES = [  # (file name in OUTDIR, caption)
     ("n6/orbits_contraction.png", "N = 6 contraction: distinct states still visited after γ strain units, "
                                   "per start."),
     ("n4/orbits_tree.png", "N = 4 tree diagram."),
+    ("tapping.png", "Tapping master-equation model (docs/methods.md §8): φ against the forcing λ for the first "
+                    "up ramp (irreversible branch I) and the last cycle (reversible branch R), and the time series "
+                    "(tools/plot_master.py)."),
     ("n4/families_map.png", "N = 4 family map φ_J(γ): every geometrical family's arc, kinks and jumps at "
                             "its ends, jump connectors (tools/plot_families.py)."),
     ("n4/families_length.png", "N = 4 family lengths."),
@@ -142,16 +145,52 @@ def orbits_section(out):
     return "".join(parts) or "<p>No orbit reports (not run).</p>"
 
 
+def probability_figure(out):
+    """PNG bytes: each catalog state's probability (trials reaching it / MS packings)
+    against its φ_J, N = 4 and N = 6 at γ = 0; None without catalogs."""
+    cats = [(n, os.path.join(out, f"n{n}", "catalog.h5")) for n in (4, 6)]
+    cats = [(n, p) for n, p in cats if os.path.exists(p)]
+    if not cats:
+        return None
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for (n, p), m in zip(cats, ("o", "s")):
+        c = msfam.load(p)
+        ms = float(c.provenance.attrs.get("ms_packings", np.sum(c.counts)))
+        ax.semilogy(c.phi_j, c.counts / ms, m, ms=4, ls="none", label=f"N = {n}: {len(c.states)} states, "
+                    f"{int(ms)} MS packings")
+    ax.set_xlabel(r"$\phi_J$")
+    ax.set_ylabel("probability of the state (trials reaching it / MS packings)")
+    ax.set_title(r"catalog states at $\gamma$ = 0: probability against $\phi_J$", fontsize=10)
+    ax.legend(fontsize=8)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def figure(png, name, caption):
+    data = base64.b64encode(png).decode()
+    return (f'<figure><img alt="{esc(name)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{pretty(caption)} <code>{esc(name)}</code></figcaption></figure>")
+
+
 def figures_section(out):
     parts, missing = [], []
+    prob = probability_figure(out)
+    if prob is not None:
+        parts.append(figure(prob, "state probability", "Probability of each catalog state under the enumeration "
+                            "protocol against its φ_J (N = 4 and 6, γ = 0; drawn by tools/report_html.py)."))
     for name, caption in FIGURES:
         p = os.path.join(out, name)
         if not os.path.exists(p):
             missing.append(name)
             continue
-        data = base64.b64encode(open(p, "rb").read()).decode()
-        parts.append(f'<figure><img alt="{esc(name)}" src="data:image/png;base64,{data}">'
-                     f"<figcaption>{pretty(caption)} <code>{esc(name)}</code></figcaption></figure>")
+        parts.append(figure(open(p, "rb").read(), name, caption))
     images = len(parts)
     if missing:
         parts.append(f"<p>Not made in this run: {esc(', '.join(missing))}.</p>")

@@ -6,7 +6,8 @@
 #   transition catalog (one strain unit from each of the 68 states) and the orbit tables
 #   (N = 4, 6) with the tree diagrams; φ_J(γ) under shear (N = 6); a drawn packing and a
 #   drawn shear event; the N = 4 family map with its length, curvature and N_s^p(γ)
-#   figures (N = 6 with --families-n6: about 30 min of one core, bench/RESULTS.md).
+#   figures (N = 6 with --families-n6: about 30 min of one core, bench/RESULTS.md); the
+#   tapping model's branches; each catalog state's probability against φ_J.
 #
 #   tools/reproduce.sh [-o OUTDIR] [--msfam BIN] [--quick] [--families-n6] [--threads K]
 #
@@ -67,6 +68,10 @@ t = msfam.load(sys.argv[1]); e = t.paths[0].events
 rows = [k for k in range(len(e["step"])) if e["n_lost"][k] > 0 and e["n_gained"][k] > 0]
 print(rows[0] if rows else (0 if len(e["step"]) else -1))' "$out/n6/shear.h5" "$root/python")
 [ "$event" -ge 0 ] && run - "$msfam" draw --trajectory "$out/n6/shear.h5" --event "$event" -o "$out/n6/event.png"
+# Tapping model with the defaults of docs/methods.md §8 (--quick: 100 steps per λ).
+tap_steps=$([ $quick -eq 1 ] && echo 100 || echo 500)
+run "$out/tapping.json" "$msfam" master tap --steps-per-lambda $tap_steps --seed 1 "${th[@]}" --json -o "$out/tapping.h5"
+run - $py "$root/tools/plot_master.py" tap "$out/tapping.h5" -o "$out/tapping.png"
 run "$out/n4/families.json" "$msfam" families --n 4 --gamma-range 0:0.5 --trials $fam4_trials --seed 1 "${th[@]}" \
   --json -o "$out/n4/families.h5"
 run - $py "$root/tools/plot_families.py" "$out/n4/families.h5" -o "$out/n4" --prefix families
