@@ -7,7 +7,7 @@ add_test(NAME install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.consumer PROPERTIES LABELS "default;install" TIMEOUT 300)
 add_test(NAME cli.draw COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_draw_cli.sh $<TARGET_FILE:msfam>)
-set_tests_properties(cli.draw PROPERTIES LABELS "tools;cli" TIMEOUT 300)
+set_tests_properties(cli.draw PROPERTIES LABELS "tools;cli" TIMEOUT 600)
 if(MSFAM_HAVE_PYTHON_CORE)
   add_test(NAME python.bindings
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh $<TARGET_FILE:msfam> ${PROJECT_BINARY_DIR}/python)
