@@ -12,6 +12,8 @@
 
 #include "sim/branch.hpp"
 #include "sim/jamming_point.hpp"
+#include "sim/minimize.hpp"
+#include "sim/packing_objective.hpp"
 #include "sim/shear.hpp"
 #include "sim/symmetry.hpp"
 #include "sim/transitions.hpp"
@@ -226,4 +228,61 @@ TEST(Branch, RattlerPushedByAWallStaysOutOfOverlap) {
     EXPECT_LT(worst, 1e-10);
   }
   EXPECT_GE(with_rattlers, 1);
+}
+
+TEST(Branch, SymmetricHyperstaticNetworkIsFollowedWithItsElasticForces) {
+  // N = 4 and 8 packings with more contacts than 2N' − 1 whose constraints stay consistent along γ
+  // (their symmetry implies the extra contacts, docs/methods.md §5.1). (1) The branch
+  // follows the whole network: its points solve every constraint a finite strain on. (2)
+  // Its forces are those a compressed packing carries: compress the jamming point by
+  // 1e-7 in L, minimise the energy, and the pair forces (1 − r/σ)/σ, normalised like the
+  // network's, agree to 1e-6 — an elastic self-stress, where the minimum-norm one of the
+  // force balance alone differs. (3) The branch advances by continuation steps.
+  int followed = 0, followed_8 = 0;
+  for (int n : {4, 8}) {
+  const Potential pot(Disks::bidisperse(n));
+  for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 150)) {
+    const Backbone b = backbone_of(pot, p);
+    if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) continue;
+    Branch br(pot, b, 0, BranchOptions{});
+    BranchPoint q, ahead;
+    ASSERT_TRUE(br.start(p.cell, p.x, q));
+    if (!br.point_at(q, q.gamma + 1e-3, ahead)) continue;  // a junction, not a symmetric network
+    ++followed;
+    const JammingPoint check = solve_at(pot, b, q, q.gamma + 1e-3);
+    ASSERT_TRUE(check.converged);
+    EXPECT_LT(check.max_residual, 1e-13);
+    EXPECT_NEAR(ahead.cell.L, check.cell.L, 1e-12);
+    // (2) forces of a packing compressed just above the jamming point
+    const double scale = 1.0 - 1e-7;
+    const Cell squeezed{q.cell.L * scale, q.cell.gamma};
+    Vec x = q.x * scale;
+    PackingObjective obj(pot, squeezed);
+    MinimizeOptions mo;
+    mo.force_tolerance = 1e-13;
+    minimize(MinimizerKind::LM, obj, x, mo);
+    std::vector<double> elastic;
+    for (const Contact& c : q.contacts) {
+      double f = 0;
+      for (const Contact& d : pot.contacts(squeezed, x))
+        if (d.i == c.i && d.j == c.j && d.m == c.m && d.n == c.n) f = d.delta() / d.sigma;
+      elastic.push_back(f);
+    }
+    double sum_e = 0, sum_q = 0;
+    for (std::size_t k = 0; k < elastic.size(); ++k) {
+      sum_e += elastic[k];
+      sum_q += q.force[k];
+    }
+    for (std::size_t k = 0; k < elastic.size(); ++k)
+      EXPECT_NEAR(q.force[k] / sum_q, elastic[k] / sum_e, 1e-6) << "contact " << k;
+    // (3) the branch advances by continuation steps to its first event or 0.05
+    const Branch::Result fr = br.follow(q, q.gamma + 0.05);
+    EXPECT_GT(fr.points, 0);
+    EXPECT_TRUE(fr.end == BranchEnd::Reached || fr.end == BranchEnd::ForceZero || fr.end == BranchEnd::GapZero)
+        << to_string(fr.end);
+    if (n == 8) ++followed_8;
+  }
+  }
+  EXPECT_GE(followed, 2);
+  EXPECT_GE(followed_8, 1);  // crystal-like N = 8 packings: 16 and 18 contacts on 8 disks
 }
