@@ -17,6 +17,10 @@ include(GNUInstallDirs)
 
 option(MSFAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MSFAM_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on every target (tests/fuzz runs the
+# readers under them): cmake --preset sanitize, or -DMSFAM_SANITIZE=ON.
+option(MSFAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+set(MSFAM_FUZZ_MUTATIONS 2000 CACHE STRING "Mutations of the default fuzz ctest (tests/fuzz)")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
@@ -32,6 +36,13 @@ find_package(Nauty REQUIRED)
 add_library(msfam_warnings INTERFACE)
 target_compile_options(msfam_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_library(msfam::warnings ALIAS msfam_warnings)
+if(MSFAM_SANITIZE)
+  # Carried by msfam::warnings, which every target of ours links (the link options reach
+  # the executables through the static libraries' link interface).
+  target_compile_options(msfam_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                  -fno-sanitize-recover=undefined)
+  target_link_options(msfam_warnings INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(sim)
 add_subdirectory(graph)

@@ -14,7 +14,7 @@ std::vector<StateId> TransitionMap::starts() const {
 
 void TransitionMap::validate(const std::string& where) const {
   const auto k = static_cast<std::int64_t>(dest.size());
-  auto fail = [&](const std::string& what) { throw std::runtime_error(where + ": " + what); };
+  auto fail = [&](const std::string& what) { throw io::InputError(where + ": " + what); };
   if (phi_j.size() != dest.size())
     fail("/map/phi_j has " + std::to_string(phi_j.size()) + " entries, /map/dest has " +
          std::to_string(k));
@@ -48,7 +48,7 @@ namespace {
 std::vector<std::int64_t> read_1d_int(const io::H5Reader& in, const std::string& path) {
   auto a = in.read_int(path);
   if (a.dims.size() != 1)
-    throw std::runtime_error(in.path() + ": " + path + " must be one-dimensional");
+    throw io::InputError(in.path() + ": " + path + " must be one-dimensional");
   return std::move(a.data);
 }
 }  // namespace
@@ -59,12 +59,13 @@ TransitionMap read_transition_map(const std::string& path) {
   m.dest = read_1d_int(in, "/map/dest");
   auto phi = in.read_double("/map/phi_j");
   if (phi.dims.size() != 1)
-    throw std::runtime_error(path + ": /map/phi_j must be one-dimensional");
+    throw io::InputError(path + ": /map/phi_j must be one-dimensional");
   m.phi_j = std::move(phi.data);
+  in.expect_open_interval("/map/phi_j", m.phi_j, 0, 1);  // φ_J of MS states
   m.n = in.attr_int("/", "n");
   const std::int64_t k = in.attr_int("/", "states");
   if (k != static_cast<std::int64_t>(m.dest.size()))
-    throw std::runtime_error(path + ": attribute states = " + std::to_string(k) +
+    throw io::InputError(path + ": attribute states = " + std::to_string(k) +
                              " but /map/dest has " + std::to_string(m.dest.size()) + " entries");
   m.catalog_states = in.attr_int("/", "catalog_states");
   m.repeats = in.attr_int("/", "repeats");

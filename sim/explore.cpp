@@ -15,7 +15,9 @@ namespace msfam::sim {
 std::string ExploreOptions::validate() const {
   if (kicks < 1) return "kicks must be >= 1";
   if (!(decompress >= 0 && decompress < 0.5)) return "decompress must be in [0, 0.5)";
-  if (!(amplitude >= 0)) return "amplitude must be >= 0";
+  // Finite and at most 1000 σ_s: a kick far beyond the cell is meaningless and a huge one
+  // overflows the cell's image arithmetic.
+  if (!(amplitude >= 0 && amplitude <= 1000)) return "amplitude must be in [0, 1000]";
   if (!(until_complete > 0 && until_complete < 1)) return "until-complete must be in (0, 1)";
   if (max_rounds < 1) return "max rounds must be >= 1";
   return {};

@@ -134,6 +134,7 @@ JamResult jam_reference(const Potential& pot, Cell cell, Vec x, const ProtocolOp
     f.set_cell(cell);
     const MinimizeSummary s = minimize(opt.minimizer, f, x, opt.minimize);
     tally.add(s);
+    if (s.reason == StopReason::NonFinite) return r;  // no physical state to bisect on
     const double e = s.energy / n;
     const bool at_minimum = s.reason != StopReason::MaxIterations;
     if (e > opt.window_lo && e < opt.window_hi && at_minimum) {

@@ -21,6 +21,7 @@ const char* to_string(StopReason r) {
     case StopReason::EnergyChange: return "energy-change";
     case StopReason::MaxIterations: return "max-iterations";
     case StopReason::Stalled: return "stalled";
+    case StopReason::NonFinite: return "non-finite";
   }
   return "?";
 }
@@ -89,6 +90,11 @@ bool converged(Objective& f, const Vec& g, double e, double e_prev, const Minimi
   const int n = f.particles();
   s.energy = e;
   s.max_force = max_particle_force(g);
+  if (!std::isfinite(e) || !g.allFinite()) {
+    s.relative_force = std::numeric_limits<double>::quiet_NaN();
+    s.reason = StopReason::NonFinite;
+    return true;
+  }
   if (e / n < opt.zero_energy_per_particle) {
     s.relative_force = 0;
     s.reason = StopReason::ZeroEnergy;

@@ -91,7 +91,9 @@ class Objective {
   virtual double line_minimum_at_last(const Vec& /*d*/) { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
-enum class StopReason { ZeroEnergy, ForceConverged, EnergyChange, MaxIterations, Stalled };
+/// NonFinite: the energy or a force is NaN/inf (non-physical input: NaN positions or
+/// diameters, a degenerate cell); the minimizer stops at once instead of iterating.
+enum class StopReason { ZeroEnergy, ForceConverged, EnergyChange, MaxIterations, Stalled, NonFinite };
 const char* to_string(StopReason r);
 
 struct MinimizeOptions {

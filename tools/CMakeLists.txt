@@ -1,7 +1,7 @@
 configure_file(msfam_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/msfam_version.hpp @ONLY)
 
 # msfam::io — HDF5 files, provenance, CLI plumbing shared by every subcommand.
-add_library(msfam_io io/h5.cpp io/cli.cpp)
+add_library(msfam_io io/h5.cpp io/cli.cpp io/schema_checks.cpp)
 add_library(msfam::io ALIAS msfam_io)
 target_include_directories(msfam_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>

@@ -304,11 +304,11 @@ ShearRow run_shear(const sim::Potential& pot, const sim::Catalog& cat, const std
 }
 
 void run_accuracy(const AccuracyArgs& a) {
-  if (a.n < 2 || a.n % 2) throw UsageError("--n must be even and >= 2");
+  cli::check_disks("--n", a.n);
   if (a.trials < 1 || a.reference_trials < 1) throw UsageError("--trials and --reference-trials must be >= 1");
   if (a.part != "all" && a.part != "jamming" && a.part != "shear")
     throw UsageError("--part must be jamming, shear or all");
-  if (!std::isfinite(a.gamma)) throw UsageError("--gamma must be finite");
+  cli::check_strain("--gamma", a.gamma);
   if (a.output.empty()) throw UsageError("-o BENCH.h5 is required");
   if (a.part == "shear" && a.gamma != 0)
     throw UsageError("--part shear needs --gamma 0 (the map runs from the gamma = 0 catalog)");
@@ -506,7 +506,7 @@ void setup_bench_accuracy(CLI::App& bench) {
   p->add_option("--gamma", a->gamma, "strain of the enumeration")->default_val(0.0);
   p->add_option("--trials", a->trials, "trials per jamming method and setting")->default_val(6000);
   p->add_option("--reference-trials", a->reference_trials, "trials of the reference catalog")->default_val(20000);
-  p->add_option("--seed", a->seed, "random seed")->default_val(1);
+  p->add_option("--seed", a->seed, "random seed")->default_val(1)->check(cli::seed_validator());
   p->add_option("--row-seconds", a->row_seconds, "wall-time cap per jamming row")->default_val(300);
   p->add_option("--part", a->part, "jamming | shear | all")->default_val("all");
   cli::add_threads_option(*p, a->threads);

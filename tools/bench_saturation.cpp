@@ -114,7 +114,8 @@ double median(std::vector<double> v) {
 }
 
 void run_saturation(const SaturationArgs& a) {
-  if (a.n < 2 || a.n % 2) throw UsageError("--n must be even and >= 2");
+  cli::check_disks("--n", a.n);
+  cli::check_strain("--gamma", a.gamma);
   if (a.seeds < 1) throw UsageError("--seeds must be >= 1");
   if (a.max_trials < 1) throw UsageError("--max-trials must be >= 1");
   if (a.explore_every < 0) throw UsageError("--explore-every must be >= 0");
@@ -201,7 +202,7 @@ void setup_bench_saturation(CLI::App& bench) {
   s->add_option("--kicks", a->explore.kicks, "exploration kicks per class and round (2-5 measured best at N = 6, bench/RESULTS.md)")->default_val(3);
   s->add_option("--decompress", a->explore.decompress, "exploration: start each re-jam at phi_J - this")->default_val(0.1);
   s->add_option("--amplitude", a->explore.amplitude, "exploration: largest random displacement per disk")->default_val(0.5);
-  s->add_option("--threads", a->threads, "seeds run at once, one per thread (0 = all cores; times are per thread, default 1 = a quiet core)")->default_val(1);
+  s->add_option("--threads", a->threads, "seeds run at once, one per thread (0 = all cores; times are per thread, default 1 = a quiet core)")->default_val(1)->check(cli::threads_validator());
   s->add_flag("--json", a->json, "print JSON on stdout");
   s->callback([a] { run_saturation(*a); });
 }

@@ -55,17 +55,22 @@ struct BenchArgs {
 void run_bench(const BenchArgs& a) {
   if (a.max_trials < 1) throw UsageError("--trials must be >= 1");
   if (!(a.seconds > 0)) throw UsageError("--seconds must be > 0");
+  cli::check_strain("--gamma", a.gamma);
   std::vector<int> sizes;
   for (const auto& s : split(a.sizes)) {
     int n = 0;
+    std::size_t used = 0;
     try {
-      n = std::stoi(s);
+      n = std::stoi(s, &used);
     } catch (const std::exception&) {
-      throw UsageError("--n takes a comma-separated list of even sizes, got '" + a.sizes + "'");
+      used = 0;
     }
-    if (n < 2 || n % 2) throw UsageError("--n: sizes must be even and >= 2, got " + s);
+    if (s.empty() || used != s.size())
+      throw UsageError("--n takes a comma-separated list of even sizes, got '" + a.sizes + "'");
+    cli::check_disks("--n", n);
     sizes.push_back(n);
   }
+  if (sizes.empty()) throw UsageError("--n takes a comma-separated list of even sizes, got '" + a.sizes + "'");
   const auto protocols = bench_protocols(a.protocols);
   nlohmann::json rows = nlohmann::json::array();
   if (!a.json)
@@ -123,7 +128,7 @@ void setup_bench(CLI::App& app) {
   p->add_option("--protocols", a->protocols, "comma-separated protocols, each NAME or NAME:MINIMIZER (e.g. reference:gn)")->default_val("fast,reference");
   p->add_option("--trials", a->max_trials, "at most this many trials per row")->default_val(2000);
   p->add_option("--seconds", a->seconds, "at most this long (wall) per row")->default_val(5.0);
-  p->add_option("--seed", a->seed, "random seed")->default_val(1);
+  p->add_option("--seed", a->seed, "random seed")->default_val(1)->check(cli::seed_validator());
   p->add_option("--gamma", a->gamma, "strain")->default_val(0.0);
   p->add_flag("--json", a->json, "print JSON on stdout");
   p->callback([a] { run_bench(*a); });

@@ -17,6 +17,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/h5.hpp"
 #include "io/parameters.hpp"
 
 namespace msfam {
@@ -171,8 +172,8 @@ nlohmann::json summary(const io::CatalogRun& run) {
 
 void run_catalog(const CatalogArgs& a) {
   const double wall0 = cli::now_seconds(), cpu0 = cli::process_cpu_seconds();
-  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
-  if (!std::isfinite(a.gamma)) throw UsageError("--gamma must be finite");
+  cli::check_disks("--n", a.n);
+  cli::check_strain("--gamma", a.gamma);
   if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
   if (!(a.trial_eps > 0 && a.trial_eps < 1)) throw UsageError("--trial-eps must be in (0, 1)");
   if (a.trial_chunk < 1) throw UsageError("--trial-chunk must be >= 1");
@@ -201,6 +202,7 @@ void run_catalog(const CatalogArgs& a) {
   xopt.threads = cli::resolve_threads(a.threads);
   if (const std::string why = xopt.validate(); !why.empty()) throw UsageError(why);
   cli::check_output_path(a.output);
+  io::allow_rewrite(a.output);  // completed in place: read back after every checkpoint
   const nlohmann::json want = settings(a);
 
   io::CatalogRun run;
@@ -330,7 +332,7 @@ void setup_catalog(CLI::App& app) {
   app.add_option("--n", a->n, "number of disks (even, >= 2)")->required();
   app.add_option("--gamma", a->gamma, "shear strain of the cell")->default_val(0.0);
   app.add_option("-o,--output", a->output, "catalog (HDF5); an existing file of an interrupted run is continued")->required();
-  app.add_option("--seed", a->seed, "random seed (trials and kicks)")->default_val(1);
+  app.add_option("--seed", a->seed, "random seed (trials and kicks)")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.add_option("--trial-protocol", a->trial_protocol, "protocol of the random trials NAME[:MINIMIZER]")->default_val("fast");

@@ -10,6 +10,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/h5.hpp"
 #include "io/parameters.hpp"
 
 namespace msfam {
@@ -50,6 +51,8 @@ std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int
     const std::int64_t b = std::stoll(s.substr(colon + 1), &used_b);
     if (used_a != colon || used_b != s.size() - colon - 1) throw std::invalid_argument("junk");
     if (a < 0 || b < a) throw UsageError("--trial-range " + s + ": need 0 <= A <= B");
+    if (b > trials)
+      throw UsageError("--trial-range " + s + " goes past --trials " + std::to_string(trials) + " (the slices of one run of --trials T lie in 0:T)");
     return {a, b};
   } catch (const UsageError&) {
     throw;
@@ -127,9 +130,9 @@ nlohmann::json summary(const io::CatalogRun& run, double seconds) {
 }
 
 void run_enumerate(const EnumerateArgs& a) {
-  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
+  cli::check_disks("--n", a.n);
   if (a.trials < 0) throw UsageError("--trials must be >= 0, got " + std::to_string(a.trials));
-  if (!std::isfinite(a.gamma)) throw UsageError("--gamma must be finite");
+  cli::check_strain("--gamma", a.gamma);
   if (!(a.alpha > 1.0)) throw UsageError("--alpha must be > 1, got " + std::to_string(a.alpha));
   if (!(a.fingerprint_tolerance > 0)) throw UsageError("--fingerprint-tol must be > 0");
   if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
@@ -210,7 +213,7 @@ void setup_enumerate(CLI::App& app) {
   app.add_option("--check-interval", a->check_interval,
                  "trials between --until-complete checks (fixed, so any --threads stops alike)")
       ->default_val(256);
-  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  app.add_option("--seed", a->seed, "random seed")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_option("--protocol", a->protocol, "jamming protocol: reference | fast | fast-adaptive | fast-coarse")->default_val("fast");
   app.add_option("--minimizer", a->minimizer, "override the protocol's minimizer: cg | fire | lm | gn (lm on the Gauss-Newton matrix)");
@@ -231,7 +234,7 @@ void setup_enumerate(CLI::App& app) {
 
 void run_merge(const std::vector<std::string>& inputs, const std::string& output, bool json) {
   if (inputs.empty()) throw UsageError("merge needs at least one input file");
-  cli::check_output_path(output);
+  cli::check_output_path(output, inputs);
   std::vector<io::CatalogRun> runs;
   for (const auto& path : inputs) {
     try {
@@ -255,11 +258,20 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
       throw UsageError(inputs[k] + " was written by explore: merge the trial slices first, then explore the merged catalog");
     if (strip(runs[k].parameters) != base)
       throw UsageError(inputs[k] + " was made with other parameters than " + inputs[0]);
-    ranges.emplace_back(runs[k].parameters.value("trial_begin", 0), runs[k].parameters.value("trial_end", 0));
+    const std::int64_t b = runs[k].parameters.value("trial_begin", std::int64_t{0}),
+                       e = runs[k].parameters.value("trial_end", std::int64_t{0});
+    if (e - b != static_cast<std::int64_t>(runs[k].result.trials.size()))
+      throw io::InputError(fmt::format("{}: trial range {}:{} but /trials has {} rows", inputs[k], b, e,
+                                       runs[k].result.trials.size()));
+    ranges.emplace_back(b, e);
   }
   std::sort(ranges.begin(), ranges.end());
-  for (std::size_t k = 1; k < ranges.size(); ++k)
+  for (std::size_t k = 1; k < ranges.size(); ++k) {
     if (ranges[k].first < ranges[k - 1].second) throw UsageError("input trial ranges overlap");
+    // A gap would make the merged file claim trials it does not hold (trial_begin:trial_end).
+    if (ranges[k].first > ranges[k - 1].second)
+      throw UsageError(fmt::format("input trial ranges leave a gap: {}:{} is missing", ranges[k - 1].second, ranges[k].first));
+  }
   io::CatalogRun out = runs.front();
   std::vector<sim::EnumerationResult> slices;
   for (auto& r : runs) slices.push_back(std::move(r.result));
@@ -313,7 +325,7 @@ void print_rounds(const sim::ExploreResult& x) {
 
 void run_explore(const ExploreArgs& a) {
   if (const std::string why = a.explore.validate(); !why.empty()) throw UsageError(why);
-  cli::check_output_path(a.output);
+  cli::check_output_path(a.output, {a.catalog});
   io::CatalogRun run;
   try {
     run = io::read_catalog(a.catalog);
@@ -400,7 +412,7 @@ void setup_explore(CLI::App& app) {
       ->default_val(1e-5);
   app.add_option("--max-rounds", a->explore.max_rounds, "cap on the rounds (the file says whether it closed)")->default_val(200);
   app.add_flag("--no-images", a->no_images, "do not add the lattice-symmetry images of the states");
-  app.add_option("--seed", a->explore.seed, "random seed of the kicks")->default_val(1);
+  app.add_option("--seed", a->explore.seed, "random seed of the kicks")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_flag("--json", a->json, "print a JSON summary on stdout");
   app.callback([a] { run_explore(*a); });

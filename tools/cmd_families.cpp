@@ -85,10 +85,14 @@ void write_end(io::H5Writer& out, const std::string& g, const std::vector<sim::F
 }
 
 void run_families(const FamiliesArgs& a) {
-  if (a.n < 2 || a.n % 2 != 0) throw UsageError("--n must be even and at least 2, got " + std::to_string(a.n));
+  cli::check_disks("--n", a.n);
   const auto [g0, g1] = parse_range(a.gamma_range);
   if (!(a.dgamma > 0) || a.dgamma > g1 - g0) throw UsageError("--dgamma must be in (0, range length]");
   if (a.trials < 1) throw UsageError("--trials must be >= 1");
+  cli::check_strain("--gamma-range start", g0);
+  cli::check_strain("--gamma-range end", g1);
+  for (const double gc : a.check) cli::check_strain("--check", gc);
+  if (a.check_trials < 0) throw UsageError("--check-trials must be >= 1 (0 = --trials), got " + std::to_string(a.check_trials));
   if (!(a.until_complete >= 0 && a.until_complete < 1)) throw UsageError("--until-complete must be in [0, 1)");
   if (!(a.step > 0 && a.step <= 0.1)) throw UsageError("--step must be in (0, 0.1]");
   if (a.refine_rounds < 0 || a.refine_rounds > 30) throw UsageError("--refine-rounds must be in [0, 30]");
@@ -459,7 +463,7 @@ void setup_families(CLI::App& app) {
                  "adaptive refinement: at most R rounds of enumerating the midpoints of the strain intervals "
                  "whose last midpoint gave a new family (0: off)")
       ->default_val(0);
-  app.add_option("--seed", a->seed, "random seed")->default_val(1);
+  app.add_option("--seed", a->seed, "random seed")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_option("--method", a->method, "exact | grid | both (grid: also the published construction)")
       ->default_val("exact");

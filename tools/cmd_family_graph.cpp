@@ -24,6 +24,7 @@
 #include "graph/family_graph.hpp"
 #include "io/cli.hpp"
 #include "io/h5.hpp"
+#include "io/schema_checks.hpp"
 
 namespace {
 
@@ -87,7 +88,7 @@ void run(const Options& opt) {
   if (!(opt.tolerance > 0)) throw UsageError("--tolerance must be > 0");
   for (const auto& f : {opt.families, opt.shear})
     if (::access(f.c_str(), R_OK) != 0) throw UsageError("cannot read " + f);
-  if (!opt.output.empty()) msfam::cli::check_output_path(opt.output);
+  if (!opt.output.empty()) msfam::cli::check_output_path(opt.output, {opt.families, opt.shear});
   const double t0 = msfam::cli::now_seconds();
 
   FamilyCurves c;
@@ -96,6 +97,7 @@ void run(const Options& opt) {
   {
     const msfam::io::H5Reader in(opt.families);
     if (in.attr_string("/", "stage") != "families") throw UsageError(opt.families + " is not a families file");
+    msfam::io::validate_families_file(in);
     c.offset = in.read_int("/families/sample_offset").data;
     c.gamma = in.read_double("/families/samples/gamma").data;
     c.phi = in.read_double("/families/samples/phi_j").data;
@@ -113,6 +115,7 @@ void run(const Options& opt) {
   {
     const msfam::io::H5Reader in(opt.shear);
     if (in.attr_string("/", "stage") != "shear") throw UsageError(opt.shear + " is not a shear trajectory file");
+    msfam::io::validate_trajectory_file(in, in.attr_int_in("/", "n", 2, msfam::cli::kMaxDisks));
     const auto tr = in.read_int("/events/trajectory").data, ty = in.read_int("/events/type").data,
                msb = in.read_int("/events/ms_before").data, msa = in.read_int("/events/ms_after").data;
     const auto lo = in.read_double("/events/gamma_lo").data, hi = in.read_double("/events/gamma_hi").data,

@@ -92,6 +92,7 @@ void run_tap(const TapOptions& o) {
   } catch (const mk::InvalidParameter& e) {
     throw UsageError(e.what());
   }
+  msfam::cli::check_output_path(o.output);
   msfam::io::H5Writer out(o.output);  // fails early if the output cannot be created
   mk::TapResult r;
   {
@@ -195,6 +196,7 @@ void run_sweep_cmd(const SweepOptions& o) {
   } catch (const mk::InvalidParameter& e) {
     throw UsageError(e.what());
   }
+  msfam::cli::check_output_path(o.output, {o.list_file});
   msfam::io::H5Writer out(o.output);
   mk::SweepResult r;
   {
@@ -292,6 +294,7 @@ void run_chain(const ChainOptions& o) {
   if (o.max_iter < 0) throw UsageError(fmt::format("--max-iter must be >= 0, got {}", o.max_iter));
   if (!(o.max_lu_gb > 0)) throw UsageError(fmt::format("--max-lu-gb must be > 0, got {}", o.max_lu_gb));
   const int threads = msfam::cli::resolve_threads(o.threads);
+  msfam::cli::check_output_path(o.output, {o.input});
   std::unique_ptr<msfam::io::H5Reader> in;
   try {
     in = std::make_unique<msfam::io::H5Reader>(o.input);
@@ -304,6 +307,13 @@ void run_chain(const ChainOptions& o) {
   const auto to = in->read_int("/map/transitions/to");
   const auto count = in->read_int("/map/transitions/count");
   std::int64_t K = in->has_attr("/", "states") ? in->attr_int("/", "states") : 0;
+  // The states attribute must be the map's size (data/schema/map.md), not just an upper
+  // bound on the transition indices: a larger value would add absorbing phantom states.
+  if (in->exists("/map/dest")) {
+    const auto dest = in->read_int("/map/dest");
+    if (K != static_cast<std::int64_t>(dest.size()))
+      throw msfam::io::InputError(fmt::format("{}: attribute states = {} but /map/dest has {} entries", o.input, K, dest.size()));
+  }
   mk::Chain c;
   try {
     c = mk::chain_from_counts(K, from.data, to.data, count.data);

@@ -40,6 +40,7 @@ void run(const Options& opt) {
   else
     throw msfam::cli::UsageError("--classes must be auto, always or never, got '" + opt.classes + "'");
   ro.contraction_max_strain = opt.contraction_strain;
+  if (!opt.output.empty()) msfam::cli::check_output_path(opt.output, {opt.map});
 
   const double t0 = msfam::cli::now_seconds();
   msfam::cli::note("orbits", "reading " + opt.map);

@@ -14,6 +14,7 @@
 #include "io/cli.hpp"
 #include "io/parameters.hpp"
 #include "io/h5.hpp"
+#include "io/schema_checks.hpp"
 #include "sim/shear.hpp"
 
 namespace msfam {
@@ -209,6 +210,7 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
                                        const sim::ShearOptions& opt, int frame_stride) {
   const io::H5Reader in(path);
   const int n = pot.n();
+  io::validate_trajectory_file(in, n);
   const auto start = in.read_int("/trajectories/start");
   const auto total = in.read_int("/trajectories/total_steps");
   const auto g0 = in.read_double("/trajectories/gamma_start");
@@ -314,6 +316,10 @@ std::vector<sim::ShearPath> read_paths(const std::string& path, const sim::Poten
   return paths;
 }
 
+/// Steps of one trajectory beyond which a run is refused as a typo (1e8 steps of the
+/// N = 6 system take days; the step count must also fit the int64 step counters).
+constexpr double kMaxShearSteps = 1e8;
+
 nlohmann::json run_params(const ShearArgs& a, const sim::ShearOptions& opt, const std::vector<int>& starts) {
   nlohmann::json j = {{"input", a.input},       {"starts", starts}, {"gamma_max", a.gamma_max},
                       {"dgamma", a.dgamma},     {"protocol", a.protocol}, {"noise", a.noise},
@@ -326,7 +332,7 @@ void run_shear(const ShearArgs& a) {
   if (a.input.empty()) throw UsageError("--in CATALOG.h5 is required");
   if (a.output.empty()) throw UsageError("-o FILE.h5 is required");
   if (a.all == !a.index.empty()) throw UsageError("give exactly one of --index I (repeatable) or --all");
-  if (!std::isfinite(a.gamma_max)) throw UsageError("--gamma-max must be finite");
+  cli::check_strain("--gamma-max", a.gamma_max);
   if (!(a.dgamma > 0 && a.dgamma <= 0.1)) throw UsageError("--dgamma must be in (0, 0.1]");
   if (!(a.noise >= 0) || !std::isfinite(a.noise)) throw UsageError("--noise must be >= 0");
   if (a.frame_stride < 0) throw UsageError("--frame-stride must be >= 0");
@@ -345,7 +351,7 @@ void run_shear(const ShearArgs& a) {
   opt.refine_events = !a.no_refine;
   opt.rattler_replacement = !a.no_rattler_replacement;
   if (const std::string why = opt.validate(); !why.empty()) throw UsageError(why);
-  cli::check_output_path(a.output);
+  cli::check_output_path(a.output, {a.input});
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(a.input);
@@ -366,6 +372,9 @@ void run_shear(const ShearArgs& a) {
   for (int s : starts)
     if (!(a.gamma_max > states[static_cast<std::size_t>(s)].packing.cell.gamma))
       throw UsageError("--gamma-max must exceed the catalog's strain");
+  for (int s : starts)
+    if ((a.gamma_max - states[static_cast<std::size_t>(s)].packing.cell.gamma) / a.dgamma > kMaxShearSteps)
+      throw UsageError(fmt::format("--gamma-max / --dgamma would take more than {:g} steps per trajectory", kMaxShearSteps));
   const std::vector<double> diameter = states.front().packing.diameter;
   const sim::Potential pot(sim::Disks{diameter}, sim::PairLaw{cat.alpha});
   const nlohmann::json params = run_params(a, opt, starts);
@@ -374,6 +383,7 @@ void run_shear(const ShearArgs& a) {
   std::vector<sim::ShearPath> paths;
   bool resumed = false;
   if (a.resume && std::filesystem::exists(a.output)) {
+    io::allow_rewrite(a.output);  // continued in place
     try {
       const io::H5Reader in(a.output);
       const auto stored = nlohmann::json::parse(in.attr_string("/", "parameters"));
@@ -459,10 +469,10 @@ void setup_shear(CLI::App& app) {
   app.add_flag("--all", a->all, "shear every catalog state");
   app.add_option("--gamma-max", a->gamma_max, "final strain")->default_val(1.0);
   app.add_option("--dgamma", a->dgamma, "strain step")->default_val(1e-3);
-  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast")->default_val("reference");
+  app.add_option("--protocol", a->protocol, "re-jam protocol: reference | fast | fast-adaptive | fast-coarse (sim::ProtocolOptions::named)")->default_val("reference");
   app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm | gn (cg = the published reference protocol; gn = lm on the Gauss-Newton matrix)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
-  app.add_option("--seed", a->seed, "noise seed")->default_val(1);
+  app.add_option("--seed", a->seed, "noise seed")->default_val(1)->check(cli::seed_validator());
   app.add_option("--frame-stride", a->frame_stride, "store positions every K steps (0: never)")->default_val(10);
   app.add_option("--checkpoint", a->checkpoint, "rewrite the output every K steps")->default_val(200);
   app.add_flag("--resume", a->resume, "continue the run stored in the output file");

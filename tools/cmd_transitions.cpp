@@ -77,7 +77,7 @@ void run_transitions(const TransitionsArgs& a) {
   if (const std::string why = opt.shear.branch.validate(); !why.empty()) throw UsageError(why);
   if (!(a.jump_offset > 0 && a.jump_offset <= 1e-2)) throw UsageError("--jump-offset must be in (0, 1e-2]");
   if (const std::string why = opt.shear.validate(); !why.empty()) throw UsageError(why);
-  cli::check_output_path(a.output);
+  cli::check_output_path(a.output, {a.catalog});
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(a.catalog);
@@ -302,7 +302,7 @@ void setup_transitions(CLI::App& app) {
   app.add_option("--minimizer", a->minimizer, "minimizer of the re-jams: cg | fire | lm | gn (cg = the published reference protocol; gn = lm on the Gauss-Newton matrix)")->default_val("lm");
   app.add_option("--noise", a->noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--repeats", a->repeats, "noisy runs per start")->default_val(1);
-  app.add_option("--seed", a->seed, "noise seed")->default_val(1);
+  app.add_option("--seed", a->seed, "noise seed")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_option("--max-new", a->max_new, "largest number of new states to append")->default_val(1000);
   app.add_flag("!--no-follow-new", a->follow_new, "do not shear the new states found");

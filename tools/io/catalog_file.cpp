@@ -310,19 +310,29 @@ CatalogRun read_catalog(const std::string& path) {
   CatalogRun run;
   run.stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
   if (run.stage != "enumerate" && run.stage != "merge" && run.stage != "explore" && run.stage != "catalog")
-    throw std::runtime_error(path + " is not a catalog file (written by enumerate, merge, explore or catalog)");
-  run.n = static_cast<int>(in.attr_int("/", "n"));
-  run.gamma = in.attr_double("/", "gamma");
-  run.alpha = in.attr_double("/", "alpha");
+    throw InputError(path + " is not a catalog file (written by enumerate, merge, explore or catalog)");
+  // Validation at the door (every check throws InputError "FILE: DATASET: problem"):
+  // shapes agree with n and K, indices in range, values finite and physical.
+  run.n = static_cast<int>(in.attr_int_in("/", "n", 2, cli::kMaxDisks));
+  run.gamma = in.attr_finite("/", "gamma");
+  if (!(std::abs(run.gamma) <= cli::kMaxAbsStrain)) in.reject("attribute gamma", "|gamma| exceeds the strain range");
+  run.alpha = in.attr_finite("/", "alpha");
+  if (!(run.alpha >= 1 && run.alpha <= 10)) in.reject("attribute alpha", "pair-law exponent not in [1, 10]");
   run.seed = static_cast<std::uint64_t>(in.attr_int("/", "seed"));
   run.protocol = in.attr_string("/", "protocol");
-  run.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
   run.result.seconds = in.attr_double("/", "seconds");
   sim::CatalogOptions copt;
-  copt.phi_tolerance = run.parameters.at("phi_tolerance").get<double>();
-  copt.fingerprint_tolerance = run.parameters.at("fingerprint_tolerance").get<double>();
-  copt.position_tolerance = run.parameters.at("position_tolerance").get<double>();
-  copt.ms_threshold = run.parameters.value("ms_threshold", copt.ms_threshold);
+  try {
+    run.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+    copt.phi_tolerance = run.parameters.at("phi_tolerance").get<double>();
+    copt.fingerprint_tolerance = run.parameters.at("fingerprint_tolerance").get<double>();
+    copt.position_tolerance = run.parameters.at("position_tolerance").get<double>();
+    copt.ms_threshold = run.parameters.value("ms_threshold", copt.ms_threshold);
+  } catch (const nlohmann::json::exception& e) {
+    in.reject("attribute parameters", e.what());
+  }
+  for (const double t : {copt.phi_tolerance, copt.fingerprint_tolerance, copt.position_tolerance, copt.ms_threshold})
+    if (!(std::isfinite(t) && t >= 0)) in.reject("attribute parameters", "a tolerance is negative or not finite");
   const int n = run.n;
   const auto pos = in.read_double("/packings/positions");
   const auto pos_j = in.read_double("/packings/positions_jamming");
@@ -338,8 +348,6 @@ CatalogRun read_catalog(const std::string& path) {
   const auto fp = in.read_double("/packings/fingerprint");
   const auto count = in.read_int("/packings/count");
   auto first = in.read_int("/packings/first_trial");
-  for (auto& t : first.data)
-    if (t < 0) t = sim::kNoTrial;  // a state no trial reached (explore)
   const auto backbone = in.read_int("/packings/backbone_size");
   const auto ratt = in.read_uint8("/packings/rattler");
   const auto cp = in.read_int("/contacts/packing");
@@ -348,9 +356,86 @@ CatalogRun read_catalog(const std::string& path) {
   const auto cm = in.read_int("/contacts/m");
   const auto cn = in.read_int("/contacts/n");
   const auto cf = in.read_double("/contacts/force");
+  if (phi_j.dims.size() != 1) in.reject("/packings/phi_j", "must be one-dimensional");
   const std::size_t K = phi_j.size();
-  if (pos.size() != K * 2 * static_cast<std::size_t>(n))
-    throw std::runtime_error(path + ": /packings/positions does not match n and K");
+  const auto Kd = static_cast<hsize_t>(K), Nd = static_cast<hsize_t>(n);
+  in.expect_dims("/packings/positions", pos, {Kd, Nd, 2});
+  in.expect_dims("/packings/positions_jamming", pos_j, {Kd, Nd, 2});
+  in.expect_dims("/packings/diameters", diam, {Kd, Nd});
+  in.expect_dims("/packings/rattler", ratt, {Kd, Nd});
+  in.expect_dims("/packings/fingerprint", fp, {Kd, 2 * Nd});
+  for (const auto& [name, a] : {std::pair{"/packings/box_length", &box}, {"/packings/box_length_jamming", &box_j},
+                                {"/packings/gamma", &gam}, {"/packings/phi_protocol", &phi_p},
+                                {"/packings/energy_per_particle", &energy}, {"/packings/jamming_residual", &jres},
+                                {"/packings/lambda_max", &lmax}})
+    in.expect_dims(name, *a, {Kd});
+  for (const auto& [name, a] : {std::pair{"/packings/count", &count}, {"/packings/first_trial", &first},
+                                {"/packings/backbone_size", &backbone}})
+    in.expect_dims(name, *a, {Kd});
+  in.expect_finite("/packings/diameters", diam.data, true);
+  in.expect_finite("/packings/box_length", box.data, true);
+  in.expect_finite("/packings/box_length_jamming", box_j.data, true);
+  in.expect_finite("/packings/gamma", gam.data);
+  in.expect_open_interval("/packings/gamma", gam.data, -cli::kMaxAbsStrain, cli::kMaxAbsStrain);
+  in.expect_open_interval("/packings/phi_j", phi_j.data, 0, 1);
+  in.expect_finite("/packings/energy_per_particle", energy.data);
+  in.expect_index("/packings/count", count.data, 0, std::numeric_limits<std::int64_t>::max());
+  in.expect_index("/packings/first_trial", first.data, -1, std::numeric_limits<std::int64_t>::max());
+  in.expect_index("/packings/backbone_size", backbone.data, 2, n + 1);
+  for (std::size_t k = 0; k < K; ++k) {
+    // Positions are wrapped into the cell (data/schema/catalog.md); allow a margin of a few
+    // cell lengths, but no value that would overflow the image arithmetic.
+    for (const auto* a : {&pos, &pos_j}) {
+      const double L = a == &pos ? box.data[k] : box_j.data[k];
+      for (int i = 0; i < 2 * n; ++i) {
+        const double x = a->data[k * 2 * n + static_cast<std::size_t>(i)];
+        if (!(std::abs(x) <= (3 + std::abs(gam.data[k])) * L))
+          in.reject(a == &pos ? "/packings/positions" : "/packings/positions_jamming",
+                    "state " + std::to_string(k) + ": coordinate " + std::to_string(x) +
+                        " is not finite or far outside the cell of side " + std::to_string(L));
+      }
+    }
+    int rattlers = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto r = ratt.data[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+      if (r > 1) in.reject("/packings/rattler", "state " + std::to_string(k) + ": value " + std::to_string(r) + " is not 0 or 1");
+      rattlers += r;
+    }
+    if (backbone.data[k] != n - rattlers)
+      in.reject("/packings/backbone_size", "state " + std::to_string(k) + ": " + std::to_string(backbone.data[k]) +
+                                               " disagrees with the " + std::to_string(n - rattlers) +
+                                               " non-rattlers of /packings/rattler");
+    for (std::int64_t i = 0; i < 2 * backbone.data[k]; ++i)
+      if (!std::isfinite(fp.data[k * 2 * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)]))
+        in.reject("/packings/fingerprint", "state " + std::to_string(k) + ": eigenvalue " + std::to_string(i) + " is not finite");
+  }
+  const hsize_t C = cp.size();
+  for (const auto& [name, a] : {std::pair{"/contacts/packing", &cp}, {"/contacts/i", &ci}, {"/contacts/j", &cj},
+                                {"/contacts/m", &cm}, {"/contacts/n", &cn}})
+    in.expect_dims(name, *a, {C});
+  in.expect_dims("/contacts/force", cf, {C});
+  in.expect_index("/contacts/packing", cp.data, 0, static_cast<std::int64_t>(K));
+  in.expect_index("/contacts/i", ci.data, 0, n);
+  in.expect_index("/contacts/j", cj.data, 0, n);
+  // Image indices: a contact spans at most half the cell, so |m|, |n| <= 1 + |gamma|.
+  const auto image_bound = static_cast<std::int64_t>(2 + cli::kMaxAbsStrain);
+  in.expect_index("/contacts/m", cm.data, -image_bound, image_bound + 1);
+  in.expect_index("/contacts/n", cn.data, -2, 3);
+  for (hsize_t c = 0; c < C; ++c)
+    if (ci.data[c] == cj.data[c] && cm.data[c] == 0 && cn.data[c] == 0)
+      in.reject("/contacts/i", "contact " + std::to_string(c) + " joins disk " + std::to_string(ci.data[c]) + " to itself");
+  {
+    const auto cls_rep = in.read_int("/classes/representative");
+    const auto eigen_class = in.read_int("/packings/eigen_class");
+    const auto polarization = in.read_int("/packings/polarization");
+    in.expect_dims("/packings/polarization", polarization, {Kd});
+    in.expect_index("/packings/polarization", polarization.data, 0, static_cast<std::int64_t>(std::max<std::size_t>(K, 1)));
+    in.expect_dims("/packings/eigen_class", eigen_class, {Kd});
+    in.expect_index("/classes/representative", cls_rep.data, 0, static_cast<std::int64_t>(K));
+    in.expect_index("/packings/eigen_class", eigen_class.data, 0, static_cast<std::int64_t>(cls_rep.size()));
+  }
+  for (auto& t : first.data)
+    if (t < 0) t = sim::kNoTrial;  // a state no trial reached (explore)
   std::vector<sim::Packing> packings(K);
   for (std::size_t k = 0; k < K; ++k) {
     sim::Packing& p = packings[k];
@@ -403,6 +488,15 @@ CatalogRun read_catalog(const std::string& path) {
   // Catalogs written before recoveries existed have no /trials/recoveries (all 0).
   io::Array<std::int64_t> t_rec;
   if (in.exists("/trials/recoveries")) t_rec = in.read_int("/trials/recoveries");
+  const hsize_t T = t_trial.size();
+  for (const auto& [name, a] : {std::pair{"/trials/trial", &t_trial}, {"/trials/state", &t_state},
+                                {"/trials/minimizations", &t_min}, {"/trials/evaluations", &t_eval},
+                                {"/trials/hessian_evaluations", &t_hess}})
+    in.expect_dims(name, *a, {T});
+  in.expect_dims("/trials/phi_bias", t_bias, {T});
+  if (!t_rec.data.empty()) in.expect_dims("/trials/recoveries", t_rec, {T});
+  in.expect_index("/trials/trial", t_trial.data, 0, std::numeric_limits<std::int64_t>::max());
+  in.expect_index("/trials/state", t_state.data, -1, static_cast<std::int64_t>(K));
   for (std::size_t t = 0; t < t_trial.size(); ++t) {
     sim::TrialRecord r;
     r.trial = t_trial.data[t];
@@ -416,12 +510,24 @@ CatalogRun read_catalog(const std::string& path) {
     if (r.state >= 0) ++run.result.ms_packings;
     run.result.trials.push_back(r);
   }
-  if (in.has_attr("/", "catalog_record")) run.record = nlohmann::json::parse(in.attr_string("/", "catalog_record"));
+  if (in.has_attr("/", "catalog_record")) {
+    try {
+      run.record = nlohmann::json::parse(in.attr_string("/", "catalog_record"));
+    } catch (const nlohmann::json::exception& e) {
+      in.reject("attribute catalog_record", e.what());
+    }
+  }
   if (run.stage == "explore" || (run.stage == "catalog" && in.exists("/explore/round"))) {
     // The per-state exploration records, in the order of the re-built catalog.
     sim::ExploreResult x;
     const auto hits = in.read_int("/packings/explore_hits");
     const auto found = in.read_uint8("/packings/found_by");
+    in.expect_dims("/packings/explore_hits", hits, {Kd});
+    in.expect_dims("/packings/found_by", found, {Kd});
+    in.expect_index("/packings/explore_hits", hits.data, 0, std::numeric_limits<std::int64_t>::max());
+    for (std::size_t k = 0; k < K; ++k)
+      if (found.data[k] > static_cast<std::uint8_t>(sim::FoundBy::Image))
+        in.reject("/packings/found_by", "entry " + std::to_string(k) + " = " + std::to_string(found.data[k]) + " is not 0, 1 or 2");
     x.hits.assign(K, 0);
     x.found_by.assign(K, sim::FoundBy::Trial);
     for (std::size_t k = 0; k < K; ++k) {
@@ -440,6 +546,15 @@ CatalogRun read_catalog(const std::string& path) {
     const auto classes = in.read_int("/explore/classes");
     const auto seconds = in.read_double("/explore/seconds");
     const auto unseen = in.read_double("/explore/unseen_mass");
+    const hsize_t R = round.size();
+    for (const auto& [name, a] : {std::pair{"/explore/round", &round}, {"/explore/kicks", &kicks},
+                                  {"/explore/ms_packings", &ms}, {"/explore/evaluations", &evaluations},
+                                  {"/explore/new_states", &new_states}, {"/explore/new_classes", &new_classes},
+                                  {"/explore/new_images", &new_images}, {"/explore/states", &states},
+                                  {"/explore/classes", &classes}})
+      in.expect_dims(name, *a, {R});
+    in.expect_dims("/explore/seconds", seconds, {R});
+    in.expect_dims("/explore/unseen_mass", unseen, {R});
     for (std::size_t r = 0; r < round.size(); ++r)
       x.rounds.push_back({static_cast<int>(round.data[r]), kicks.data[r], ms.data[r], evaluations.data[r],
                           static_cast<int>(new_states.data[r]), static_cast<int>(new_classes.data[r]),
@@ -458,7 +573,17 @@ CatalogRun read_catalog(const std::string& path) {
       const auto pu = in.read_double("/explore/protocol_unseen_mass");
       const auto fbp = in.read_int("/packings/found_by_protocol");
       const std::size_t Q = ph.dims.empty() ? 0 : ph.dims[0];
+      const auto Qd = static_cast<hsize_t>(Q);
+      in.expect_dims("/explore/protocol_hits", ph, {Qd, Kd});
+      in.expect_dims("/explore/protocol_kicks", pk, {R, Qd});
+      in.expect_dims("/explore/protocol_ms_packings", pm, {R, Qd});
+      in.expect_dims("/explore/protocol_unseen_mass", pu, {R, Qd});
+      in.expect_dims("/packings/found_by_protocol", fbp, {Kd});
+      in.expect_index("/packings/found_by_protocol", fbp.data, -1, static_cast<std::int64_t>(Q));
       x.protocols = in.read_strings("/explore/protocols");
+      if (x.protocols.size() != Q)
+        in.reject("/explore/protocols", "has " + std::to_string(x.protocols.size()) + " names, /explore/protocol_hits " +
+                                            std::to_string(Q) + " rows");
       x.protocol_hits.assign(Q, std::vector<std::int64_t>(K, 0));
       x.found_by_protocol.assign(K, -1);
       for (std::size_t k = 0; k < K; ++k) {
@@ -475,6 +600,7 @@ CatalogRun read_catalog(const std::string& path) {
     }
     if (in.exists("/packings/imaged")) {
       const auto im = in.read_uint8("/packings/imaged");
+      in.expect_dims("/packings/imaged", im, {Kd});
       x.imaged.assign(K, 0);
       for (std::size_t k = 0; k < K; ++k)
         x.imaged[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = im.data[k];

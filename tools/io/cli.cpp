@@ -1,6 +1,10 @@
 #include "io/cli.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <filesystem>
@@ -44,13 +48,57 @@ void set_command_line(int argc, char** argv) {
   command_line_storage() = s;
 }
 
+void check_strain(const std::string& name, double value) {
+  if (!(std::abs(value) <= kMaxAbsStrain))
+    throw UsageError(name + " must be a finite strain with |gamma| <= " + std::to_string(static_cast<int>(kMaxAbsStrain)) +
+                     ", got " + fmt::format("{}", value));
+}
+
+void check_disks(const std::string& name, std::int64_t n) {
+  if (n < 2 || n > kMaxDisks || n % 2 != 0)
+    throw UsageError(name + " must be even and in [2, " + std::to_string(kMaxDisks) + "], got " + std::to_string(n));
+}
+
+void check_finite(const std::string& name, double value, bool positive) {
+  if (!std::isfinite(value) || (positive && !(value > 0)))
+    throw UsageError(name + (positive ? " must be finite and > 0" : " must be finite") + ", got " + fmt::format("{}", value));
+}
+
+CLI::Validator seed_validator() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+        errno = 0;
+        if (digits) (void)std::strtoull(s.c_str(), nullptr, 10);
+        if (!digits || errno == ERANGE) return "--seed must be an integer in [0, 2^64), got '" + s + "'";
+        return {};
+      },
+      "INT in [0, 2^64)", "seed");
+}
+
+int max_threads() { return 4 * std::max(1, omp_get_num_procs()); }
+
+CLI::Validator threads_validator() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        int k = 0;
+        if (!CLI::detail::lexical_cast(s, k)) return "--threads must be an integer, got '" + s + "'";
+        if (k < 0 || k > max_threads())
+          return "--threads must be in [0, " + std::to_string(max_threads()) + "] (0 = all cores, at most 4 per core), got " + s;
+        return {};
+      },
+      "INT in [0, 4 x cores]", "threads");
+}
+
 CLI::Option* add_threads_option(CLI::App& app, int& threads) {
   threads = 0;
-  return app.add_option("--threads", threads, "worker threads (0 = all cores)");
+  return app.add_option("--threads", threads, "worker threads (0 = all cores, at most 4 per core)")
+      ->check(threads_validator());
 }
 
 int resolve_threads(int threads) {
-  if (threads < 0) throw UsageError("--threads must be >= 0, got " + std::to_string(threads));
+  if (threads < 0 || threads > max_threads())
+    throw UsageError("--threads must be in [0, " + std::to_string(max_threads()) + "], got " + std::to_string(threads));
   return threads == 0 ? omp_get_num_procs() : threads;
 }
 
@@ -59,23 +107,34 @@ void write_provenance(io::H5Writer& out, const std::string& stage,
   out.attr("/", "msfam_version", std::string(MSFAM_VERSION));
   out.attr("/", "command_line", command_line());
   out.attr("/", "stage", stage);
-  out.attr("/", "parameters", parameters.dump());
+  // replace: a non-UTF-8 file name in the parameters becomes U+FFFD instead of throwing.
+  out.attr("/", "parameters", parameters.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   if (parameters.contains("seed"))
     out.attr("/", "seed", parameters.at("seed").get<std::int64_t>());
 }
 
-void check_output_path(const std::string& path) {
+void check_output_path(const std::string& path, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   if (path.empty()) throw UsageError("an output file (-o) is required");
+  std::error_code ec;
+  for (const auto& in : inputs)
+    if (fs::exists(in, ec) && fs::exists(path, ec) && fs::equivalent(in, path, ec))
+      throw UsageError("output " + path + " is the input file " + in + "; refusing to overwrite an input (choose another -o)");
   const fs::path p(path);
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) throw UsageError("output directory " + dir.string() + " does not exist");
   if (::access(dir.c_str(), W_OK) != 0)
     throw UsageError("output directory " + dir.string() + " is not writable");
   if (fs::is_directory(p)) throw UsageError("output " + path + " is a directory");
+  io::check_writable_output(path);
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+void print_json(const nlohmann::json& j) {
+  // error_handler::replace: a non-UTF-8 string (e.g. a file name) becomes U+FFFD instead of
+  // throwing json's type_error.
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
+  if (!std::cout) throw std::runtime_error("cannot write the --json output to stdout");
+}
 
 double now_seconds() {
   using clock = std::chrono::steady_clock;

@@ -41,9 +41,32 @@ const std::vector<Command>& commands();
 const std::string& command_line();
 void set_command_line(int argc, char** argv);
 
-/// --threads K (default: all cores). Returns the option; `threads` is filled in.
+/// Range of every strain the pipeline accepts (options and file contents): |γ| <= 1000.
+/// Far beyond any run (maps use γ in [0, a few tens]); larger values lose the cell's
+/// image arithmetic (L·n·γ must stay exact to ~1e-12) and overflow its integer images.
+constexpr double kMaxAbsStrain = 1000;
+/// UsageError unless `value` (option `name`) is finite with |value| <= kMaxAbsStrain.
+void check_strain(const std::string& name, double value);
+/// Largest number of disks accepted (options and catalog files): far above the systems
+/// the pipeline can enumerate, below sizes whose arrays would not fit in memory.
+constexpr int kMaxDisks = 10000;
+/// UsageError unless n (option `name`) is even and in [2, kMaxDisks].
+void check_disks(const std::string& name, std::int64_t n);
+/// UsageError unless `value` (option `name`) is finite (and, with positive, > 0).
+void check_finite(const std::string& name, double value, bool positive = false);
+
+/// The CLI11 check of every --seed option: a decimal integer in [0, 2^64) (CLI11 alone
+/// wraps -1 and saturates 2^70 to 2^64 − 1).
+CLI::Validator seed_validator();
+
+/// The largest --threads accepted: 4 per core (more only oversubscribes the machine; the
+/// OpenMP runtime crashes creating ~10^5 threads).
+int max_threads();
+/// The CLI11 check of every --threads option: an integer in [0, max_threads()].
+CLI::Validator threads_validator();
+/// --threads K (default: all cores), checked by threads_validator(). Returns the option.
 CLI::Option* add_threads_option(CLI::App& app, int& threads);
-/// Resolve threads: 0 means all cores. Throws UsageError for negative values.
+/// Resolve threads: 0 means all cores. Throws UsageError outside [0, max_threads()].
 int resolve_threads(int threads);
 
 /// Root attributes every output file carries: msfam_version, command_line, stage,
@@ -51,12 +74,14 @@ int resolve_threads(int threads);
 void write_provenance(io::H5Writer& out, const std::string& stage,
                       const nlohmann::json& parameters);
 
-/// Fail early (UsageError, exit 2) if an output file cannot be written: its directory
-/// must exist and be writable, and the path must not be a directory. Called before the
-/// work starts, so a typo in -o does not cost the run.
-void check_output_path(const std::string& path);
+/// Fail early (exit 2) if an output file cannot be written: its directory must exist and
+/// be writable, the path must not be a directory, a device or a FIFO, nor the same file
+/// as one of `inputs` (io::check_writable_output; H5Writer checks again). Called before
+/// the work starts, so a typo in -o does not cost the run.
+void check_output_path(const std::string& path, const std::vector<std::string>& inputs = {});
 
-/// Print a JSON object on stdout (one line), for --json.
+/// Print a JSON object on stdout (one line), for --json; throws std::runtime_error (exit
+/// 1) if stdout cannot take it (closed, /dev/full).
 void print_json(const nlohmann::json& j);
 
 /// A progress bar on stderr, drawn only when stderr is a terminal. Thread-safe tick().

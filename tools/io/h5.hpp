@@ -1,18 +1,51 @@
 #pragma once
 // Thin RAII layer over the HDF5 C API: just what the pipeline stages need.
 //
-// Every stage writes its output through H5Writer, which creates `PATH.tmp.<pid>` and
-// renames it onto PATH only in commit(): a killed or failed run never leaves a
-// half-written file under the final name (POSIX rename is atomic on one filesystem).
+// Every stage writes its output through H5Writer, which creates `PATH.tmp.<pid>` in the
+// same directory and renames it onto PATH only in commit(), after fsync: a killed or
+// failed run never leaves a half-written file under the final name (POSIX rename is
+// atomic on one filesystem). The temporary file is removed on every error path and on
+// SIGINT/SIGTERM/SIGHUP. H5Writer is also the one output guard of every stage: it refuses a
+// path that is a directory, a device or a FIFO, or that is (same inode) a file an
+// H5Reader of this process opened as input, unless the stage declared it its own output
+// to continue (allow_rewrite, for --resume / in-place completion).
+//
+// Readers validate what they read with the H5Reader::expect_* checks: a failure throws
+// InputError "FILE: DATASET: what is wrong" (exit code 2).
 // Datasets are row-major arrays of double / int64 / uint8 (h5py reads them as numpy
 // arrays); intermediate groups are created on demand, so "/packings/phi_j" just works.
+#include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <hdf5.h>
 
 namespace msfam::io {
+
+/// Bad input: a file given on the command line that cannot be used as it is (missing,
+/// not HDF5, wrong schema, inconsistent shapes, indices out of range, non-finite or
+/// non-physical values), or an output path that must not be written. One line naming the
+/// file, the dataset and the problem; exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws InputError if `path` must not be written as an output: an existing directory,
+/// device, FIFO or socket, or the same file (inode) as an input opened by an H5Reader of
+/// this process (unless allow_rewrite(path) was called). H5Writer calls it; stages call it
+/// early (cli::check_output_path) so that a bad -o does not cost the run.
+void check_writable_output(const std::string& path);
+/// Declare that this process reads `path` in order to rewrite it (resume, in-place
+/// completion): H5Writer may then replace it (the path as given, existing or not yet).
+void allow_rewrite(const std::string& path);
+
+/// True once an HDF5 write failed (disk full, I/O error). The HDF5 library may then hold
+/// a file it cannot flush, and its atexit shutdown (H5_term_library) would touch it; main
+/// ends such a run with std::_Exit after its one-line error (nothing else to clean up:
+/// the temporary file is already removed).
+bool hdf5_write_failed();
 
 using Dims = std::vector<hsize_t>;
 
@@ -55,6 +88,7 @@ class H5Writer {
   std::string tmp_path_;
   hid_t file_ = -1;
   bool committed_ = false;
+  int temp_slot_ = -1;  ///< slot of tmp_path_ in the SIGINT/SIGTERM cleanup table
 };
 
 class H5Reader {
@@ -77,6 +111,30 @@ class H5Reader {
   [[nodiscard]] std::int64_t attr_int(const std::string& object, const std::string& name) const;
 
   [[nodiscard]] const std::string& path() const { return path_; }
+
+  // --- Validation (each throws InputError "FILE: OBJECT: what") -------------------------
+  [[noreturn]] void reject(const std::string& object, const std::string& what) const;
+  /// The array has exactly these dimensions.
+  template <class T>
+  void expect_dims(const std::string& dataset, const Array<T>& a, const Dims& want) const {
+    if (a.dims != want) reject(dataset, "shape " + dims_string(a.dims) + ", expected " + dims_string(want));
+  }
+  /// Every value is finite (and, with positive, > 0).
+  void expect_finite(const std::string& dataset, const std::vector<double>& v, bool positive = false) const;
+  /// Every value is in the open interval (lo, hi) (NaN fails).
+  void expect_open_interval(const std::string& dataset, const std::vector<double>& v, double lo, double hi) const;
+  /// Every index is in [lo, hi).
+  void expect_index(const std::string& dataset, const std::vector<std::int64_t>& v, std::int64_t lo,
+                    std::int64_t hi) const;
+  /// Offsets of a CSR-style table: length rows + 1, first 0, non-decreasing, last = total.
+  void expect_offsets(const std::string& dataset, const std::vector<std::int64_t>& v, std::size_t rows,
+                      std::size_t total) const;
+  /// Integer attribute in [lo, hi].
+  std::int64_t attr_int_in(const std::string& object, const std::string& name, std::int64_t lo,
+                           std::int64_t hi) const;
+  /// Finite double attribute.
+  double attr_finite(const std::string& object, const std::string& name) const;
+  static std::string dims_string(const Dims& d);
 
  private:
   template <class T>
