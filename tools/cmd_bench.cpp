@@ -17,11 +17,16 @@ void setup_bench_saturation(CLI::App& bench);  // `bench saturation`, tools/benc
 namespace {
 using cli::UsageError;
 
+/// Items of a comma-separated list; an empty item (",," or a trailing comma) is a usage
+/// error rather than skipped, so "6,,10" is not silently "6,10".
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) throw UsageError("empty item in the list '" + s + "'");
+    out.push_back(item);
+  }
+  if (!s.empty() && s.back() == ',') throw UsageError("empty item in the list '" + s + "'");
   return out;
 }
 }  // namespace

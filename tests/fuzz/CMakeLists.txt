@@ -1,19 +1,24 @@
 # Hardening (issue 23, docs/methods.md §11): the regression cases of the issue and the
 # fuzzing harness of every reader (python3 + h5py, like tests/tools). The default fuzz run
 # is a few thousand mutations (~1-2 min on 2 cores); `fuzz.long` runs 10^5.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's python3 (python3-h5py; tools/install-deps.sh), not a pyenv shim first in PATH.
+find_program(MSFAM_FUZZ_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MSFAM_FUZZ_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(MSFAM_FUZZ_PYTHON ${MSFAM_FUZZ_PYTHON})
+endif()
 add_test(NAME fuzz.regressions
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/regressions.py
+         COMMAND ${MSFAM_FUZZ_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regressions.py
                  --msfam $<TARGET_FILE:msfam> --work ${CMAKE_CURRENT_BINARY_DIR}/regressions)
 set_tests_properties(fuzz.regressions PROPERTIES LABELS "fuzz;cli" TIMEOUT 900)
 add_test(NAME fuzz.readers
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py
+         COMMAND ${MSFAM_FUZZ_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py
                  --msfam $<TARGET_FILE:msfam> --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz
                  --mutations ${MSFAM_FUZZ_MUTATIONS} --seed 1 --jobs 2
                  --report ${CMAKE_CURRENT_BINARY_DIR}/fuzz-report.json)
 set_tests_properties(fuzz.readers PROPERTIES LABELS "fuzz" TIMEOUT 1800)
 add_test(NAME fuzz.readers.long
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py
+         COMMAND ${MSFAM_FUZZ_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py
                  --msfam $<TARGET_FILE:msfam> --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz-long
                  --mutations 100000 --seed 2 --jobs 2
                  --report ${CMAKE_CURRENT_BINARY_DIR}/fuzz-long-report.json)

@@ -33,9 +33,13 @@ import random
 import shutil
 import subprocess
 import sys
+import time
+import warnings
 
 import h5py
 import numpy as np
+
+warnings.filterwarnings("ignore", category=RuntimeWarning)  # NaN -> int casts of the dtype mutation
 
 # ---------------------------------------------------------------------------------------
 # Seed files: small real runs of the pipeline (N = 4 disks; a few seconds in all).
@@ -256,7 +260,7 @@ def check(case, rc, out, err, outfile, stage, workdir, mutant, before):
 
 def one_case(args, seeds_dir, k, schema, consumer):
     rng = random.Random(f"{args.seed}:{k}")
-    workdir = os.path.join(args.work, f"case{k % (4 * args.jobs)}")
+    workdir = os.path.join(args.work, f"case{k}")
     shutil.rmtree(workdir, ignore_errors=True)
     os.makedirs(workdir)
     mutant = os.path.join(workdir, "mutant.h5")
@@ -269,7 +273,9 @@ def one_case(args, seeds_dir, k, schema, consumer):
     out = os.path.join(workdir, "out")
     argv = [a.format(**{"in": mutant, "out": out, "seeds": seeds_dir}) for a in argv]
     before = sha(mutant)
+    t0 = time.monotonic()
     rc, so, se = run(args.msfam, argv, args.timeout, cwd=workdir)
+    seconds = time.monotonic() - t0
     outfile = None
     for a in argv:
         if a.startswith(out):
@@ -280,7 +286,7 @@ def one_case(args, seeds_dir, k, schema, consumer):
     outcome = "ok" if rc == 0 else (f"exit {rc}" if isinstance(rc, int) else str(rc))
     shutil.rmtree(workdir, ignore_errors=True)
     return {"case": k, "schema": schema, "reader": name, "mutation": what, "outcome": outcome,
-            "problem": problem, "stderr": se.strip().splitlines()[-1:] if se else []}
+            "problem": problem, "seconds": round(seconds, 3), "stderr": se.strip().splitlines()[-1:] if se else []}
 
 
 def main():
@@ -293,6 +299,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--report")
     args = ap.parse_args()
+    args.msfam = os.path.abspath(args.msfam)
+    args.work = os.path.abspath(args.work)
     os.makedirs(args.work, exist_ok=True)
     seeds_dir = os.path.join(args.work, "seeds")
     make_seeds(args.msfam, seeds_dir, 600)
@@ -317,7 +325,8 @@ def main():
     if args.report:
         with open(args.report, "w") as fh:
             json.dump({"mutations": len(results), "violations": len(failures),
-                       "per_reader": {k: dict(v) for k, v in table.items()}, "failures": failures}, fh, indent=1)
+                       "per_reader": {k: dict(v) for k, v in table.items()}, "failures": failures,
+                       "results": results}, fh, indent=1)
     return 1 if failures else 0
 
 
