@@ -80,7 +80,18 @@ State read_state(const Options& opt) {
   const auto phi = in->read_double("/packings/phi_j");
   const auto rat = in->read_uint8("/packings/rattler");
   if (pos.dims.size() != 3 || pos.dims[2] != 2)
-    throw std::runtime_error(opt.catalog + ": /packings/positions_jamming is not [K, N, 2]");
+    throw msfam::io::InputError(opt.catalog + ": /packings/positions_jamming is not [K, N, 2]");
+  {
+    // The one state exported must be complete and finite (data/SCHEMA.md, "What readers check").
+    const hsize_t K = pos.dims[0], N = pos.dims[1];
+    in->expect_dims("/packings/box_length_jamming", box, {K});
+    in->expect_dims("/packings/gamma", gam, {K});
+    in->expect_dims("/packings/phi_j", phi, {K});
+    in->expect_dims("/packings/diameters", dia, {K, N});
+    in->expect_dims("/packings/rattler", rat, {K, N});
+    in->expect_finite("/packings/positions_jamming", pos.data);
+    in->expect_finite("/packings/diameters", dia.data, true);
+  }
   const auto K = static_cast<std::int64_t>(pos.dims[0]);
   if (opt.index < 0 || opt.index >= K)
     throw msfam::cli::UsageError(fmt::format("--index must be in 0 … {} (the catalog has {} states), got {}",
@@ -103,8 +114,8 @@ State read_state(const Options& opt) {
   s.type_diameter.assign(sizes.begin(), sizes.end());
   for (double d : s.diameter)
     s.type.push_back(static_cast<int>(std::distance(sizes.begin(), sizes.find(d))));
-  if (!(s.L > 0) || !std::isfinite(s.gamma))
-    throw std::runtime_error(fmt::format("{}: state {} has no valid cell (L = {}, gamma = {})",
+  if (!(s.L > 0) || !std::isfinite(s.L) || !std::isfinite(s.gamma))
+    throw msfam::io::InputError(fmt::format("{}: state {} has no valid cell (L = {}, gamma = {})",
                                          opt.catalog, opt.index, s.L, s.gamma));
   return s;
 }
@@ -246,7 +257,7 @@ void write_gsd(const State& s, const std::string& tmp) {
 void run(const Options& opt) {
   if (opt.format != "extxyz" && opt.format != "gsd" && opt.format != "lammps")
     throw msfam::cli::UsageError("--format must be extxyz, gsd or lammps, got '" + opt.format + "'");
-  msfam::cli::check_output_path(opt.output);
+  msfam::cli::check_output_path(opt.output, {opt.catalog});
   const double t0 = msfam::cli::now_seconds();
   const State s = read_state(opt);
   const std::string tmp = opt.output + ".tmp." + std::to_string(::getpid());

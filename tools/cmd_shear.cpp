@@ -3,6 +3,7 @@
 // (data/schema/trajectory.md) is rewritten atomically every --checkpoint steps and holds
 // the full state of every path, so `--resume` continues a killed run to the same result.
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -382,6 +383,8 @@ void run_shear(const ShearArgs& a) {
 
   std::vector<sim::ShearPath> paths;
   bool resumed = false;
+  if (a.resume && !std::filesystem::exists(a.output))
+    std::fprintf(stderr, "msfam: warning: --resume: %s does not exist yet; starting from the catalog\n", a.output.c_str());
   if (a.resume && std::filesystem::exists(a.output)) {
     io::allow_rewrite(a.output);  // continued in place
     try {

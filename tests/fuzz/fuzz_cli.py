@@ -284,7 +284,8 @@ def one_case(args, seeds_dir, k, schema, consumer):
         outfile = mutant
     problem = check(name, rc, so, se, outfile, stage, workdir, mutant, before)
     outcome = "ok" if rc == 0 else (f"exit {rc}" if isinstance(rc, int) else str(rc))
-    shutil.rmtree(workdir, ignore_errors=True)
+    if args.keep is None:
+        shutil.rmtree(workdir, ignore_errors=True)
     return {"case": k, "schema": schema, "reader": name, "mutation": what, "outcome": outcome,
             "problem": problem, "seconds": round(seconds, 3), "stderr": se.strip().splitlines()[-1:] if se else []}
 
@@ -298,6 +299,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=60)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--report")
+    ap.add_argument("--keep", type=int, help="re-run only case K and keep its mutant (a reproducer)")
     args = ap.parse_args()
     args.msfam = os.path.abspath(args.msfam)
     args.work = os.path.abspath(args.work)
@@ -306,7 +308,7 @@ def main():
     make_seeds(args.msfam, seeds_dir, 600)
     plan = []
     readers = [(s, c) for s, cs in CONSUMERS.items() for c in cs]
-    for k in range(args.mutations):
+    for k in ([args.keep] if args.keep is not None else range(args.mutations)):
         schema, consumer = readers[k % len(readers)]
         plan.append((k, schema, consumer))
     results = []

@@ -274,10 +274,18 @@ def main():
     for name, argv in [("merge", ["merge", cat, "-o", fifo]), ("orbits", ["orbits", "--map", mp, "-o", fifo]),
                        ("master tap", ["master", "tap", "-o", fifo])]:
         r.case(f"-o FIFO: {name}", argv, 2, "FIFO", output=fifo)
-    if os.path.exists("/dev/full"):
-        for name, argv in [("merge", ["merge", cat, "-o", "/dev/full"]),
-                           ("master chain", ["master", "chain", mp, "-o", "/dev/full"])]:
-            r.case(f"-o /dev/full: {name}", argv, 2, "device", output="/dev/full")
+    # A device node of our own (a copy of /dev/full, char 1:7): a binary that replaces the
+    # device (as 5bffec1 did with -o /dev/full) then damages only the test directory.
+    device = r.path("full-device")
+    try:
+        os.mknod(device, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
+    except OSError:
+        device = None
+        print("skip -o DEVICE: cannot create a device node (not root)")
+    if device:
+        for name, argv in [("merge", ["merge", cat, "-o", device]),
+                           ("master chain", ["master", "chain", mp, "-o", device])]:
+            r.case(f"-o a device: {name}", argv, 2, "device", output=device)
     os.makedirs(r.path("adir"), exist_ok=True)
     r.case("-o a directory: merge", ["merge", cat, "-o", r.path("adir")], 2, "directory")
 
@@ -333,6 +341,57 @@ def main():
             print(f"FAIL {name}: exit {p.returncode}, left {left}")
             for f in left:
                 os.remove(r.path(f))
+
+    # --- kill -9 mid-run: the output absent or intact; --resume gives the uninterrupted file
+    if not r.only or r.only in "kill -9 resume":
+        shear = ["shear", "--in", cat, "--all", "--gamma-max", "1", "--checkpoint", "1", "--threads", "1"]
+        whole, resumed = r.path("whole.h5"), r.path("resumed.h5")
+        r.run(shear + ["-o", whole], timeout=600)
+        p = subprocess.Popen([args.msfam] + shear + ["-o", resumed], cwd=r.work, stderr=subprocess.DEVNULL,
+                             stdout=subprocess.DEVNULL)
+        time.sleep(1.0)
+        p.kill()
+        p.wait()
+        intact = not os.path.exists(resumed) or fuzz_cli.is_hdf5(resumed)
+        for f in os.listdir(r.work):
+            if ".tmp." in f:
+                os.remove(r.path(f))  # kill -9 cannot clean up; the final name is what matters
+        rc, _, err = r.run(shear + ["--resume", "-o", resumed], timeout=600)
+        same = rc == 0 and os.path.exists(whole)
+        if same:
+            with h5py.File(whole, "r") as a, h5py.File(resumed, "r") as b:
+                for ds in ("/steps/phi_j", "/steps/gamma", "/steps/network_key", "/events/gamma_lo", "/events/type",
+                           "/state/positions"):
+                    same = same and a[ds].shape == b[ds].shape and np.array_equal(a[ds][()], b[ds][()], equal_nan=True)
+        name = "kill -9 during shear, then --resume"
+        if intact and same:
+            r.passed += 1
+            print(f"ok   {name}: output intact after the kill, resumed file identical to the uninterrupted one")
+        else:
+            r.failures.append(name)
+            print(f"FAIL {name}: intact {intact}, identical {same}, resume exit {rc} {err.strip()[:200]}")
+
+    # --- a real full disk (a 200 KB tmpfs; root only, skipped where mount is refused) ----
+    tiny = r.path("tiny")
+    os.makedirs(tiny)
+    mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", tiny],
+                                                   capture_output=True).returncode == 0
+    if not mounted:
+        print("skip full tmpfs: cannot mount (not root, or no permission)")
+    else:
+        try:
+            for name, argv in [("enumerate", ["enumerate", "--n", "4", "--trials", "200", "-o"]),
+                               ("merge", ["merge", cat, "-o"]), ("orbits", ["orbits", "--map", mp, "-o"]),
+                               ("master chain", ["master", "chain", mp, "-o"])]:
+                with open(os.path.join(tiny, "fill"), "wb") as fh:
+                    fh.write(b"\0" * 190 * 1024)
+                r.case(f"full tmpfs: {name}", argv + [os.path.join(tiny, "o.h5")], 1, "No space left on device")
+                for f in os.listdir(tiny):
+                    if f != "fill":
+                        r.failures.append(f"full tmpfs: {name}: left {f}")
+                    os.remove(os.path.join(tiny, f))
+        finally:
+            subprocess.run(["umount", tiny])
 
     print(f"regressions: {r.passed} passed, {len(r.failures)} failed")
     return 1 if r.failures else 0

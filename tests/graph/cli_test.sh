@@ -35,12 +35,12 @@ expect_error 2 orbits
 expect_error 2 orbits --map "$T/small.h5" --classes sometimes
 expect_error 2 orbits --map "$T/small.h5" --threads -3
 expect_error 2 orbits --map "$T/small.h5" --contraction-strain -5
-# Bad input: exit 1, no report written.
-expect_error 1 orbits --map "$T/bad.h5" -o "$T/r.h5"
+# Bad input: exit 2 (the exit-code contract of README.md), no report written.
+expect_error 2 orbits --map "$T/bad.h5" -o "$T/r.h5"
 grep -q 'dest\[3\] = 17' "$T/err" || fail "bad dest message: $(cat "$T/err")"
-expect_error 1 orbits --map "$T/nophi.h5" -o "$T/r.h5"
+expect_error 2 orbits --map "$T/nophi.h5" -o "$T/r.h5"
 grep -q 'missing dataset /map/phi_j' "$T/err" || fail "missing phi message: $(cat "$T/err")"
-expect_error 1 orbits --map "$T/does-not-exist.h5" -o "$T/r.h5"
+expect_error 2 orbits --map "$T/does-not-exist.h5" -o "$T/r.h5"
 [ ! -e "$T/r.h5" ] || fail "a report was written by a failed run"
 ls "$T" | grep -q tmp && fail "temporary file left behind"
 

@@ -128,6 +128,23 @@ void fsync_path(const std::string& path, int flags) {
 
 bool hdf5_write_failed() { return write_failed.load(); }
 
+namespace {
+/// False if a contiguous or compact dataset stores fewer bytes than its shape needs: a
+/// corrupt header (flipped bytes) for which H5Dread of libhdf5 1.10 copies past the end
+/// of its buffer and segfaults (found by tests/fuzz). Chunked data (possibly compressed,
+/// possibly with unwritten chunks read as the fill value) is not checked here; the
+/// pipeline writes contiguous datasets only.
+bool storage_holds(hid_t ds, std::size_t bytes) {
+  const hid_t dcpl = H5Dget_create_plist(ds);
+  if (dcpl < 0) return false;
+  const H5D_layout_t layout = H5Pget_layout(dcpl);
+  H5Pclose(dcpl);
+  if (layout == H5D_CHUNKED || layout == H5D_VIRTUAL) return true;
+  if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) return false;
+  return bytes == 0 || H5Dget_storage_size(ds) >= bytes;
+}
+}  // namespace
+
 void check_writable_output(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return;  // a new file
@@ -306,11 +323,13 @@ Array<T> H5Reader::read_numeric(const std::string& path, hid_t mem_type) const {
   if (!exists(path)) bad_input(path_ + ": missing dataset " + path);
   hid_t ds = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
   if (ds < 0) bad_input(path_ + ": cannot open dataset " + path);
+  std::size_t stored_element_size = 0;
   {
     // Floating-point data must be stored as floats, integers as integers: HDF5 would
     // convert silently (φ_J stored as integers, NaN cast to an index).
     const hid_t ftype = H5Dget_type(ds);
     const H5T_class_t stored = H5Tget_class(ftype), wanted = H5Tget_class(mem_type);
+    stored_element_size = H5Tget_size(ftype);
     H5Tclose(ftype);
     if (stored != wanted) {
       H5Dclose(ds);
@@ -332,6 +351,11 @@ Array<T> H5Reader::read_numeric(const std::string& path, hid_t mem_type) const {
     H5Sclose(space);
     H5Dclose(ds);
     bad_input(path_ + ": " + path + ": shape " + dims_string(out.dims) + " is too large");
+  }
+  if (!storage_holds(ds, elements * stored_element_size)) {
+    H5Sclose(space);
+    H5Dclose(ds);
+    bad_input(path_ + ": " + path + ": stored data is shorter than its shape " + dims_string(out.dims) + " (corrupt file)");
   }
   out.data.resize(elements);
   herr_t st = out.data.empty() ? 0
