@@ -17,9 +17,13 @@ include(GNUInstallDirs)
 
 option(MSFAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MSFAM_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
-# AddressSanitizer + UndefinedBehaviorSanitizer on every target (tests/fuzz runs the
-# readers under them): cmake --preset sanitize, or -DMSFAM_SANITIZE=ON.
-option(MSFAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# AddressSanitizer + UndefinedBehaviorSanitizer (tests/fuzz runs the readers under them):
+# cmake --preset sanitize, or -DMSFAM_SANITIZE=ON. It instruments the readers and the CLI
+# (msfam::io, msfam::catalog_io, msfam::graph, msfam::markov, the msfam binary); the
+# physics library msfam::sim too only with MSFAM_SANITIZE_SIM=ON (its Eigen-heavy files
+# take ~10 min each to compile with ASan on this project's 2-core machines).
+option(MSFAM_SANITIZE "Build the readers and the CLI with -fsanitize=address,undefined" OFF)
+option(MSFAM_SANITIZE_SIM "With MSFAM_SANITIZE: instrument msfam::sim as well" OFF)
 set(MSFAM_FUZZ_MUTATIONS 2000 CACHE STRING "Mutations of the default fuzz ctest (tests/fuzz)")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -36,18 +40,28 @@ find_package(Nauty REQUIRED)
 add_library(msfam_warnings INTERFACE)
 target_compile_options(msfam_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_library(msfam::warnings ALIAS msfam_warnings)
+# msfam_sanitize: the sanitizer flags, linked (build tree only) by the instrumented targets;
+# the link option reaches every executable through their link interfaces.
+add_library(msfam_sanitize INTERFACE)
 if(MSFAM_SANITIZE)
-  # Carried by msfam::warnings, which every target of ours links (the link options reach
-  # the executables through the static libraries' link interface).
-  target_compile_options(msfam_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+  target_compile_options(msfam_sanitize INTERFACE -g -fsanitize=address,undefined -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=undefined)
-  target_link_options(msfam_warnings INTERFACE -fsanitize=address,undefined)
+  target_link_options(msfam_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+function(msfam_sanitize target)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:msfam_sanitize>)
+endfunction()
 
 add_subdirectory(sim)
 add_subdirectory(graph)
 add_subdirectory(markov)
 add_subdirectory(tools)
+foreach(t msfam_io msfam_catalog_io msfam_graph msfam_markov msfam)
+  msfam_sanitize(${t})
+endforeach()
+if(MSFAM_SANITIZE_SIM)
+  msfam_sanitize(msfam_sim)
+endif()
 
 # install() rules and the exported package msfamConfig.cmake (find_package(msfam)).
 include(msfamInstall)

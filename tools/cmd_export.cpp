@@ -260,22 +260,17 @@ void run(const Options& opt) {
   msfam::cli::check_output_path(opt.output, {opt.catalog});
   const double t0 = msfam::cli::now_seconds();
   const State s = read_state(opt);
-  const std::string tmp = opt.output + ".tmp." + std::to_string(::getpid());
-  try {
-    if (opt.format == "gsd") {
-      write_gsd(s, tmp);
-    } else {
-      std::ofstream f(tmp);
-      f << (opt.format == "extxyz" ? extxyz(s, opt) : lammps(s, opt));
-      f.close();
-      if (!f) throw std::runtime_error("cannot write " + tmp);
-    }
-    fs::rename(tmp, opt.output);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
+  msfam::io::TempOutput out(opt.output);  // removed on every error path and on SIGTERM
+  const std::string& tmp = out.path();
+  if (opt.format == "gsd") {
+    write_gsd(s, tmp);
+  } else {
+    std::ofstream f(tmp);
+    f << (opt.format == "extxyz" ? extxyz(s, opt) : lammps(s, opt));
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + tmp);
   }
+  out.commit();
   if (opt.json)
     msfam::cli::print_json({{"stage", "export"},
                             {"catalog", opt.catalog},

@@ -306,11 +306,12 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     seeds_dir = os.path.join(args.work, "seeds")
     make_seeds(args.msfam, seeds_dir, 600)
-    plan = []
-    readers = [(s, c) for s, cs in CONSUMERS.items() for c in cs]
-    for k in ([args.keep] if args.keep is not None else range(args.mutations)):
-        schema, consumer = readers[k % len(readers)]
-        plan.append((k, schema, consumer))
+    # Readers in turn; `transitions` (0.6 s a run, ~6x the others: it shears every state to
+    # gamma = 1) only every third turn, so the default run stays near two minutes.
+    cycle = []
+    for turn in range(3):
+        cycle += [(s, c) for s, cs in CONSUMERS.items() for c in cs if c[0] != "transitions" or turn == 0]
+    plan = [(k,) + cycle[k % len(cycle)] for k in ([args.keep] if args.keep is not None else range(args.mutations))]
     results = []
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
         for r in ex.map(lambda p: one_case(args, seeds_dir, *p), plan):

@@ -164,23 +164,15 @@ void allow_rewrite(const std::string& path) {
   rewritable().push_back(path);
 }
 
-H5Writer::H5Writer(std::string final_path) : final_path_(std::move(final_path)) {
-  check_writable_output(final_path_);
-  install_signal_cleanup();
-  tmp_path_ = final_path_ + ".tmp." + std::to_string(::getpid());
-  temp_slot_ = claim_temp_slot(tmp_path_);
+H5Writer::H5Writer(std::string final_path)
+    : final_path_(std::move(final_path)), temp_(final_path_), tmp_path_(temp_.path()) {
   file_ = H5Fcreate(tmp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) {
-    release_temp_slot(temp_slot_);
-    temp_slot_ = -1;
-    throw std::runtime_error("cannot create output file " + final_path_);
-  }
+  if (file_ < 0) throw std::runtime_error("cannot create output file " + final_path_);
 }
 
 H5Writer::~H5Writer() {
   if (file_ >= 0 && H5Fclose(file_) < 0) write_failed = true;
-  if (!committed_) std::remove(tmp_path_.c_str());
-  release_temp_slot(temp_slot_);
+  // temp_ (destroyed after this body) removes the temporary file unless committed.
 }
 
 hid_t H5Writer::ensure_object(const std::string& object) {
@@ -279,6 +271,24 @@ void H5Writer::commit() {
     fail("cannot finish writing " + final_path_);
   }
   file_ = -1;
+  temp_.commit();
+  committed_ = true;
+}
+
+TempOutput::TempOutput(std::string final_path) : final_path_(std::move(final_path)) {
+  check_writable_output(final_path_);
+  install_signal_cleanup();
+  tmp_path_ = final_path_ + ".tmp." + std::to_string(::getpid());
+  slot_ = claim_temp_slot(tmp_path_);
+}
+
+TempOutput::~TempOutput() {
+  if (!committed_) std::remove(tmp_path_.c_str());
+  release_temp_slot(slot_);
+}
+
+void TempOutput::commit() {
+  errno = 0;
   fsync_path(tmp_path_, O_RDONLY);
   check_writable_output(final_path_);  // again: an input may have been opened since
   std::error_code ec;

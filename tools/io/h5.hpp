@@ -41,6 +41,24 @@ void check_writable_output(const std::string& path);
 /// completion): H5Writer may then replace it (the path as given, existing or not yet).
 void allow_rewrite(const std::string& path);
 
+/// A temporary output file of a writer other than H5Writer (text exports): removed by the
+/// destructor unless commit() renamed it onto the final path (after fsync and the output
+/// guard), and on SIGINT/SIGTERM/SIGHUP like H5Writer's.
+class TempOutput {
+ public:
+  explicit TempOutput(std::string final_path);
+  ~TempOutput();
+  TempOutput(const TempOutput&) = delete;
+  TempOutput& operator=(const TempOutput&) = delete;
+  [[nodiscard]] const std::string& path() const { return tmp_path_; }
+  void commit();
+
+ private:
+  std::string final_path_, tmp_path_;
+  int slot_ = -1;
+  bool committed_ = false;
+};
+
 /// True once an HDF5 write failed (disk full, I/O error). The HDF5 library may then hold
 /// a file it cannot flush, and its atexit shutdown (H5_term_library) would touch it; main
 /// ends such a run with std::_Exit after its one-line error (nothing else to clean up:
@@ -85,10 +103,10 @@ class H5Writer {
   void write_raw(const std::string& path, hid_t mem_type, const void* data, Dims dims,
                  std::size_t count);
   std::string final_path_;
+  TempOutput temp_;  ///< the temporary file (output guard, signal cleanup, fsync + rename)
   std::string tmp_path_;
   hid_t file_ = -1;
   bool committed_ = false;
-  int temp_slot_ = -1;  ///< slot of tmp_path_ in the SIGINT/SIGTERM cleanup table
 };
 
 class H5Reader {
