@@ -23,3 +23,9 @@ add_test(NAME fuzz.readers.long
                  --mutations 100000 --seed 2 --jobs 2
                  --report ${CMAKE_CURRENT_BINARY_DIR}/fuzz-long-report.json)
 set_tests_properties(fuzz.readers.long PROPERTIES LABELS "fuzz;long" TIMEOUT 86400)
+if(MSFAM_SANITIZE)
+  # A sanitizer report is a failure (the harness looks for it on stderr); leak reports are
+  # off: the CLI exits with the HDF5 library's allocations alive by design.
+  set_tests_properties(fuzz.regressions fuzz.readers fuzz.readers.long PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;UBSAN_OPTIONS=print_stacktrace=1")
+endif()
