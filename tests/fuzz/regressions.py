@@ -230,6 +230,13 @@ def main():
         argv = ["family-graph", "--families", bad if src == fam else fam, "--shear", bad if src == traj else traj]
         r.case(f"family-graph {label}", argv, 2, where if "(" in where else re.escape(where), inputs=[bad])
 
+    # --- shear --resume of a corrupt trajectory (fuzz case: /state/gamma = 1e300 hung) ---
+    for label, edit, where in [("state gamma 1e300", setitem("/state/gamma", 0, 1e300), "/state/gamma"),
+                               ("state position NaN", setitem("/state/positions", 0, np.nan), "/state/positions")]:
+        bad = corrupt(traj, r.path("resume.h5"), edit)
+        r.case(f"shear --resume {label}", ["shear", "--in", cat, "--all", "--gamma-max", "0.03", "--threads", "1",
+                                           "--resume", "-o", bad], 2, re.escape(where))
+
     # --- maps: orbits and master chain -------------------------------------------------
     bad = corrupt(mp, r.path("bad.h5"), setitem("/map/phi_j", 0, np.nan))
     r.case("map NaN phi_J: orbits", ["orbits", "--map", bad], 2, "/map/phi_j", inputs=[bad])

@@ -373,8 +373,8 @@ CatalogRun read_catalog(const std::string& path) {
                                 {"/packings/backbone_size", &backbone}})
     in.expect_dims(name, *a, {Kd});
   in.expect_finite("/packings/diameters", diam.data, true);
-  in.expect_finite("/packings/box_length", box.data, true);
-  in.expect_finite("/packings/box_length_jamming", box_j.data, true);
+  in.expect_open_interval("/packings/box_length", box.data, 0, cli::kMaxBoxLength);
+  in.expect_open_interval("/packings/box_length_jamming", box_j.data, 0, cli::kMaxBoxLength);
   in.expect_finite("/packings/gamma", gam.data);
   in.expect_open_interval("/packings/gamma", gam.data, -cli::kMaxAbsStrain, cli::kMaxAbsStrain);
   in.expect_open_interval("/packings/phi_j", phi_j.data, 0, 1);

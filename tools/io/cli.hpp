@@ -45,6 +45,9 @@ void set_command_line(int argc, char** argv);
 /// Far beyond any run (maps use γ in [0, a few tens]); larger values lose the cell's
 /// image arithmetic (L·n·γ must stay exact to ~1e-12) and overflow its integer images.
 constexpr double kMaxAbsStrain = 1000;
+/// Largest cell side accepted in files (σ_s): ~10^4 × the side of any system the
+/// pipeline makes (L ≈ 1.3 √N at jamming).
+constexpr double kMaxBoxLength = 1e6;
 /// UsageError unless `value` (option `name`) is finite with |value| <= kMaxAbsStrain.
 void check_strain(const std::string& name, double value);
 /// Largest number of disks accepted (options and catalog files): far above the systems

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <fmt/core.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -486,16 +487,14 @@ std::string H5Reader::dims_string(const Dims& d) {
 void H5Reader::expect_finite(const std::string& dataset, const std::vector<double>& v, bool positive) const {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]) || (positive && !(v[i] > 0)))
-      reject(dataset, "entry " + std::to_string(i) + " = " + std::to_string(v[i]) +
-                          (positive ? " is not finite and > 0" : " is not finite"));
+      reject(dataset, fmt::format("entry {} = {} {}", i, v[i], positive ? "is not finite and > 0" : "is not finite"));
 }
 
 void H5Reader::expect_open_interval(const std::string& dataset, const std::vector<double>& v, double lo,
                                     double hi) const {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!(v[i] > lo && v[i] < hi))
-      reject(dataset, "entry " + std::to_string(i) + " = " + std::to_string(v[i]) + " is not in (" +
-                          std::to_string(lo) + ", " + std::to_string(hi) + ")");
+      reject(dataset, fmt::format("entry {} = {} is not in ({}, {})", i, v[i], lo, hi));
 }
 
 void H5Reader::expect_index(const std::string& dataset, const std::vector<std::int64_t>& v, std::int64_t lo,

@@ -4,10 +4,22 @@
 #include <limits>
 #include <string>
 
+#include "io/cli.hpp"
+
 namespace msfam::io {
 
 namespace {
 constexpr std::int64_t kMaxIndex = std::numeric_limits<std::int64_t>::max();
+
+/// Strains: finite with |γ| <= cli::kMaxAbsStrain (beyond, the cell's image arithmetic
+/// fails and a continued shear run never ends: found by tests/fuzz).
+void expect_strains(const H5Reader& in, const char* dataset) {
+  in.expect_open_interval(dataset, in.read_double(dataset).data, -cli::kMaxAbsStrain, cli::kMaxAbsStrain);
+}
+/// Box lengths: finite, > 0 and at most cli::kMaxBoxLength.
+void expect_box_lengths(const H5Reader& in, const char* dataset) {
+  in.expect_open_interval(dataset, in.read_double(dataset).data, 0, cli::kMaxBoxLength);
+}
 
 /// 1-D datasets that must all have `rows` entries.
 void same_length(const H5Reader& in, std::initializer_list<const char*> ints, std::initializer_list<const char*> doubles,
@@ -24,8 +36,8 @@ std::size_t validate_trajectory_file(const H5Reader& in, std::int64_t n) {
   const auto Td = static_cast<hsize_t>(T), Nd = static_cast<hsize_t>(n);
   same_length(in, {"/trajectories/total_steps"}, {"/trajectories/gamma_start", "/trajectories/gamma_end"}, T);
   in.expect_index("/trajectories/total_steps", in.read_int("/trajectories/total_steps").data, 0, kMaxIndex);
-  in.expect_finite("/trajectories/gamma_start", in.read_double("/trajectories/gamma_start").data);
-  in.expect_finite("/trajectories/gamma_end", in.read_double("/trajectories/gamma_end").data);
+  expect_strains(in, "/trajectories/gamma_start");
+  expect_strains(in, "/trajectories/gamma_end");
 
   const auto s_tr = in.read_int("/steps/trajectory");
   const std::size_t S = s_tr.size();
@@ -37,7 +49,7 @@ std::size_t validate_trajectory_file(const H5Reader& in, std::int64_t n) {
   in.expect_index("/steps/step", in.read_int("/steps/step").data, 0, kMaxIndex);
   in.expect_index("/steps/rejam", in.read_int("/steps/rejam").data, 0, 4);
   in.expect_index("/steps/backbone_size", in.read_int("/steps/backbone_size").data, 0, n + 1);
-  in.expect_finite("/steps/gamma", in.read_double("/steps/gamma").data);
+  expect_strains(in, "/steps/gamma");
 
   const auto e_tr = in.read_int("/events/trajectory");
   const std::size_t E = e_tr.size();
@@ -53,8 +65,8 @@ std::size_t validate_trajectory_file(const H5Reader& in, std::int64_t n) {
   in.expect_index("/events/ms_before", in.read_int("/events/ms_before").data, 0, 2);
   in.expect_index("/events/ms_after", in.read_int("/events/ms_after").data, 0, 2);
   const auto lo = in.read_double("/events/gamma_lo"), hi = in.read_double("/events/gamma_hi");
-  in.expect_finite("/events/gamma_lo", lo.data);
-  in.expect_finite("/events/gamma_hi", hi.data);
+  expect_strains(in, "/events/gamma_lo");
+  expect_strains(in, "/events/gamma_hi");
   for (std::size_t e = 0; e < E; ++e)
     if (!(lo.data[e] <= hi.data[e]))
       in.reject("/events/gamma_lo", "event " + std::to_string(e) + ": gamma_lo > gamma_hi");
@@ -89,16 +101,27 @@ std::size_t validate_trajectory_file(const H5Reader& in, std::int64_t n) {
   const auto f_x = in.read_double("/frames/positions");
   in.expect_dims("/frames/positions", f_x, {static_cast<hsize_t>(F), Nd, 2});
   in.expect_finite("/frames/positions", f_x.data);
-  in.expect_finite("/frames/box_length", in.read_double("/frames/box_length").data, true);
-  in.expect_finite("/frames/gamma", in.read_double("/frames/gamma").data);
+  expect_box_lengths(in, "/frames/box_length");
+  expect_strains(in, "/frames/gamma");
 
   const auto x = in.read_double("/state/positions");
   in.expect_dims("/state/positions", x, {Td, Nd, 2});
   in.expect_dims("/state/wrap", in.read_int("/state/wrap"), {Td, Nd, 2});
-  in.expect_finite("/state/positions", x.data);
   same_length(in, {"/state/step"}, {"/state/box_length", "/state/gamma"}, T);
-  in.expect_finite("/state/box_length", in.read_double("/state/box_length").data, true);
-  in.expect_finite("/state/gamma", in.read_double("/state/gamma").data);
+  expect_box_lengths(in, "/state/box_length");
+  expect_strains(in, "/state/gamma");
+  {
+    // The state a resumed run continues from: coordinates within a few cell lengths.
+    const auto L = in.read_double("/state/box_length").data, g = in.read_double("/state/gamma").data;
+    for (std::size_t t = 0; t < T; ++t)
+      for (std::size_t i = 0; i < 2 * static_cast<std::size_t>(n); ++i)
+        if (!(std::abs(x.data[t * 2 * static_cast<std::size_t>(n) + i]) <= (3 + std::abs(g[t])) * L[t]))
+          in.reject("/state/positions", "trajectory " + std::to_string(t) + ": a coordinate is not finite or far outside the cell");
+  }
+  {
+    const auto w = in.read_int("/state/wrap").data;
+    in.expect_index("/state/wrap", w, -(std::int64_t{1} << 40), std::int64_t{1} << 40);
+  }
   in.expect_index("/state/step", in.read_int("/state/step").data, 0, kMaxIndex);
   return T;
 }
@@ -109,8 +132,8 @@ std::size_t validate_families_file(const H5Reader& in) {
   const std::size_t F = begin.size();
   same_length(in, {"/families/key_hash"}, {"/families/gamma_end", "/families/mean_phi_j"}, F);
   const auto end = in.read_double("/families/gamma_end");
-  in.expect_finite("/families/gamma_begin", begin.data);
-  in.expect_finite("/families/gamma_end", end.data);
+  expect_strains(in, "/families/gamma_begin");
+  expect_strains(in, "/families/gamma_end");
   for (std::size_t f = 0; f < F; ++f)
     if (!(begin.data[f] <= end.data[f]))
       in.reject("/families/gamma_begin", "family " + std::to_string(f) + ": gamma_begin > gamma_end");
@@ -121,7 +144,7 @@ std::size_t validate_families_file(const H5Reader& in) {
   const auto offset = in.read_int("/families/sample_offset");
   in.expect_dims("/families/sample_offset", offset, {static_cast<hsize_t>(F + 1)});
   in.expect_offsets("/families/sample_offset", offset.data, F, S);
-  in.expect_finite("/families/samples/gamma", g.data);
+  expect_strains(in, "/families/samples/gamma");
   in.expect_open_interval("/families/samples/phi_j", in.read_double("/families/samples/phi_j").data, 0, 1);
   in.expect_finite("/families/samples/dphi_dgamma", in.read_double("/families/samples/dphi_dgamma").data);
   for (std::size_t f = 0; f < F; ++f)
