@@ -10,7 +10,7 @@ add_custom_target(msfam_git_describe
                   COMMENT "msfam: git describe")
 
 # msfam::io — HDF5 files, provenance, CLI plumbing shared by every subcommand.
-add_library(msfam_io io/h5.cpp io/cli.cpp)
+add_library(msfam_io io/h5.cpp io/cli.cpp io/schema_checks.cpp)
 add_library(msfam::io ALIAS msfam_io)
 add_dependencies(msfam_io msfam_git_describe)
 target_include_directories(msfam_io PUBLIC

@@ -45,7 +45,7 @@ void run_transitions(const TransitionsArgs& a) {
   if (!(a.checkpoint_every >= 0) || !std::isfinite(a.checkpoint_every))
     throw UsageError("--checkpoint-every must be >= 0 seconds");
   (void)settings.options();  // bad settings are reported before the catalog is read
-  cli::check_output_path(a.output);
+  cli::check_output_path(a.output, {settings.catalog});
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(settings.catalog);
@@ -135,7 +135,7 @@ void setup_transitions(CLI::App& app) {
   app.add_option("--minimizer", s.minimizer, "minimizer of the re-jams: cg | fire | lm | gn (cg = the published reference protocol; gn = lm on the Gauss-Newton matrix)")->default_val("lm");
   app.add_option("--noise", s.noise, "Gaussian displacement width after each step (small diameters)")->default_val(0.0);
   app.add_option("--repeats", s.repeats, "noisy runs per start")->default_val(1);
-  app.add_option("--seed", s.seed, "noise seed")->default_val(1);
+  app.add_option("--seed", s.seed, "noise seed")->default_val(1)->check(cli::seed_validator());
   cli::add_threads_option(app, a->threads);
   app.add_option("--max-new", s.max_new, "largest number of new states to append")->default_val(1000);
   app.add_flag("!--no-follow-new", s.follow_new, "do not shear the new states found");
