@@ -17,6 +17,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
+#include "io/h5.hpp"
 #include "io/map_file.hpp"
 #include "sim/transitions.hpp"
 
@@ -69,6 +70,8 @@ void run_transitions(const TransitionsArgs& a) {
   // Restore the finished paths of a checkpoint, else of a finished map at -o (its path
   // table is a complete checkpoint), made with the same parameters.
   const std::string ckpt = checkpoint_path(a.output);
+  io::allow_rewrite(ckpt);  // a resumed run reads its checkpoint and writes it again
+  if (a.resume) io::allow_rewrite(a.output);  // --resume of a finished map reads -o and writes it
   io::FinishedPaths finished(settings.noise > 0);
   std::vector<io::StoredPath> done;  // what the next checkpoint holds
   const std::string source = !a.resume ? "" : std::filesystem::exists(ckpt) ? ckpt
