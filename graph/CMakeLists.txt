@@ -10,5 +10,6 @@ add_library(msfam_graph
 add_library(msfam::graph ALIAS msfam_graph)
 target_include_directories(msfam_graph PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/msfam>)
 target_link_libraries(msfam_graph
-  PUBLIC msfam::io Boost::boost
+  PUBLIC Boost::boost
   PRIVATE Eigen3::Eigen SuiteSparse::SuiteSparse fmt::fmt msfam::warnings)
+# No file formats here: map and orbits files are read and written by tools/io.

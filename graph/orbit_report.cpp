@@ -6,8 +6,6 @@
 
 #include <fmt/core.h>
 
-#include "io/h5.hpp"
-
 namespace msfam::graph {
 
 namespace {
@@ -93,48 +91,6 @@ OrbitReport make_orbit_report(const TransitionMap& map, const OrbitReportOptions
   return r;
 }
 
-nlohmann::json report_json(const OrbitReport& r) {
-  using nlohmann::json;
-  const auto& f = r.functional;
-  json orbits = json::array();
-  for (std::size_t o = 0; o < f.orbits.size(); ++o) {
-    orbits.push_back({{"period", f.orbits[o].period()},
-                      {"transient_max", f.orbits[o].transient_max},
-                      {"mean_phi_j", r.orbit_mean_phi_j[o]},
-                      {"basin_size", f.orbits[o].basin_size},
-                      {"basin_starts", r.orbit_basin_starts[o]},
-                      {"mean_transient", r.orbit_mean_transient[o]},
-                      {"states", f.orbits[o].states}});
-  }
-  json j = {{"n", r.n},
-            {"states", r.states},
-            {"catalog_states", r.catalog_states},
-            {"repeats", r.repeats},
-            {"undetermined", f.undetermined},
-            {"orbits", orbits},
-            {"contraction", {{"starts", r.contraction.starts}, {"distinct", r.contraction.distinct}}}};
-  if (r.has_classes) {
-    const auto& s = r.stochastic;
-    json classes = json::array();
-    for (std::size_t c = 0; c < s.classes.size(); ++c)
-      classes.push_back({{"size", static_cast<std::int64_t>(s.classes[c].states.size())},
-                         {"period", s.classes[c].period},
-                         {"observed", s.classes[c].observed},
-                         {"mean_phi_j", r.class_mean_phi_j[c]},
-                         {"start_probability", r.class_start_probability[c]},
-                         {"states", s.classes[c].states}});
-    j["classes"] = {{"components", s.components},
-                    {"edges", s.edges},
-                    {"splitting", s.splitting},
-                    {"transient_states", s.transient_states()},
-                    {"absorption_solved", s.absorption_solved},
-                    {"residual", s.residual},
-                    {"message", s.message},
-                    {"closed", classes}};
-  }
-  return j;
-}
-
 std::string report_table(const OrbitReport& r) {
   const auto& f = r.functional;
   std::ostringstream o;
@@ -181,81 +137,6 @@ std::string report_table(const OrbitReport& r) {
     o << "  " << s.message << fmt::format(" (residual {:.1e})\n", s.residual);
   }
   return o.str();
-}
-
-void write_report(io::H5Writer& out, const OrbitReport& r) {
-  const auto& f = r.functional;
-  const std::size_t m = f.orbits.size();
-  std::vector<std::int64_t> period(m), tmax(m), basin(m), offsets(m + 1, 0), states;
-  for (std::size_t k = 0; k < m; ++k) {
-    period[k] = f.orbits[k].period();
-    tmax[k] = f.orbits[k].transient_max;
-    basin[k] = f.orbits[k].basin_size;
-    states.insert(states.end(), f.orbits[k].states.begin(), f.orbits[k].states.end());
-    offsets[k + 1] = static_cast<std::int64_t>(states.size());
-  }
-  out.attr("/", "n", r.n);
-  out.attr("/", "states", r.states);
-  out.attr("/", "catalog_states", r.catalog_states);
-  out.attr("/", "repeats", r.repeats);
-  out.attr("/", "orbits", static_cast<std::int64_t>(m));
-  out.attr("/", "undetermined", f.undetermined);
-  out.write("/orbits/period", period);
-  out.write("/orbits/transient_max", tmax);
-  out.write("/orbits/mean_phi_j", r.orbit_mean_phi_j);
-  out.write("/orbits/basin_size", basin);
-  out.write("/orbits/basin_starts", r.orbit_basin_starts);
-  out.write("/orbits/mean_transient", r.orbit_mean_transient);
-  out.write("/orbits/state_offsets", offsets);
-  out.write("/orbits/states", states);
-  out.write("/orbits/basin_offsets", f.basin_offsets);
-  out.write("/orbits/basin_states", f.basin_states);
-  out.write("/states/dest", r.dest);
-  out.write("/states/phi_j", r.phi_j);
-  out.write("/states/orbit", f.orbit_of);
-  out.write("/states/transient", f.transient);
-  out.write("/states/entry_position", f.entry_position);
-  std::vector<std::int64_t> strain(r.contraction.distinct.size());
-  std::vector<double> fraction(strain.size());
-  for (std::size_t t = 0; t < strain.size(); ++t) {
-    strain[t] = static_cast<std::int64_t>(t);
-    fraction[t] = r.contraction.starts ? static_cast<double>(r.contraction.distinct[t]) / static_cast<double>(r.contraction.starts) : 0.0;
-  }
-  out.write("/contraction/strain", strain);
-  out.write("/contraction/distinct", r.contraction.distinct);
-  out.write("/contraction/fraction", fraction);
-  out.attr("/contraction", "starts", r.contraction.starts);
-  if (r.has_classes) {
-    const auto& s = r.stochastic;
-    const std::size_t nc = s.classes.size();
-    std::vector<std::int64_t> size(nc), cperiod(nc), coff(nc + 1, 0), cstates;
-    std::vector<std::uint8_t> observed(nc);
-    for (std::size_t c = 0; c < nc; ++c) {
-      size[c] = static_cast<std::int64_t>(s.classes[c].states.size());
-      cperiod[c] = s.classes[c].period;
-      observed[c] = s.classes[c].observed ? 1 : 0;
-      cstates.insert(cstates.end(), s.classes[c].states.begin(), s.classes[c].states.end());
-      coff[c + 1] = static_cast<std::int64_t>(cstates.size());
-    }
-    out.write("/classes/component", s.component);
-    out.write("/classes/class_of", s.class_of);
-    out.write("/classes/size", size);
-    out.write("/classes/period", cperiod);
-    out.write("/classes/observed", observed);
-    out.write("/classes/mean_phi_j", r.class_mean_phi_j);
-    out.write("/classes/start_probability", r.class_start_probability);
-    out.write("/classes/state_offsets", coff);
-    out.write("/classes/states", cstates);
-    out.attr("/classes", "components", s.components);
-    out.attr("/classes", "absorption_solved", static_cast<std::int64_t>(s.absorption_solved));
-    out.attr("/classes", "residual", s.residual);
-    out.attr("/classes", "message", s.message);
-    if (s.absorption_solved) {
-      out.write("/classes/absorption", s.absorption,
-                {static_cast<hsize_t>(r.states), static_cast<hsize_t>(nc)});
-      out.write("/classes/expected_steps", s.expected_steps);
-    }
-  }
 }
 
 }  // namespace msfam::graph

@@ -8,15 +8,9 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "graph/functional_graph.hpp"
 #include "graph/stochastic_map.hpp"
 #include "graph/transition_map.hpp"
-
-namespace msfam::io {
-class H5Writer;
-}
 
 namespace msfam::graph {
 
@@ -64,16 +58,7 @@ struct OrbitReport {
 [[nodiscard]] OrbitReport make_orbit_report(const TransitionMap& map,
                                             const OrbitReportOptions& options = {});
 
-/// One JSON object: n, states, catalog_states, repeats, undetermined, orbits[{period,
-/// transient_max, mean_phi_j, basin_size, basin_starts, mean_transient, states}],
-/// contraction{starts, distinct}, and classes{...} when computed.
-[[nodiscard]] nlohmann::json report_json(const OrbitReport& report);
-
 /// The human-readable orbit table, basin report, contraction curve and classes.
 [[nodiscard]] std::string report_table(const OrbitReport& report);
-
-/// Writes the datasets and attributes of data/schema/orbits.md (provenance is the
-/// caller's).
-void write_report(io::H5Writer& out, const OrbitReport& report);
 
 }  // namespace msfam::graph

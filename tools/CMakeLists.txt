@@ -21,9 +21,9 @@ target_link_libraries(msfam_io PUBLIC hdf5::hdf5 CLI11::CLI11 fmt::fmt
 
 # msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md) and map files
 # of transitions, their slices and checkpoints (data/schema/map.md).
-add_library(msfam_catalog_io io/catalog_file.cpp io/parameters.cpp io/map_file.cpp)
+add_library(msfam_catalog_io io/catalog_file.cpp io/parameters.cpp io/map_file.cpp io/orbits_file.cpp)
 add_library(msfam::catalog_io ALIAS msfam_catalog_io)
-target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim PRIVATE msfam::warnings)
+target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim msfam::graph PRIVATE msfam::warnings)
 
 # One source file per subcommand; each registers itself with msfam::cli.
 set(MSFAM_COMMAND_SOURCES

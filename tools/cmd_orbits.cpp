@@ -13,6 +13,8 @@
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
 #include "io/h5.hpp"
+#include "io/map_file.hpp"
+#include "io/orbits_file.hpp"
 
 namespace {
 
@@ -44,7 +46,7 @@ void run(const Options& opt) {
 
   const double t0 = msfam::cli::now_seconds();
   msfam::cli::note("orbits", "reading " + opt.map);
-  const g::TransitionMap map = g::read_transition_map(opt.map);
+  const g::TransitionMap map = msfam::io::read_transition_map(opt.map);
   msfam::cli::note("orbits", "analysing " + std::to_string(map.states()) + " states");
   const g::OrbitReport report = g::make_orbit_report(map, ro);
 
@@ -54,12 +56,12 @@ void run(const Options& opt) {
                                  {{"map", opt.map},
                                   {"classes", opt.classes},
                                   {"contraction_strain", opt.contraction_strain}});
-    g::write_report(out, report);
+    msfam::io::write_orbit_report(out, report);
     out.commit();
     msfam::cli::note("orbits", "wrote " + opt.output);
   }
   if (opt.json)
-    msfam::cli::print_json(g::report_json(report));
+    msfam::cli::print_json(msfam::io::orbit_report_json(report));
   else
     std::cout << g::report_table(report);
   msfam::cli::note("orbits", "done in " + std::to_string(msfam::cli::now_seconds() - t0) + " s");

@@ -7,7 +7,7 @@ add_executable(graph_tests
   test_stochastic_brute.cpp
   test_family_graph.cpp
   test_orbit_report.cpp)
-target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io Eigen3::Eigen GTest::gtest_main
+target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io msfam::catalog_io Eigen3::Eigen GTest::gtest_main
                       msfam::warnings)
 gtest_discover_tests(graph_tests PROPERTIES LABELS graph)
 
@@ -19,7 +19,7 @@ gtest_discover_tests(graph_tests_long PROPERTIES LABELS "long;graph")
 
 # End to end through the msfam binary; map files come from make_test_map (H5Writer).
 add_executable(make_test_map make_test_map.cpp)
-target_link_libraries(make_test_map PRIVATE msfam::graph msfam::io msfam::warnings)
+target_link_libraries(make_test_map PRIVATE msfam::graph msfam::io msfam::catalog_io msfam::warnings)
 add_test(NAME graph_orbits_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:msfam>
                  $<TARGET_FILE:make_test_map> ${PROJECT_SOURCE_DIR}/tools/plot_orbits.py)

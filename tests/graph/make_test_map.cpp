@@ -10,6 +10,8 @@
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
 #include "io/h5.hpp"
+#include "io/map_file.hpp"
+#include "io/orbits_file.hpp"
 
 int main(int argc, char** argv) {
   using msfam::graph::TransitionMap;
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
     out.attr("/", "catalog_states", m.catalog_states);
     out.attr("/", "repeats", m.repeats);
   } else {
-    msfam::graph::write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
   }
   out.commit();
   return 0;

@@ -9,6 +9,8 @@
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
 #include "io/h5.hpp"
+#include "io/map_file.hpp"
+#include "io/orbits_file.hpp"
 
 namespace msfam::graph {
 namespace {
@@ -40,7 +42,7 @@ class MapFiles : public ::testing::Test {
   std::string write(const std::string& name, const TransitionMap& m) {
     io::H5Writer out(path(name));
     cli::write_provenance(out, "transitions", {{"test", true}});
-    write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
     out.commit();
     return path(name);
   }
@@ -49,7 +51,7 @@ class MapFiles : public ::testing::Test {
 
 TEST_F(MapFiles, RoundTrip) {
   const auto m = small_map();
-  const auto back = read_transition_map(write("map.h5", m));
+  const auto back = msfam::io::read_transition_map(write("map.h5", m));
   EXPECT_EQ(back.n, 6);
   EXPECT_EQ(back.catalog_states, 5);
   EXPECT_EQ(back.dest, m.dest);
@@ -63,7 +65,7 @@ TEST_F(MapFiles, RoundTrip) {
 TEST_F(MapFiles, MalformedMapsAreRejectedWithOneLine) {
   auto expect_error = [](const std::string& file, const std::string& needle) {
     try {
-      (void)read_transition_map(file);
+      (void)msfam::io::read_transition_map(file);
       ADD_FAILURE() << "no error for " << file;
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
@@ -76,7 +78,7 @@ TEST_F(MapFiles, MalformedMapsAreRejectedWithOneLine) {
     auto m = small_map();
     m.dest[3] = 6;
     io::H5Writer out(path("range.h5"));
-    write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
     out.commit();
     expect_error(path("range.h5"), "/map/dest[3] = 6");
   }
@@ -92,14 +94,14 @@ TEST_F(MapFiles, MalformedMapsAreRejectedWithOneLine) {
     auto m = small_map();
     m.transitions.to[0] = -3;
     io::H5Writer out(path("trans.h5"));
-    write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
     out.commit();
     expect_error(path("trans.h5"), "/map/transitions entry 0");
   }
   {
     auto m = small_map();
     io::H5Writer out(path("states.h5"));
-    write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
     out.attr("/", "states", std::int64_t{7});
     out.commit();
     expect_error(path("states.h5"), "attribute states = 7");
@@ -108,17 +110,17 @@ TEST_F(MapFiles, MalformedMapsAreRejectedWithOneLine) {
     auto m = small_map();
     m.phi_j.pop_back();
     io::H5Writer out(path("phi.h5"));
-    write_transition_map(out, m);
+    msfam::io::write_transition_map(out, m);
     out.commit();
     expect_error(path("phi.h5"), "/map/phi_j has 5 entries");
   }
 }
 
 TEST_F(MapFiles, ReportOfTheSmallMap) {
-  const auto m = read_transition_map(write("map.h5", small_map()));
+  const auto m = msfam::io::read_transition_map(write("map.h5", small_map()));
   const auto r = make_orbit_report(m);
   EXPECT_FALSE(r.has_classes);  // deterministic, no splitting
-  const auto j = report_json(r);
+  const auto j = msfam::io::orbit_report_json(r);
   EXPECT_EQ(j.at("n"), 6);
   EXPECT_EQ(j.at("states"), 6);
   EXPECT_EQ(j.at("undetermined"), 1);
@@ -144,7 +146,7 @@ TEST_F(MapFiles, ReportOfTheSmallMap) {
 
   {
     io::H5Writer out(path("report.h5"));
-    write_report(out, r);
+    msfam::io::write_orbit_report(out, r);
     out.commit();
   }
   const io::H5Reader in(path("report.h5"));
@@ -172,7 +174,7 @@ TEST_F(MapFiles, SplittingMapReportsClosedClasses) {
   m.transitions.from = {0, 0, 1, 2, 2, 3};
   m.transitions.to = {1, 2, 1, 2, 3, 3};
   m.transitions.count = {3, 1, 4, 2, 2, 4};
-  const auto r = make_orbit_report(read_transition_map(write("noisy.h5", m)));
+  const auto r = make_orbit_report(msfam::io::read_transition_map(write("noisy.h5", m)));
   ASSERT_TRUE(r.has_classes);
   const auto& s = r.stochastic;
   ASSERT_EQ(s.classes.size(), 2u);  // {1}, {3}
@@ -183,11 +185,11 @@ TEST_F(MapFiles, SplittingMapReportsClosedClasses) {
   EXPECT_NEAR(s.absorption_at(2, 1), 1.0, 1e-12);
   // Starts 0, 1, 2 uniformly: P({1}) = (0.75 + 1 + 0) / 3.
   EXPECT_NEAR(r.class_start_probability[0], 1.75 / 3, 1e-12);
-  const auto j = report_json(r);
+  const auto j = msfam::io::orbit_report_json(r);
   EXPECT_EQ(j.at("classes").at("closed").size(), 2u);
   EXPECT_TRUE(j.at("classes").at("splitting").get<bool>());
   io::H5Writer out(path("noisy-report.h5"));
-  write_report(out, r);
+  msfam::io::write_orbit_report(out, r);
   out.commit();
   const io::H5Reader in(path("noisy-report.h5"));
   const auto abs = in.read_double("/classes/absorption");

@@ -524,4 +524,67 @@ void print_map_table(const sim::TransitionResult& res, int n, const TransitionsS
     std::cout << fmt::format("{:>4} -> {:>4}   phi_J {:.12f}\n", s, res.dest[s], res.states[s].packing.phi_j);
 }
 
+// ---- the /map group alone, as `msfam orbits` reads it -------------------------------
+
+namespace {
+std::vector<std::int64_t> map_ints_1d(const H5Reader& in, const std::string& path) {
+  auto a = in.read_int(path);
+  if (a.dims.size() != 1)
+    throw InputError(in.path() + ": " + path + " must be one-dimensional");
+  return std::move(a.data);
+}
+}  // namespace
+
+graph::TransitionMap read_transition_map(const std::string& path) {
+  const H5Reader in(path);
+  graph::TransitionMap m;
+  m.dest = map_ints_1d(in, "/map/dest");
+  auto phi = in.read_double("/map/phi_j");
+  if (phi.dims.size() != 1)
+    throw InputError(path + ": /map/phi_j must be one-dimensional");
+  m.phi_j = std::move(phi.data);
+  in.expect_open_interval("/map/phi_j", m.phi_j, 0, 1);  // φ_J of MS states
+  m.n = in.attr_int("/", "n");
+  const std::int64_t k = in.attr_int("/", "states");
+  if (k != static_cast<std::int64_t>(m.dest.size()))
+    throw InputError(path + ": attribute states = " + std::to_string(k) +
+                             " but /map/dest has " + std::to_string(m.dest.size()) + " entries");
+  m.catalog_states = in.attr_int("/", "catalog_states");
+  // A slice of a map (`transitions --state-range`) leaves the other starts unknown (-1):
+  // not a map to analyse until `msfam merge` has joined the slices.
+  if (in.has_attr("/", "parameters")) {
+    const auto p = nlohmann::json::parse(in.attr_string("/", "parameters"), nullptr, false);
+    if (p.is_object() && p.contains("state_begin") && p.contains("state_end") &&
+        (p["state_begin"] != 0 || p["state_end"] != m.catalog_states))
+      throw std::runtime_error(path + " is a slice of a map (catalog states [" + p["state_begin"].dump() + ", " +
+                               p["state_end"].dump() + ") of " + std::to_string(m.catalog_states) +
+                               "): merge the slices first (msfam merge)");
+  }
+  m.repeats = in.attr_int("/", "repeats");
+  m.transitions.states = k;
+  if (in.exists("/map/transitions")) {
+    m.transitions.from = map_ints_1d(in, "/map/transitions/from");
+    m.transitions.to = map_ints_1d(in, "/map/transitions/to");
+    m.transitions.count = map_ints_1d(in, "/map/transitions/count");
+  }
+  try {
+    m.validate(path);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  return m;
+}
+
+void write_transition_map(H5Writer& out, const graph::TransitionMap& map) {
+  out.write("/map/dest", map.dest);
+  out.write("/map/phi_j", map.phi_j);
+  out.write("/map/transitions/from", map.transitions.from);
+  out.write("/map/transitions/to", map.transitions.to);
+  out.write("/map/transitions/count", map.transitions.count);
+  out.attr("/", "n", map.n);
+  out.attr("/", "states", map.states());
+  out.attr("/", "catalog_states", map.catalog_states);
+  out.attr("/", "repeats", map.repeats);
+}
+
 }  // namespace msfam::io

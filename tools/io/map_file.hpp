@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "graph/transition_map.hpp"
 #include "io/catalog_file.hpp"
 #include "sim/transitions.hpp"
 
@@ -120,5 +121,16 @@ std::string first_difference(const nlohmann::json& a, const nlohmann::json& b);
 nlohmann::json map_summary(const sim::TransitionResult& res, int n, const TransitionsSettings& settings,
                            bool event_driven);
 void print_map_table(const sim::TransitionResult& res, int n, const TransitionsSettings& settings);
+
+/// The /map group of a map file: dest, φ_J and the observed transitions, validated; errors
+/// (missing file, dataset or attribute, inconsistent sizes, out-of-range states) are
+/// InputError with one line that names the file. Attributes n, states, catalog_states,
+/// repeats are required; /map/transitions is optional (read as empty if absent). A slice
+/// of a map (provenance parameters state_begin, state_end not the whole catalog) is refused.
+[[nodiscard]] graph::TransitionMap read_transition_map(const std::string& path);
+
+/// Writes the /map datasets and the attributes n, states, catalog_states, repeats of
+/// data/schema/map.md (not the provenance attributes, which the caller adds).
+void write_transition_map(H5Writer& out, const graph::TransitionMap& map);
 
 }  // namespace msfam::io
