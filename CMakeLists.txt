@@ -35,6 +35,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(SuiteSparse REQUIRED)
 find_package(Nauty REQUIRED)
+# MPI (OpenMPI from Debian): `mpirun -np K msfam enumerate|transitions …` splits the work
+# over ranks (tools/mpi/). Without it the binary is the same, one process.
+option(MSFAM_MPI "Build the MPI runs of msfam when MPI is found" ON)
+if(MSFAM_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 # Warnings for our own targets only (no global flags).
 add_library(msfam_warnings INTERFACE)
@@ -57,7 +63,7 @@ add_subdirectory(graph)
 add_subdirectory(markov)
 add_subdirectory(tools)
 add_subdirectory(python)   # msfam._core bindings when pybind11 is found
-foreach(t msfam_io msfam_catalog_io msfam_graph msfam_markov msfam)
+foreach(t msfam_io msfam_catalog_io msfam_mpi msfam_graph msfam_markov msfam)
   msfam_sanitize(${t})
 endforeach()
 if(MSFAM_SANITIZE_SIM)

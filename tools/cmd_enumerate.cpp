@@ -15,6 +15,8 @@
 #include "io/h5.hpp"
 #include "io/map_file.hpp"
 #include "io/parameters.hpp"
+#include "mpi/distributed.hpp"
+#include "mpi/mpi.hpp"
 #include "sim/transitions.hpp"
 
 namespace msfam {
@@ -143,7 +145,7 @@ void run_enumerate(const EnumerateArgs& a) {
   }
   opt.protocol.phi_start = a.phi_start;
   if (const std::string why = opt.protocol.validate(); !why.empty()) throw UsageError(why);
-  cli::check_output_path(a.output);
+  if (mpi::root()) cli::check_output_path(a.output);  // only the root writes
   // With --until-complete, --trials is the cap (default kAdaptiveTrialCap if not given).
   const std::int64_t cap = a.until_complete > 0 && !a.trials_given ? kAdaptiveTrialCap : a.trials;
   const auto [begin, end] = parse_range(a.trial_range, cap);
@@ -181,14 +183,17 @@ void run_enumerate(const EnumerateArgs& a) {
                     {"until_complete", a.until_complete},
                     {"check_interval", a.check_interval}};
   run.parameters.update(io::protocol_parameters(opt.protocol));
-  run.result = sim::enumerate(opt);
+  run.result = mpi::enumerate(opt, run);  // sim::enumerate, split over MPI ranks under mpirun
   progress.finish();
+  if (!mpi::root()) return;
   // An adaptive run ends where it stopped: trial_end records the trials actually run.
   run.parameters["trial_end"] = begin + static_cast<std::int64_t>(run.result.trials.size());
   io::write_catalog(a.output, "enumerate", run);
-  if (a.json)
-    cli::print_json(summary(run, run.result.seconds));
-  else
+  if (a.json) {
+    nlohmann::json j = summary(run, run.result.seconds);
+    if (mpi::distributed()) j["mpi"] = mpi::last_report();
+    cli::print_json(j);
+  } else
     print_table(run, run.result.seconds);
 }
 

@@ -19,6 +19,8 @@
 #include "io/cli.hpp"
 #include "io/h5.hpp"
 #include "io/map_file.hpp"
+#include "mpi/distributed.hpp"
+#include "mpi/mpi.hpp"
 #include "sim/transitions.hpp"
 
 namespace msfam {
@@ -46,7 +48,7 @@ void run_transitions(const TransitionsArgs& a) {
   if (!(a.checkpoint_every >= 0) || !std::isfinite(a.checkpoint_every))
     throw UsageError("--checkpoint-every must be >= 0 seconds");
   (void)settings.options();  // bad settings are reported before the catalog is read
-  cli::check_output_path(a.output, {settings.catalog});
+  if (mpi::root()) cli::check_output_path(a.output, {settings.catalog});  // only the root writes
   io::CatalogRun cat;
   try {
     cat = io::read_catalog(settings.catalog);
@@ -108,8 +110,10 @@ void run_transitions(const TransitionsArgs& a) {
                            sim::PairLaw{cat.alpha});
   cli::Progress progress("transitions", (settings.state_end - settings.state_begin) * settings.repeats);
   opt.progress = [&](std::int64_t k) { progress.tick(k); };
-  const sim::TransitionResult res = sim::transition_map(pot, cat.result.catalog, opt);
+  // sim::transition_map, split over MPI ranks under mpirun (the root checkpoints).
+  const sim::TransitionResult res = mpi::transition_map(pot, cat.result.catalog, opt, params);
   progress.finish();
+  if (!mpi::root()) return;
   io::write_map_file(a.output, params, cat.n, res, settings);
   std::error_code ignored;
   std::filesystem::remove(ckpt, ignored);  // the map holds everything the checkpoint did
@@ -122,6 +126,7 @@ void run_transitions(const TransitionsArgs& a) {
               {"sheared_paths", res.paths.size() - restored},
               {"checkpoints_written", checkpoints},
               {"checkpoint_every", a.checkpoint_every}});
+    if (mpi::distributed()) j["mpi"] = mpi::last_report();
     cli::print_json(j);
   } else {
     io::print_map_table(res, cat.n, settings);

@@ -144,6 +144,12 @@ nlohmann::json audit_json(const sim::AuditSummary& m) {
 }
 
 void write_catalog(const std::string& path, const std::string& stage, const CatalogRun& run) {
+  H5Writer out(path);
+  write_catalog(out, stage, run);
+  out.commit();
+}
+
+void write_catalog(H5Writer& out, const std::string& stage, const CatalogRun& run) {
   const auto& cat = run.result.catalog;
   const auto& states = cat.states();
   const auto K = static_cast<hsize_t>(states.size());
@@ -191,7 +197,6 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
       c_force.push_back(c < p.forces.size() ? p.forces[c] : kNaN);
     }
   }
-  H5Writer out(path);
   out.write("/packings/positions", positions, {K, N, 2});
   out.write("/packings/positions_jamming", positions_jam, {K, N, 2});
   out.write("/packings/diameters", diameters, {K, N});
@@ -302,11 +307,15 @@ void write_catalog(const std::string& path, const std::string& stage, const Cata
   out.write("/richness/chao1_sd_polarized", r_csd);
   out.write("/richness/chao1_classes", r_cc);
   out.write("/richness/chao1_sd_classes", r_ccd);
-  out.commit();
 }
 
 CatalogRun read_catalog(const std::string& path) {
-  H5Reader in(path);
+  const H5Reader in(path);
+  return read_catalog(in);
+}
+
+CatalogRun read_catalog(const H5Reader& in) {
+  const std::string& path = in.path();
   CatalogRun run;
   run.stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
   if (run.stage != "enumerate" && run.stage != "merge" && run.stage != "explore" && run.stage != "catalog")

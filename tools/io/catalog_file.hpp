@@ -12,6 +12,9 @@
 
 namespace msfam::io {
 
+class H5Writer;
+class H5Reader;
+
 /// What a catalog file says about the run that made it.
 struct CatalogRun {
   int n = 0;
@@ -39,8 +42,12 @@ nlohmann::json audit_json(const sim::AuditSummary& s);
 /// Write atomically (temporary file, then rename). `stage` is "enumerate", "merge" or
 /// "explore" (then run.exploration is required).
 void write_catalog(const std::string& path, const std::string& stage, const CatalogRun& run);
+/// The same datasets and attributes into an open writer (the caller commits; MPI ranks
+/// send their slices as in-memory files, tools/mpi/).
+void write_catalog(H5Writer& out, const std::string& stage, const CatalogRun& run);
 
 /// Read a catalog file back, packings included (enough to merge or to shear them).
 CatalogRun read_catalog(const std::string& path);
+CatalogRun read_catalog(const H5Reader& in);
 
 }  // namespace msfam::io

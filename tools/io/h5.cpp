@@ -165,10 +165,50 @@ void allow_rewrite(const std::string& path) {
   rewritable().push_back(path);
 }
 
-H5Writer::H5Writer(std::string final_path)
-    : final_path_(std::move(final_path)), temp_(final_path_), tmp_path_(temp_.path()) {
+H5Writer::H5Writer(std::string final_path) : final_path_(std::move(final_path)) {
+  temp_.emplace(final_path_);
+  tmp_path_ = temp_->path();
   file_ = H5Fcreate(tmp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_ < 0) throw std::runtime_error("cannot create output file " + final_path_);
+}
+
+namespace {
+/// File access through the core (memory) driver, without a backing file.
+hid_t core_access(std::size_t increment) {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_core(fapl, increment, 0);
+  return fapl;
+}
+/// A name no other open in-memory file of this process has (HDF5 refuses to open one
+/// name twice).
+std::string unique_memory_name(const std::string& name) {
+  static std::atomic<std::uint64_t> counter{0};
+  return "memory:" + std::to_string(counter++) + ":" + name;
+}
+}  // namespace
+
+H5Writer::H5Writer(InMemory, std::string name) : final_path_(std::move(name)) {
+  tmp_path_ = unique_memory_name(final_path_);
+  const hid_t fapl = core_access(1 << 20);
+  file_ = H5Fcreate(tmp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  if (file_ < 0) throw std::runtime_error("cannot create the in-memory file " + final_path_);
+}
+
+FileImage H5Writer::image() {
+  if (temp_ || file_ < 0) throw std::logic_error("H5Writer::image: not an open in-memory file");
+  FileImage bytes;
+  const ssize_t size = H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0 ? -1 : H5Fget_file_image(file_, nullptr, 0);
+  if (size >= 0) {
+    bytes.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(file_, bytes.data(), bytes.size()) != size) bytes.clear();
+  }
+  H5Fclose(file_);
+  file_ = -1;
+  committed_ = true;
+  if (size < 0 || bytes.size() != static_cast<std::size_t>(size))
+    throw std::runtime_error("cannot take the image of the in-memory file " + final_path_);
+  return bytes;
 }
 
 H5Writer::~H5Writer() {
@@ -272,7 +312,7 @@ void H5Writer::commit() {
     fail("cannot finish writing " + final_path_);
   }
   file_ = -1;
-  temp_.commit();
+  if (temp_) temp_->commit();
   committed_ = true;
 }
 
@@ -310,6 +350,18 @@ H5Reader::H5Reader(const std::string& path) : path_(path) {
   if (file_ < 0) bad_input("cannot open HDF5 file " + path);
   const std::lock_guard<std::mutex> lock(files_mutex);
   inputs().push_back({st.st_dev, st.st_ino, path});
+}
+
+H5Reader::H5Reader(InMemory, const FileImage& image, std::string name) : path_(std::move(name)) {
+  const hid_t fapl = core_access(1 << 16);
+  // H5Pset_file_image copies the buffer: the reader owns its copy.
+  if (image.empty() || H5Pset_file_image(fapl, const_cast<unsigned char*>(image.data()), image.size()) < 0) {
+    H5Pclose(fapl);
+    bad_input(path_ + ": empty or unusable in-memory file");
+  }
+  file_ = H5Fopen(unique_memory_name(path_).c_str(), H5F_ACC_RDONLY, fapl);
+  H5Pclose(fapl);
+  if (file_ < 0) bad_input("cannot open the in-memory HDF5 file " + path_);
 }
 
 H5Reader::~H5Reader() {

@@ -16,6 +16,7 @@
 // arrays); intermediate groups are created on demand, so "/packings/phi_j" just works.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -67,6 +68,12 @@ bool hdf5_write_failed();
 
 using Dims = std::vector<hsize_t>;
 
+/// The bytes of a whole HDF5 file held in memory (the core driver without backing store):
+/// how MPI ranks send each other results in the files' own layout (tools/mpi/).
+using FileImage = std::vector<unsigned char>;
+/// Tag of the in-memory H5Writer / H5Reader constructors.
+struct InMemory {};
+
 /// Read-side array: flat row-major data plus its shape.
 template <class T>
 struct Array {
@@ -80,6 +87,9 @@ class H5Writer {
   /// Opens a temporary file beside `final_path`; throws std::runtime_error naming the
   /// path if it cannot be created (e.g. the directory does not exist or is read-only).
   explicit H5Writer(std::string final_path);
+  /// An in-memory file named `name` (for messages only): nothing touches the disk; take
+  /// its bytes with image() instead of commit().
+  H5Writer(InMemory, std::string name);
   ~H5Writer();  // not committed -> temporary file removed
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
@@ -96,6 +106,8 @@ class H5Writer {
 
   /// Flush, close and atomically rename onto the final path.
   void commit();
+  /// In-memory writers: close the file and return its bytes.
+  FileImage image();
   [[nodiscard]] const std::string& final_path() const { return final_path_; }
 
  private:
@@ -103,7 +115,7 @@ class H5Writer {
   void write_raw(const std::string& path, hid_t mem_type, const void* data, Dims dims,
                  std::size_t count);
   std::string final_path_;
-  TempOutput temp_;  ///< the temporary file (output guard, signal cleanup, fsync + rename)
+  std::optional<TempOutput> temp_;  ///< the temporary file (output guard, signal cleanup, fsync + rename); none in memory
   std::string tmp_path_;
   hid_t file_ = -1;
   bool committed_ = false;
@@ -113,6 +125,8 @@ class H5Reader {
  public:
   /// Throws std::runtime_error("cannot open HDF5 file PATH") on failure.
   explicit H5Reader(const std::string& path);
+  /// Opens a copy of an image of H5Writer::image(); `name` stands for the path in messages.
+  H5Reader(InMemory, const FileImage& image, std::string name);
   ~H5Reader();
   H5Reader(const H5Reader&) = delete;
   H5Reader& operator=(const H5Reader&) = delete;
