@@ -71,7 +71,7 @@ serial enumerate --n 4 --trials 3 --threads 1 -o "$dir/tiny.h5"
 serial transitions --catalog "$dir/tiny.h5" --threads 1 --no-follow-new -o "$dir/tiny.serial.h5"
 if mpi 3 transitions --catalog "$dir/tiny.h5" --threads 1 --no-follow-new -o "$dir/tiny.np3.h5" >/dev/null 2>"$dir/err" &&
    diffs=$($same "$dir/tiny.serial.h5" "$dir/tiny.np3.h5" --skip paths/seconds); then
-  echo "ok   transitions: $($py -c "import h5py,sys; print(h5py.File(sys.argv[1]).attrs['catalog_states'])" "$dir/tiny.h5") states over 3 ranks = serial"
+  echo "ok   transitions: $($py -c "import h5py,sys; print(h5py.File(sys.argv[1]).attrs['distinct_polarized'])" "$dir/tiny.h5") states over 3 ranks = serial"
 else echo "FAIL transitions: a tiny catalog over 3 ranks: ${diffs:-$(tail -1 "$dir/err")}"; fail=1; fi
 
 # --- failures: exit code, one line naming the rank, no output

@@ -1,5 +1,5 @@
 #pragma once
-// The msfam stages that run over the ranks of an MPI job (docs/methods.md §14), each a
+// The msfam stages that run over the ranks of an MPI job (docs/methods.md §12), each a
 // drop-in for its serial function: at the root the serial result, bit for bit, for any
 // number of ranks and threads; on the other ranks an empty result (only the root writes
 // and prints). Outside a distributed run (mpi.hpp) each simply calls the serial function.
@@ -24,7 +24,7 @@ namespace msfam::mpi {
 /// distributed: a usage error under more than one rank.
 sim::EnumerationResult enumerate(const sim::EnumerationOptions& opt, const io::CatalogRun& header);
 
-/// sim::transition_map, round by round (docs/methods.md §14.2): the root replays every
+/// sim::transition_map, round by round (docs/methods.md §12.2): the root replays every
 /// finished path (opt.finished, then the paths gathered so far) through
 /// sim::transition_map and lists the unfinished tasks of the first round that has any —
 /// they and their state numbers are then those of the serial run; the ranks shear them

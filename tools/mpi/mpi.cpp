@@ -1,7 +1,9 @@
 #include "mpi/mpi.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <limits>
 #include <new>
 
@@ -34,6 +36,17 @@ bool launched_by_mpi() {
 /// before this is reached; kept for a communicator with MPI_ERRORS_RETURN.
 void mpi_ok(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI call failed: ") + what);
+}
+/// Waits for a non-blocking collective without spinning: MPI_Test, then a 200 µs sleep.
+/// A blocking collective busy-polls, so a rank that waits (idle, or for the root's
+/// assembly) would burn a core another rank or another user needs (bench/RESULTS.md "MPI").
+void wait_idle(MPI_Request& request, const char* what) {
+  for (;;) {
+    int done = 0;
+    mpi_ok(MPI_Test(&request, &done, MPI_STATUS_IGNORE), what);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
 }
 /// Counts above 2^31 − 1 bytes would need derived datatypes; no message of msfam is near.
 int message_size(std::size_t bytes) {
@@ -109,7 +122,9 @@ void check(const Status& mine) {
   // Round 1: every rank's exit code; round 2 (only on failure): the failing rank's message.
   std::vector<int> codes(static_cast<std::size_t>(world_size));
   int code = mine.exit_code;
-  mpi_ok(MPI_Allgather(&code, 1, MPI_INT, codes.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Allgather");
+  MPI_Request request;
+  mpi_ok(MPI_Iallgather(&code, 1, MPI_INT, codes.data(), 1, MPI_INT, MPI_COMM_WORLD, &request), "MPI_Iallgather");
+  wait_idle(request, "MPI_Iallgather");
   my_traffic.sent += static_cast<std::int64_t>(sizeof(int));
   my_traffic.received += static_cast<std::int64_t>(sizeof(int) * codes.size());
   ++my_traffic.messages;
@@ -118,9 +133,11 @@ void check(const Status& mine) {
   const int failing = static_cast<int>(failed - codes.begin());
   Bytes text(mine.message.begin(), mine.message.end());
   int length = message_size(text.size());
-  mpi_ok(MPI_Bcast(&length, 1, MPI_INT, failing, MPI_COMM_WORLD), "MPI_Bcast");
+  mpi_ok(MPI_Ibcast(&length, 1, MPI_INT, failing, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+  wait_idle(request, "MPI_Ibcast");
   text.resize(static_cast<std::size_t>(length));
-  mpi_ok(MPI_Bcast(text.data(), length, MPI_BYTE, failing, MPI_COMM_WORLD), "MPI_Bcast");
+  mpi_ok(MPI_Ibcast(text.data(), length, MPI_BYTE, failing, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+  wait_idle(request, "MPI_Ibcast");
   throw RankFailure(failing, *failed, std::string(text.begin(), text.end()));
 #endif
 }
@@ -155,7 +172,9 @@ std::vector<Bytes> gather(const Bytes& mine) {
 #ifdef MSFAM_HAVE_MPI
   const int n = message_size(mine.size());
   std::vector<int> sizes(root() ? static_cast<std::size_t>(world_size) : 0), offsets;
-  mpi_ok(MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Gather");
+  MPI_Request request;
+  mpi_ok(MPI_Igather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD, &request), "MPI_Igather");
+  wait_idle(request, "MPI_Igather");
   Bytes flat;
   if (root()) {
     std::size_t total = 0;
@@ -166,8 +185,10 @@ std::vector<Bytes> gather(const Bytes& mine) {
     (void)message_size(total);
     flat.resize(total);
   }
-  mpi_ok(MPI_Gatherv(mine.data(), n, MPI_BYTE, flat.data(), sizes.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD),
-         "MPI_Gatherv");
+  mpi_ok(MPI_Igatherv(mine.data(), n, MPI_BYTE, flat.data(), sizes.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD,
+                      &request),
+         "MPI_Igatherv");
+  wait_idle(request, "MPI_Igatherv");
   ++my_traffic.messages;
   if (!root()) {
     my_traffic.sent += n;
@@ -187,9 +208,12 @@ Bytes broadcast(const Bytes& from_root) {
   Bytes b = root() ? from_root : Bytes{};
 #ifdef MSFAM_HAVE_MPI
   std::uint64_t n = b.size();
-  mpi_ok(MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  MPI_Request request;
+  mpi_ok(MPI_Ibcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+  wait_idle(request, "MPI_Ibcast");
   b.resize(n);
-  mpi_ok(MPI_Bcast(b.data(), message_size(n), MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  mpi_ok(MPI_Ibcast(b.data(), message_size(n), MPI_BYTE, 0, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+  wait_idle(request, "MPI_Ibcast");
   ++my_traffic.messages;
   // The root sends its buffer to every other rank (counted once per receiver).
   if (root())

@@ -1,5 +1,5 @@
 #pragma once
-// msfam::mpi — one msfam command over the ranks of an MPI job (docs/methods.md §14).
+// msfam::mpi — one msfam command over the ranks of an MPI job (docs/methods.md §12).
 //
 // The only place that includes <mpi.h>. Built with MPI when CMake finds it (the macro
 // MSFAM_HAVE_MPI); without it, or in a process not started by mpirun/srun, every call
