@@ -6,7 +6,7 @@
 # --threads 1 and 2, and with more ranks than work items; a rank that fails (bad input on
 # one rank of an MPMD launch, other parameters on one rank, an unwritable output at the
 # root) or is killed makes the job exit non-zero, with one line naming the rank, and
-# leaves no output. Skipped (exit 77) when msfam was built without MPI or mpirun is missing.
+# leaves no output; a killed job's checkpoint resumes under mpirun to the serial map. Skipped (exit 77) when msfam was built without MPI or mpirun is missing.
 # Usage: test_mpi_cli.sh MSFAM MPIRUN BUILT_WITH_MPI(ON|OFF)
 set -u
 msfam="$1"
@@ -108,10 +108,13 @@ expect_failure "a stage that is not distributed" 2 "does not run over MPI ranks"
 expect_failure "--until-complete over ranks" 2 "rank 0 of 2: --until-complete .* not distributed" "$dir/f4.h5" \
   -np 2 "$msfam" enumerate --n 6 --until-complete 0.01 --threads 1 -o "$dir/f4.h5"
 
-# A rank killed mid-run (SIGKILL): mpirun ends the job non-zero, no file is left.
-serial enumerate --n 8 --trials 200 --threads 2 -o "$dir/cat8.h5"
-"$mpirun" -np 2 --oversubscribe "$msfam" transitions --catalog "$dir/cat8.h5" --threads 1 -o "$dir/killed.h5" \
-  >/dev/null 2>"$dir/killed.err" &
+# A rank killed mid-run (SIGKILL): mpirun ends the job non-zero, no map is left; the root's
+# checkpoint (written after every gathered path) lets `--resume` under mpirun finish the
+# serial run's map.
+cat8="$dir/enumerate-n8.serial.h5"
+serial transitions --catalog "$cat8" --threads 2 -o "$dir/map8.serial.h5"
+"$mpirun" -np 2 --oversubscribe "$msfam" transitions --catalog "$cat8" --threads 1 --checkpoint-every 0 \
+  -o "$dir/killed.h5" >/dev/null 2>"$dir/killed.err" &
 launcher=$!
 victim=""
 for _ in $(seq 100); do  # the rank-1 process of this launcher
@@ -124,14 +127,23 @@ done
 if [ -z "$victim" ]; then
   echo "FAIL kill: no rank-1 process of mpirun $launcher found"; fail=1; kill $launcher 2>/dev/null; wait $launcher
 else
-  sleep 1
+  # after the first gathered round (a checkpoint exists), before the end
+  for _ in $(seq 300); do [ -e "$dir/killed.h5.checkpoint.h5" ] && break; sleep 0.1; done
   kill -KILL "$victim"
   wait $launcher
   rc=$?
-  if [ $rc -ne 0 ] && ! ls "$dir"/killed.h5* >/dev/null 2>&1; then
-    echo "ok   rank 1 killed: mpirun exit $rc, no output or temporary file left"
+  left=$(ls "$dir"/killed.h5 "$dir"/killed.h5.tmp.* 2>/dev/null)
+  if [ $rc -ne 0 ] && [ -z "$left" ] && [ -e "$dir/killed.h5.checkpoint.h5" ]; then
+    echo "ok   rank 1 killed: mpirun exit $rc, no map or temporary file left, the checkpoint kept"
   else
-    echo "FAIL rank 1 killed: mpirun exit $rc, left: $(ls "$dir"/killed.h5* 2>/dev/null)"; fail=1
+    echo "FAIL rank 1 killed: mpirun exit $rc, left: ${left:-nothing}, checkpoint: $(ls "$dir"/killed.h5.checkpoint.h5 2>/dev/null)"; fail=1
+  fi
+  if mpi 2 transitions --catalog "$cat8" --threads 1 --resume -o "$dir/killed.h5" --json >"$dir/resumed.json" 2>"$dir/err" &&
+     diffs=$($same "$dir/map8.serial.h5" "$dir/killed.h5" --skip paths/seconds) &&
+     [ "$(json_field "$dir/resumed.json" restored_paths)" -gt 0 ]; then
+    echo "ok   --resume under mpirun -np 2: the serial map ($(json_field "$dir/resumed.json" restored_paths) paths restored)"
+  else
+    echo "FAIL --resume under mpirun: ${diffs:-$(tail -1 "$dir/err")} (restored $(json_field "$dir/resumed.json" restored_paths 2>/dev/null))"; fail=1
   fi
 fi
 exit $fail

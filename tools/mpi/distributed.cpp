@@ -36,7 +36,7 @@ void finish_report(std::int64_t rounds) {
   nlohmann::json ranks = nlohmann::json::array();
   for (std::size_t r = 0; r < all.size(); ++r)
     ranks.push_back({{"rank", r}, {"bytes_sent", all[r].sent}, {"bytes_received", all[r].received},
-                     {"collectives", all[r].messages}});
+                     {"collectives", all[r].messages}, {"cpu_seconds", all[r].cpu_seconds}});
   report = {{"ranks", size()}, {"rounds", rounds}, {"traffic", ranks}};
 }
 

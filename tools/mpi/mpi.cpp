@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <thread>
+
+#include <sys/resource.h>
 #include <limits>
 #include <new>
 
@@ -227,7 +229,11 @@ Bytes broadcast(const Bytes& from_root) {
 Traffic traffic() { return my_traffic; }
 
 std::vector<Traffic> gather_traffic() {
-  const Traffic t = my_traffic;  // before this call's own bytes
+  Traffic t = my_traffic;  // before this call's own bytes
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  t.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                  1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   Bytes mine(sizeof(Traffic));
   std::copy_n(reinterpret_cast<const unsigned char*>(&t), sizeof(Traffic), mine.begin());
   std::vector<Traffic> all;

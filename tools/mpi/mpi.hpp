@@ -109,6 +109,7 @@ Bytes broadcast(const Bytes& from_root);
 /// bench/RESULTS.md "MPI").
 struct Traffic {
   std::int64_t sent = 0, received = 0, messages = 0;
+  double cpu_seconds = 0;  ///< this process's user + system CPU time (getrusage), at gather_traffic()
 };
 Traffic traffic();
 /// Collective: every rank's traffic at the root (rank order), empty elsewhere.
