@@ -19,7 +19,7 @@ add_test(NAME report.reproduce COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_rep
 set_tests_properties(report.reproduce PROPERTIES LABELS "tools;report" TIMEOUT 900)
 add_executable(mpi_layer_tests test_mpi_layer.cpp)
 target_link_libraries(mpi_layer_tests PRIVATE msfam::mpi GTest::gtest_main msfam::warnings)
-gtest_discover_tests(mpi_layer_tests PROPERTIES LABELS "tools;mpi" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(mpi_layer_tests PROPERTIES LABELS mpi DISCOVERY_TIMEOUT 60)
 # MPI runs (tools/mpi/): mpirun -np 1, 2, 3 = the serial run; failing and killed ranks.
 # Always registered; it reports itself skipped (exit 77) without MPI or mpirun.
 find_program(MSFAM_MPIRUN NAMES mpirun mpiexec)

@@ -41,7 +41,7 @@ void mpi_ok(int code, const char* what) {
 }
 /// Waits for a non-blocking collective without spinning: MPI_Test, then a 200 µs sleep.
 /// A blocking collective busy-polls, so a rank that waits (idle, or for the root's
-/// assembly) would burn a core another rank or another user needs (bench/RESULTS.md "MPI").
+/// assembly) would burn a core another rank or another user needs (bench/RESULTS.md "MPI runs").
 void wait_idle(MPI_Request& request, const char* what) {
   for (;;) {
     int done = 0;

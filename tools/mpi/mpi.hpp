@@ -106,7 +106,7 @@ std::vector<Bytes> gather(const Bytes& mine);
 /// Collective: the root's buffer on every rank.
 Bytes broadcast(const Bytes& from_root);
 /// Bytes this rank sent and received through the calls above (the communication volume;
-/// bench/RESULTS.md "MPI").
+/// bench/RESULTS.md "MPI runs").
 struct Traffic {
   std::int64_t sent = 0, received = 0, messages = 0;
   double cpu_seconds = 0;  ///< this process's user + system CPU time (getrusage), at gather_traffic()
