@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -13,6 +16,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "sim/branch.hpp"
 #include "sim/jamming_point.hpp"
 
 namespace msfam::sim {
@@ -274,14 +278,6 @@ Probe probe(const Disks& d, const Vec& x0, double L0, double gamma, const Backbo
   return p;
 }
 
-// Probe at gamma continued from a valid probe `from` (tangent predictor).
-Probe probe_from(const Disks& d, const Probe& from, double gamma, const FamilyOptions& opt) {
-  const double h = gamma - from.state.cell.gamma;
-  const Vec x0 = from.state.x + h * from.tx;
-  const double L0 = from.state.cell.L + h * from.tL;
-  return probe(d, x0, L0, gamma, from.state.backbone, opt, opt.max_jump_per_step + 10 * std::abs(h));
-}
-
 FamilyPoint point_of(const Probe& p) {
   FamilyPoint q;
   q.gamma = p.state.cell.gamma;
@@ -502,12 +498,12 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   for (int k = 0; k < nn; ++k) subsets_a.push_back({k});
   for (int k = 0; k < nn; ++k)
     for (int l = k + 1; l < nn; ++l) subsets_a.push_back({k, l});
-  // Continuations are tried just past the end first (4 locate_tolerance: beyond the first
-  // invalid strain of the bracket), then `past` beyond it. Only the first is sure to reach
+  // Continuations are tried just past the end first (just_past, far beyond the end's
+  // location tolerance), then `past` beyond it. Only the first is sure to reach
   // the adjacent family: a neighbour shorter than `past` is skipped by the second (at N = 4
   // a 5.6e-9-long hyperstatic family between two others was), which then links to the
   // family after it. The second is kept for ends where the first finds nothing valid.
-  for (const double distance : {4 * opt.locate_tolerance, opt.past}) {
+  for (const double distance : {opt.just_past, opt.past}) {
     if (found) break;
     e.candidates_valid = 0;
     const double target = end.state.cell.gamma + dir * distance;
@@ -556,9 +552,16 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
       }
     }
   }
-  if (found) return;
-  // No stable continuation: the protocol re-jams from the end state strained by `past`.
-  const double h = std::max(opt.past, 10 * opt.locate_tolerance) * dir;
+  if (found) {
+    // φ_J of the new network at the end strain itself (as `transitions` records a kink's φ
+    // after), from its state just_past beyond.
+    const Cell at_end{e.next.cell.L, end.state.cell.gamma};
+    const JammingPoint jp = solve_jamming_point(d, at_end, e.next.x, e.next.backbone, 4e-16, 60);
+    if (jp.converged && jp.max_residual <= 1e-12) e.phi_next = jp.phi_j;
+    return;
+  }
+  // No stable continuation: the protocol re-jams from the end state strained by jump_offset.
+  const double h = opt.jump_offset * dir;
   Cell cell = end.state.cell;
   Vec x = end.state.x;
   for (int i = 0; i < d.n(); ++i) x[2 * i] += h * x[2 * i + 1];
@@ -597,53 +600,189 @@ void classify(const Potential& pot, const Probe& end, const Probe& bad, int dir,
   }
 }
 
-// March from the valid probe `start` in direction dir, appending points (not `start`).
-void march(const Potential& pot, Probe start, int dir, const FamilyOptions& opt,
+// The backbone of a family state as a system of its own, for Branch (sim/branch.hpp): the
+// backbone disks only (rattlers stay with the family: they ride affinely and are put back
+// into their cage at every sample, relax_rattlers), mirrored by x → −x for dir = −1
+// (γ → −γ, image offsets (m, n) → (−m, n): docs/methods.md §1), so that Branch::follow,
+// which advances γ upwards, traces the family downwards too. Contacts keep i < j: the
+// backbone disks keep their order.
+struct BackboneFrame {
+  BackboneFrame(const Potential& full, const Backbone& b, int direction) : dir(direction) {
+    std::vector<double> diameter;
+    std::vector<int> index(b.rattler.size(), -1);
+    for (std::size_t i = 0; i < b.rattler.size(); ++i)
+      if (!b.rattler[i]) {
+        index[i] = static_cast<int>(disk.size());
+        disk.push_back(static_cast<int>(i));
+        diameter.push_back(full.disks().diameter[i]);
+      }
+    pot = std::make_unique<Potential>(Disks{diameter}, full.law());
+    backbone.rattler.assign(disk.size(), 0);
+    backbone.size = static_cast<int>(disk.size());
+    for (Contact c : b.contacts) {
+      c.i = index[static_cast<std::size_t>(c.i)];
+      c.j = index[static_cast<std::size_t>(c.j)];
+      c.m *= dir;
+      c.vx *= dir;
+      backbone.contacts.push_back(c);
+    }
+  }
+  [[nodiscard]] Cell cell_of(const Cell& c) const { return {c.L, dir * c.gamma}; }
+  [[nodiscard]] Vec x_of(const Vec& x) const {
+    Vec y(2 * static_cast<Eigen::Index>(disk.size()));
+    for (std::size_t k = 0; k < disk.size(); ++k) {
+      y[2 * static_cast<Eigen::Index>(k)] = dir * x[2 * disk[k]];
+      y[2 * static_cast<Eigen::Index>(k) + 1] = x[2 * disk[k] + 1];
+    }
+    return y;
+  }
+  [[nodiscard]] NetworkEdge edge_of(const Contact& c) const {
+    return {disk[static_cast<std::size_t>(c.i)], disk[static_cast<std::size_t>(c.j)], dir * c.m, c.n};
+  }
+  int dir;
+  std::vector<int> disk;  ///< frame disk k is disk disk[k] of the system
+  std::unique_ptr<Potential> pot;
+  Backbone backbone;
+};
+
+BranchOptions branch_options(const FamilyOptions& opt) {
+  BranchOptions bo;
+  bo.max_step = opt.step;
+  bo.first_step = opt.step;
+  bo.event_tolerance = opt.locate_tolerance;
+  bo.min_step = std::min(bo.min_step, opt.locate_tolerance);
+  bo.ms_threshold = opt.ms_threshold;
+  return bo;
+}
+
+// The family state of branch point p: its backbone from the frame, its rattlers at the
+// fractional coordinates they had in `prev` (affine), put back into their cage
+// (relax_rattlers). False if a rattler has no room anywhere in the cell.
+bool family_state_of(const Disks& d, const BackboneFrame& fr, const BranchPoint& p, const NetworkState& prev,
+                     NetworkState& out) {
+  out.cell = {p.cell.L, fr.dir * p.gamma};
+  out.x = prev.x;
+  out.backbone = prev.backbone;
+  const auto n = static_cast<Eigen::Index>(d.n());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!prev.backbone.rattler[static_cast<std::size_t>(i)]) continue;
+    const double v = prev.x[2 * i + 1] / prev.cell.L, u = prev.x[2 * i] / prev.cell.L - prev.cell.gamma * v;
+    out.x[2 * i] = out.cell.L * (u + out.cell.gamma * v);
+    out.x[2 * i + 1] = out.cell.L * v;
+  }
+  for (std::size_t k = 0; k < fr.disk.size(); ++k) {
+    out.x[2 * fr.disk[k]] = fr.dir * p.x[2 * static_cast<Eigen::Index>(k)];
+    out.x[2 * fr.disk[k] + 1] = p.x[2 * static_cast<Eigen::Index>(k) + 1];
+  }
+  for (auto& c : out.backbone.contacts) c = make_contact(d, out.cell, out.x, c.i, c.j, c.m, c.n);
+  return fr.disk.size() == static_cast<std::size_t>(d.n()) || relax_rattlers(d, out.cell, out.x, out.backbone);
+}
+
+FamilyPoint sample_of(const Disks& d, const BackboneFrame& fr, const BranchPoint& p, const NetworkState& s) {
+  FamilyPoint q;
+  q.gamma = s.cell.gamma;
+  q.L = s.cell.L;
+  q.phi = d.phi(s.cell.L);
+  // φ = A/L²: dφ/dγ = −2 φ (dL/dγ_frame) (dγ_frame/dγ) / L
+  q.dphi = -2.0 * q.phi * p.tangent[2 * fr.backbone.size] * fr.dir / s.cell.L;
+  q.min_force = p.force.empty() ? 0.0 : *std::min_element(p.force.begin(), p.force.end());
+  q.min_gap = p.closest.sigma > 0 ? p.closest.r - p.closest.sigma : p.gap_margin;
+  q.x = s.x;
+  return q;
+}
+
+EndCause cause_of(BranchEnd e) {
+  switch (e) {
+    case BranchEnd::ForceZero: return EndCause::Force;
+    case BranchEnd::GapZero: return EndCause::Contact;
+    case BranchEnd::Unstable: return EndCause::Unstable;
+    default: return EndCause::NoSolution;
+  }
+}
+
+// Trace from the valid probe `start` in direction dir, appending samples (not `start`), and
+// classify the end.
+void march(const Potential& pot, const Probe& start, int dir, const FamilyOptions& opt,
            std::vector<FamilyPoint>& pts, FamilyEnd& e, int& solves) {
   const Disks& d = pot.disks();
-  const double bound = dir > 0 ? opt.gamma_max : opt.gamma_min;
-  Probe cur = std::move(start);
+  const BackboneFrame fr(pot, start.state.backbone, dir);
+  Branch br(*fr.pot, fr.backbone, 0, branch_options(opt));
+  const double bound = dir > 0 ? opt.gamma_max : -opt.gamma_min;  // in the frame
+  Probe end;  // the state at the end (valid) and the cause
+  Probe bad;
+  end.valid = true;
+  NetworkState cur = start.state;
+  BranchPoint p;
+  const std::int64_t c0 = br.corrections();
+  const bool started = br.start(fr.cell_of(cur.cell), fr.x_of(cur.x), p) && p.margin() > 0;
+  auto finish = [&](const NetworkState& s, double bracket, EndCause cause) {
+    solves += static_cast<int>(br.corrections() - c0);
+    end.state = s;
+    end.phi = d.phi(s.cell.L);
+    bad.cause = cause;
+    e.gamma = s.cell.gamma;
+    e.bracket = bracket;
+    classify(pot, end, bad, dir, opt, e);
+  };
+  if (!started) {  // the seed's network takes no step at all (the probe said it is valid)
+    finish(start.state, 0, p.x.size() > 0 ? cause_of(p.limiting()) : EndCause::NoSolution);
+    return;
+  }
   double h = opt.step;
   for (;;) {
-    const double g = cur.state.cell.gamma;
-    if (dir * (bound - g) <= 0) {
+    if (p.gamma >= bound) {
+      solves += static_cast<int>(br.corrections() - c0);
       e.type = EndType::Range;
       e.cause = EndCause::Range;
-      e.gamma = g;
-      e.phi_end = cur.phi;
+      e.gamma = cur.cell.gamma;
+      e.phi_end = d.phi(cur.cell.L);
       return;
     }
-    const double target = dir > 0 ? std::min(g + h, bound) : std::max(g - h, bound);
-    Probe q = probe_from(d, cur, target, opt);
-    ++solves;
-    if (q.valid) {
-      pts.push_back(point_of(q));
-      cur = std::move(q);
-      h = std::min(opt.step, 2 * h);
+    const double target = std::min(p.gamma + h, bound);
+    Branch::Result r = br.follow(p, target);
+    // An event whose far end is still the step's own end point (beyond.gamma == target:
+    // no point nearer the root had a negative margin) is a discontinuity, not a root: the
+    // corrector of the long step landed on another solution of the same constraints (two
+    // N = 4 branches of one hyperstatic network 7e-4 apart in φ_J did this). The step is
+    // retried shorter.
+    const bool from_far_end = (r.end == BranchEnd::ForceZero || r.end == BranchEnd::GapZero ||
+                               r.end == BranchEnd::Unstable) && r.beyond.gamma == target && r.points == 0;
+    if (from_far_end && h > 1e3 * opt.locate_tolerance) {
+      h *= 0.125;
       continue;
     }
-    if (q.cause == EndCause::NoSolution && h > opt.min_step) {
-      h *= 0.125;  // a numerical failure, not yet an end: smaller steps
-      continue;
-    }
-    // Bisection on validity between cur (valid) and target (invalid).
-    double hi = target;
-    Probe bad = std::move(q);
-    while (std::abs(hi - cur.state.cell.gamma) > opt.locate_tolerance) {
-      const double mid = 0.5 * (hi + cur.state.cell.gamma);
-      Probe m = probe_from(d, cur, mid, opt);
-      ++solves;
-      if (m.valid) {
-        cur = std::move(m);
-      } else {
-        hi = mid;
-        bad = std::move(m);
+    h = std::min(opt.step, 8 * h);
+    NetworkState s;
+    if (!family_state_of(d, fr, r.last, cur, s)) {
+      // A rattler's cage closes between p and r.last: bisection on its room (a property of
+      // the backbone alone, relax_rattlers), from fresh points of the branch.
+      BranchPoint lo = p;
+      double hi = r.last.gamma;
+      NetworkState at = cur;
+      while (hi - lo.gamma > opt.locate_tolerance) {
+        const double mid = 0.5 * (lo.gamma + hi);
+        BranchPoint pm;
+        NetworkState sm;
+        if (br.point_at(lo, mid, pm) && family_state_of(d, fr, pm, at, sm)) {
+          lo = std::move(pm);
+          at = std::move(sm);
+        } else {
+          hi = mid;
+        }
       }
+      if (lo.gamma > p.gamma) pts.push_back(sample_of(d, fr, lo, at));
+      finish(at, hi - lo.gamma, EndCause::Contact);
+      return;
     }
-    if (pts.empty() || pts.back().gamma != cur.state.cell.gamma) pts.push_back(point_of(cur));
-    e.gamma = cur.state.cell.gamma;
-    e.bracket = std::abs(hi - cur.state.cell.gamma);
-    classify(pot, cur, bad, dir, opt, e);
+    if (r.last.gamma > p.gamma) pts.push_back(sample_of(d, fr, r.last, s));
+    cur = std::move(s);
+    if (r.end == BranchEnd::Reached || r.end == BranchEnd::Bound) {
+      p = std::move(r.last);
+      continue;
+    }
+    const bool bracketed = r.end == BranchEnd::ForceZero || r.end == BranchEnd::GapZero || r.end == BranchEnd::Unstable;
+    if (r.end == BranchEnd::GapZero) bad.gap_pair = fr.edge_of(r.beyond.closest);
+    finish(cur, bracketed ? r.beyond.gamma - r.last.gamma : 0, cause_of(r.end));
     return;
   }
 }

@@ -9,25 +9,29 @@
 // trace, so the offsets (m, n) of a contact stay constant (the lattice basis a1 = (L, 0),
 // a2 = (γL, L) moves with γ).
 //
-// Continuation. From a state at γ the tangent (dx/dγ, dL/dγ) is the minimum-norm solution
-// of J_{x,L} t = −∂r/∂γ (∂r_c/∂γ = n̂_x·L·n); the predictor x + h t is corrected by the
-// Gauss–Newton solve at γ + h. A state is *valid* (on the family) iff
-//   (a) the solve converges (max |r_c − σ_c| ≤ 1e-12) without a jump of the geometry,
-//   (b) every contact force is positive,
-//   (c) no other pair image among backbone particles overlaps (r ≥ σ),
-//   (d) the backbone is stable: the stiffness matrix Σ n̂n̂ᵀ/σ² has 2(N'−1) eigenvalues
-//       above ms_threshold·λ_max (docs/methods.md §3, §10.3).
-// The family ends where validity is lost; the end is located by bisection on validity
-// between the last valid and the first invalid strain, to locate_tolerance (1e-9) in γ.
-// A failed corrector on a healthy state is first retried with smaller steps (down to
-// min_step) so that a numerical failure does not fake an end (docs/methods.md §10.13).
-//
+// Continuation (docs/methods.md §6, the event-driven continuation of §5.1). The family's
+// backbone is followed by sim/branch.hpp (Branch): tangent predictor, Gauss–Newton
+// corrector of the jamming point, and three margins that are each zero at an end:
+//   (b) force      the smallest contact force over the mean (a contact opens),
+//   (c) gap        (r − σ)/σ of the nearest non-contact backbone pair image (a contact closes),
+//   (d) stability  λ_3/λ_max − ms_threshold of the stiffness matrix Σ n̂n̂ᵀ/σ² (docs/methods.md
+//                  §3, §10.3), and (a) a corrector that does not converge even for tiny
+//                  steps (a fold, or a hyperstatic junction whose constraints hold at one
+//                  strain only).
+// The end is the first root of the smallest margin, located by the Illinois method to
+// |Δγ| ≤ locate_tolerance (1e-12), the same location as the events of `transitions`.
+// Branch sees the backbone disks only (a system of its own) and advances γ upwards; the
+// lower direction is traced in the mirror image x → −x (γ → −γ, offsets (m, n) → (−m, n),
+// docs/methods.md §1). Samples are taken every `step` in γ and at both ends; between
+// samples the corrector takes steps of at most `step`, shorter where a margin is
+// predicted to reach zero.
 // Ends. cause: force (a contact force reached zero), contact (a gap closed), unstable,
 // no_solution, or range (the strain range was reached; the family is clipped there).
 // Classification (docs/methods.md §5): from the end state, candidate networks are the old one with at
 // most one contact removed and at most one near-touching pair image (gap < 1e-7) added;
-// each is continued a distance `past` beyond the end and accepted if valid and continuous
-// (no particle moves more than 1e-5). One accepted candidate with one lost and one gained
+// each is continued `just_past` (then `past`) beyond the end and accepted if valid and
+// continuous (no particle moves more than 1e-5); its φ_J at the end strain itself is
+// phi_next. One accepted candidate with one lost and one gained
 // contact: kink; with only a loss or only a gain: continuous (e.g. a hyperstatic junction
 // at γ = 0 losing its extra contact). No stable continuation: jump — the protocol re-jams
 // from the end state strained a further `past` (affine step, then jam_from, docs/methods.md §5), and
@@ -36,10 +40,11 @@
 // missed, e.g. a rattler joining the backbone) is recorded as a kink with empty lost/gained.
 //
 // Rattlers are not part of a family: they move affinely with the cell along a trace, are
-// pushed back into their cage where that makes them overlap (gradient steps on the overlap,
+// pushed back into their cage at every sample where that makes them overlap (gradient steps on the overlap,
 // then, if those stall, placed at the point of largest clearance in the whole cell), and
 // are used to start the protocol at a jump. A family ends on a rattler (cause contact) only
-// where no point of the cell has room for it, so its ends depend on the backbone alone,
+// where no point of the cell has room for it (located by bisection on that, to
+// locate_tolerance), so its ends depend on the backbone alone,
 // not on where the rattler rode. A particle caged exactly in one packing and rattling in
 // another gives two networks with different keys: "twins" of docs/methods.md §10.13 are two families.
 #include <cstdint>
@@ -54,16 +59,16 @@
 namespace msfam::sim {
 
 struct FamilyOptions {
-  double step = 1e-3;              ///< continuation step in γ (also the sample spacing)
-  double min_step = 1e-6;          ///< smallest retry step before a failure counts as an end
-  double locate_tolerance = 1e-9;  ///< end bracket width in γ
+  double step = 1e-3;              ///< sample spacing in γ, and the largest continuation step
+  double locate_tolerance = 1e-12; ///< ends are located to this in γ (Illinois on the margins)
   double gamma_min = 0.0, gamma_max = 0.5;  ///< strain range: families are clipped to it
   double contact_tolerance = 1e-9; ///< |r − σ| that counts as a contact at a jamming point
   double near_gap = 1e-7;          ///< gap (σ_s) of a pair image that may join at an end
-  double past = 1e-7;              ///< how far past an end continuations are tried (γ)
+  double just_past = 4e-9;         ///< first distance past an end continuations are tried (γ)
+  double past = 1e-7;              ///< second distance past an end continuations are tried (γ)
+  double jump_offset = 1e-6;       ///< a jump is re-jammed from the end state strained this far
+                                   ///  (ShearOptions::jump_offset, sim/shear.hpp)
   double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue threshold (docs/methods.md §10.3)
-  double max_jump_per_step = 0.05; ///< a corrector moving a particle further than this
-                                   ///  (plus 10 h) beyond the predictor is rejected
   ProtocolOptions protocol = ProtocolOptions::named("reference");  ///< re-jam at jumps
   AnalysisOptions analysis;
 };
@@ -93,15 +98,16 @@ const char* to_string(EndType t);
 const char* to_string(EndCause c);
 
 struct FamilyEnd {
-  double gamma = 0;                ///< last valid strain (the end, to locate_tolerance)
-  double bracket = 0;              ///< width of the final bracket
+  double gamma = 0;                ///< last strain on the family (the end, to locate_tolerance)
+  double bracket = 0;              ///< width of the final Illinois bracket (0: not bracketed)
   EndType type = EndType::Range;
   EndCause cause = EndCause::Range;
   /// Contacts (original labels) lost and gained across the end, in the family gauge; for a
   /// kink found by a protocol landing, gained ones are in the gauge of `next`.
   std::vector<NetworkEdge> lost, gained;
   double phi_end = 0;              ///< φ_J at the end
-  double phi_next = 0;             ///< φ_J of the neighbour at its start (jump: after)
+  double phi_next = 0;             ///< φ_J of the neighbour at the end strain (jump: the
+                                   ///  packing landed on, jump_offset past the end)
   double displacement = 0;         ///< largest non-affine move of a backbone particle (jump)
   bool has_next = false;
   NetworkState next;               ///< the neighbour's state just past the end
@@ -119,7 +125,7 @@ struct Family {
   double seed_gamma = 0;
   bool valid_seed = true;          ///< false: the seed itself was not a valid state
   std::string failure;
-  int solves = 0;                  ///< Gauss–Newton solves spent
+  int solves = 0;                  ///< Gauss–Newton solves spent (continuation and end location)
   [[nodiscard]] double gamma_begin() const { return points.empty() ? 0 : points.front().gamma; }
   [[nodiscard]] double gamma_end() const { return points.empty() ? 0 : points.back().gamma; }
   [[nodiscard]] double length() const { return gamma_end() - gamma_begin(); }

@@ -168,14 +168,16 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
       // network is valid can lie between them (3.05e-9 at one N = 4 kink): 5e-9
       const Family& g = map.families[static_cast<std::size_t>(e.neighbour)];
       EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 5e-9);
-      // independently: the reference protocol re-jamming across the end (affine step of
-      // 2e-7 from 1e-7 before the end) moves no particle a finite distance
+      // independently: the reference protocol re-jamming across the end (affine step from
+      // 1e-7 before the end, or half the family's length if it is shorter, to 1e-7 past
+      // it) moves no particle a finite distance
+      const double back = std::min(1e-7, 0.5 * f.length());
       NetworkState before;
-      ASSERT_TRUE(family_state_at(pot, f, e.gamma - dir * 1e-7, before));
+      ASSERT_TRUE(family_state_at(pot, f, e.gamma - dir * back, before)) << "kink at " << e.gamma;
       Cell cell = before.cell;
       Vec x = before.x;
-      for (int i = 0; i < 4; ++i) x[2 * i] += dir * 2e-7 * x[2 * i + 1];
-      cell.gamma += dir * 2e-7;
+      for (int i = 0; i < 4; ++i) x[2 * i] += dir * (back + 1e-7) * x[2 * i + 1];
+      cell.gamma += dir * (back + 1e-7);
       Packing pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("reference")));
       if (!pk.mechanically_stable) pk = analyze(pot, jam_from(pot, cell, x, ProtocolOptions::named("fast")));
       if (!pk.mechanically_stable) continue;  // the protocol's own non-MS stops (docs/methods.md §10.9)
