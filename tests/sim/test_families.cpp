@@ -2,12 +2,15 @@
 // φ_J(γ), kink and jump classification, agreement with protocol re-jams.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "sim/family.hpp"
 #include "sim/enumerate.hpp"
 #include "sim/family_map.hpp"
+#include "sim/jamming_point.hpp"
+#include "sim/stability.hpp"
 
 using namespace msfam::sim;
 
@@ -58,15 +61,17 @@ TEST(Families, TwoDiskFamilyHasExactEndsAndPhi) {
   ASSERT_NEAR(seed.backbone.contacts[1].r, 1.2, 1e-14);
   const Family f = trace_family(pot, seed, opt);
   ASSERT_TRUE(f.valid_seed) << f.failure;
-  EXPECT_NEAR(f.gamma_begin(), 0.0, 1e-9);
-  EXPECT_NEAR(f.gamma_end(), 1.0, 1e-9);
-  EXPECT_LE(f.lower.bracket, 1e-9);
+  // the ends are located by root finding on the margins (docs/methods.md §6) to 1e-12
+  EXPECT_NEAR(f.gamma_begin(), 0.0, 1e-11);
+  EXPECT_NEAR(f.gamma_end(), 1.0, 1e-11);
+  EXPECT_LE(f.lower.bracket, 1e-12);
+  EXPECT_LE(f.upper.bracket, 1e-12);
   EXPECT_EQ(f.lower.type, EndType::Kink) << to_string(f.lower.cause);
   EXPECT_EQ(f.upper.type, EndType::Kink) << to_string(f.upper.cause);
   EXPECT_EQ(f.upper.lost.size(), 1u);
   EXPECT_EQ(f.upper.gained.size(), 1u);
-  // the kink is continuous in φ_J (phi_next is taken `past` = 1e-7 beyond the end)
-  EXPECT_NEAR(f.upper.phi_next, f.upper.phi_end, 2 * opt.past * std::abs(f.points.back().dphi));
+  // the kink is continuous in φ_J (phi_next is the new network's φ_J at the end strain)
+  EXPECT_NEAR(f.upper.phi_next, f.upper.phi_end, 1e-12);
   const double area = 0.25 * M_PI * (1 + 1.4 * 1.4);
   for (const auto& q : f.points) {
     const double L = L_exact(q.gamma);
@@ -81,8 +86,8 @@ TEST(Families, TwoDiskFamilyHasExactEndsAndPhi) {
   // the neighbour across the upper end continues past γ = 1 on a new network
   ASSERT_TRUE(f.upper.has_next);
   const Family g = trace_family(pot, f.upper.next, opt);
-  EXPECT_NEAR(g.gamma_begin(), 1.0, 1e-9);
-  EXPECT_NEAR(g.points.front().phi, f.points.back().phi, 1e-9);
+  EXPECT_NEAR(g.gamma_begin(), 1.0, 1e-11);
+  EXPECT_NEAR(g.points.front().phi, f.points.back().phi, 1e-11);
   EXPECT_EQ(g.lower.type, EndType::Kink);
   EXPECT_FALSE(g.key == f.key && std::abs(g.gamma_begin() - f.gamma_begin()) < 1e-6);
 }
@@ -162,12 +167,10 @@ TEST(Families, N4MapKinksAreContinuousJumpsAreNot) {
       // continuous: φ_J of the new network `past` beyond the end
       EXPECT_NEAR(e.phi_next, e.phi_end, 1e-6);
       EXPECT_EQ(e.lost.size() + e.gained.size() >= 2, true);
-      // the neighbour family begins (ends) where this one ends: each end is its network's
-      // last valid strain to 1e-9, and where the two validity windows meet only to the
-      // solver's accuracy (a force crossing zero slowly) a sliver of ~1e-9 where neither
-      // network is valid can lie between them (3.05e-9 at one N = 4 kink): 5e-9
+      // the neighbour family begins (ends) where this one ends: both ends are roots of
+      // their network's margins located to 1e-12
       const Family& g = map.families[static_cast<std::size_t>(e.neighbour)];
-      EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 5e-9);
+      EXPECT_NEAR(dir > 0 ? g.gamma_begin() : g.gamma_end(), e.gamma, 1e-10);
       // independently: the reference protocol re-jamming across the end (affine step from
       // 1e-7 before the end, or half the family's length if it is shorter, to 1e-7 past
       // it) moves no particle a finite distance
@@ -345,4 +348,78 @@ TEST(Families, AdaptiveRefinementFindsFamiliesBetweenGridStrains) {
     for (const auto& g : map.refined) at_refined = at_refined || g.gamma == map.families[f].seed_gamma;
     EXPECT_TRUE(at_refined) << "family " << f << " seeded at " << map.families[f].seed_gamma;
   }
+}
+
+namespace {
+
+// Independent validity of a family's network at strain γ (docs/methods.md §6): a fresh
+// Gauss–Newton solve of its jamming point from the sample q (strained affinely to γ, at
+// most 1e-6 away) that stays near it (a hyperstatic N = 4 network has two solution
+// branches 7e-4 apart in φ_J), then every contact force positive, no other backbone pair
+// image closer than σ, and the stiffness matrix stable. Nothing of the continuation
+// (sim/branch.hpp) is used.
+bool valid_at(const Potential& pot, const Family& f, const FamilyPoint& q, double gamma) {
+  const Disks& d = pot.disks();
+  Vec x = q.x;
+  for (Eigen::Index i = 0; i + 1 < x.size(); i += 2) x[i] += (gamma - q.gamma) * x[i + 1];
+  const JammingPoint jp = solve_jamming_point(d, Cell{q.L, gamma}, x, f.backbone, 4e-16, 100);
+  if (!jp.converged || jp.max_residual > 1e-11 || (jp.x - x).cwiseAbs().maxCoeff() > 1e-4) return false;
+  for (double fc : jp.forces)
+    if (!(fc > 0)) return false;
+  std::vector<std::array<int, 4>> net;
+  for (const Contact& c : f.backbone.contacts) net.push_back({c.i, c.j, c.m, c.n});
+  const auto& r = f.backbone.rattler;
+  for (int i = 0; i < d.n(); ++i)
+    for (int j = i + 1; j < d.n(); ++j) {
+      if (r[static_cast<std::size_t>(i)] || r[static_cast<std::size_t>(j)]) continue;
+      const double dx = jp.x[2 * j] - jp.x[2 * i], dy = jp.x[2 * j + 1] - jp.x[2 * i + 1];
+      bool overlap = false;
+      jp.cell.for_each_image(dx, dy, d.sigma(i, j), [&](double vx, double vy, double, int, int) {
+        int m, n;
+        jp.cell.image_offsets(dx, dy, vx, vy, m, n);
+        if (std::find(net.begin(), net.end(), std::array<int, 4>{i, j, m, n}) == net.end()) overlap = true;
+      });
+      if (overlap) return false;
+    }
+  Backbone at = f.backbone;
+  at.contacts = jp.contacts;
+  return check_stability(stiffness_matrix(at), at.size, FamilyOptions{}.ms_threshold).mechanically_stable;
+}
+
+}  // namespace
+
+// Every N = 4 family end where a force reaches zero, a gap closes or stability is lost
+// lies within 1e-10 of the root found by plain bisection on valid_at (fresh solves from
+// the family's end sample, in a bracket 1e-6 on either side of the end, to 1e-13).
+// Isostatic networks only: the forces of a hyperstatic one are its elastic self-stress,
+// which is not continuous in the geometry where the network bifurcates (a symmetric
+// N = 4 network with 8 contacts on 4 disks at γ = 0.39798: its forces go from
+// (0.021, 0.206, 0.213, 0.213, 0.206, 0.021, …) to (0.044, 0.436, …, −0.026, …) within
+// 5e-14 in γ on the branch the corrector follows, while a fresh solve from the end stays
+// on the symmetric branch).
+TEST(Families, EndsMatchAnIndependentBisection) {
+  const FamilyMap& map = n4_map();
+  const Potential pot(Disks::bidisperse(4));
+  int checked = 0;
+  for (const Family& f : map.families) {
+    if (!f.valid_seed || f.length() < 1e-5 || f.points.size() < 3) continue;
+    if (static_cast<int>(f.backbone.contacts.size()) > 2 * f.backbone.size - 1) continue;
+    for (int side = 0; side < 2; ++side) {
+      const FamilyEnd& e = side ? f.upper : f.lower;
+      if (e.cause != EndCause::Force && e.cause != EndCause::Contact && e.cause != EndCause::Unstable) continue;
+      const int dir = side ? 1 : -1;
+      const FamilyPoint& q = side ? f.points.back() : f.points.front();
+      double in = e.gamma - dir * 1e-6, out = e.gamma + dir * 1e-6;
+      ASSERT_TRUE(valid_at(pot, f, q, in)) << "family end at " << e.gamma << " (" << to_string(e.cause) << ")";
+      ASSERT_FALSE(valid_at(pot, f, q, out)) << "family end at " << e.gamma << " (" << to_string(e.cause) << ")";
+      while (std::abs(out - in) > 1e-13) {
+        const double mid = 0.5 * (in + out);
+        (valid_at(pot, f, q, mid) ? in : out) = mid;
+      }
+      EXPECT_NEAR(e.gamma, in, 1e-10) << to_string(e.cause) << " end of a family on [" << f.gamma_begin() << ", "
+                                      << f.gamma_end() << "]";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 10);
 }
