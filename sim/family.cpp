@@ -727,7 +727,26 @@ void march(const Potential& pot, const Probe& start, int dir, const FamilyOption
     return;
   }
   double h = opt.step;
+  bool probed_bound = false;
   for (;;) {
+    if (p.gamma >= bound && !probed_bound) {
+      // A network can end exactly at the range's end (a junction at γ = 0 or 1/2, where the
+      // mirror image of the family meets it, docs/methods.md §1): then the family is not
+      // clipped there. Followed kBoundProbe past the bound, such an end is located as any.
+      constexpr double kBoundProbe = 1e-9;
+      probed_bound = true;
+      Branch::Result r = br.follow(p, bound + kBoundProbe);
+      if (r.end != BranchEnd::Reached && r.end != BranchEnd::Bound) {
+        NetworkState s;
+        if (family_state_of(d, fr, r.last, cur, s)) {
+          if (r.last.gamma > p.gamma) pts.push_back(sample_of(d, fr, r.last, s));
+          const bool bracketed = r.end == BranchEnd::ForceZero || r.end == BranchEnd::GapZero || r.end == BranchEnd::Unstable;
+          if (r.end == BranchEnd::GapZero) bad.gap_pair = fr.edge_of(r.beyond.closest);
+          finish(s, bracketed ? r.beyond.gamma - r.last.gamma : 0, cause_of(r.end));
+          return;
+        }
+      }
+    }
     if (p.gamma >= bound) {
       solves += static_cast<int>(br.corrections() - c0);
       e.type = EndType::Range;

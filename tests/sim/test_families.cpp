@@ -98,7 +98,10 @@ TEST(Families, RangeClipsTheFamily) {
   const Family f = trace_family(pot, two_disk_state(0.3), opt);
   EXPECT_EQ(f.upper.type, EndType::Range);
   EXPECT_DOUBLE_EQ(f.gamma_end(), 0.5);
-  EXPECT_NEAR(f.gamma_begin(), 0.0, 1e-9);
+  EXPECT_NEAR(f.gamma_begin(), 0.0, 1e-11);
+  // the network itself ends at γ = 0, the range's lower end: a kink there, not a clip (a
+  // family length fully seen, not censored in ξ)
+  EXPECT_EQ(f.lower.type, EndType::Kink) << to_string(f.lower.type);
 }
 
 namespace {
