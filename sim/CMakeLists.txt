@@ -13,6 +13,7 @@ add_library(msfam_sim
   catalog.cpp
   enumerate.cpp
   explore.cpp
+  contact_breaking.cpp
   richness.cpp
   branch.cpp
   shear.cpp

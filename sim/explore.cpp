@@ -102,6 +102,8 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
   out.found_by.resize(states_at_start, FoundBy::Trial);
   std::vector<std::uint8_t>& imaged = out.imaged;
   imaged.resize(states_at_start, 0);
+  std::vector<std::uint8_t>& broken = out.broken;
+  broken.resize(states_at_start, 0);
   // Per-protocol records: a prior of one unnamed protocol (older files) is protocol 0's.
   out.protocols.resize(Q);
   for (std::size_t q = 0; q < Q; ++q) out.protocols[q] = protocols[q].name;
@@ -119,6 +121,19 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     out.found_by_protocol.resize(s + 1, static_cast<std::int8_t>(q));
     for (auto& h : out.protocol_hits) h.resize(s + 1, 0);
     imaged.resize(s + 1, 0);
+    broken.resize(s + 1, 0);
+  };
+  // One move's outcome: count it, insert it (a move is not a trial: count 0, and
+  // kNoTrial leaves first_trial as it was) and record its state.
+  auto insert = [&](ExploreRound& rec, Packing& p, std::size_t q, FoundBy how) {
+    rec.evaluations += p.evaluations;
+    if (!p.mechanically_stable) return;
+    ++rec.ms_packings;
+    ++rec.protocol_ms_packings[q];
+    const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
+    grow(s, how, static_cast<int>(q));
+    ++out.hits[s];
+    ++out.protocol_hits[q][s];
   };
   // Work is done in blocks (bounded memory) and inserted in index order.
   constexpr std::int64_t block = 4096;
@@ -138,7 +153,38 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     std::vector<std::size_t> kicked;
     for (std::size_t s = 0; s < cat.states().size(); ++s)
       if (!opt.images || cat.states()[s].polarization == 0) kicked.push_back(s);
+    // 1a. Contact-breaking moves of every kicked state not broken yet by protocol q.
     for (std::size_t q = 0; q < Q; ++q) {
+      if (protocols[q].move != MoveKind::ContactBreak) continue;
+      const auto bit = static_cast<std::uint8_t>(1U << q);
+      std::vector<std::size_t> todo;
+      for (const std::size_t s : kicked)
+        if (!(broken[s] & bit)) todo.push_back(s);
+      std::vector<BreakableNetwork> nets(todo.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+      for (std::size_t k = 0; k < todo.size(); ++k) nets[k] = breakable_network(pot, cat.states()[todo[k]].packing);
+      std::vector<std::pair<std::size_t, int>> moves;  // (network, contact), in state then contact order
+      for (std::size_t k = 0; k < todo.size(); ++k)
+        for (int c = 0; c < nets[k].moves(); ++c) moves.emplace_back(k, c);
+      const auto total = static_cast<std::int64_t>(moves.size());
+      for (std::int64_t b0 = 0; b0 < total; b0 += block) {
+        const std::int64_t b1 = std::min(total, b0 + block);
+        results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+        for (std::int64_t j = b0; j < b1; ++j) {
+          const auto& [k, c] = moves[static_cast<std::size_t>(j)];
+          results[static_cast<std::size_t>(j - b0)] =
+              break_contact_and_rejam(pot, nets[k], c, protocols[q].options, analysis, protocols[q].breaking);
+        }
+        for (Packing& p : results) insert(rec, p, q, FoundBy::ContactBreak);
+      }
+      for (const std::size_t s : todo) broken[s] |= bit;
+      rec.protocol_kicks[q] = total;
+      rec.kicks += total;
+    }
+    // 1b. Kicks.
+    for (std::size_t q = 0; q < Q; ++q) {
+      if (protocols[q].move != MoveKind::Kick) continue;
       const int kicks = protocols[q].kicks;
       const auto total = static_cast<std::int64_t>(kicked.size()) * kicks;
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
@@ -151,17 +197,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
           results[static_cast<std::size_t>(j - b0)] = kick_and_rejam(pot, cat.states()[s].packing, protocols[q].options,
                                                                      analysis, opt, protocol_kick_key(round, s, k, q));
         }
-        for (Packing& p : results) {
-          rec.evaluations += p.evaluations;
-          if (!p.mechanically_stable) continue;
-          ++rec.ms_packings;
-          ++rec.protocol_ms_packings[q];
-          // A kick is not a trial: count 0, and kNoTrial leaves first_trial as it was.
-          const auto s = static_cast<std::size_t>(cat.add(std::move(p), kNoTrial, 0));
-          grow(s, FoundBy::Kick, static_cast<int>(q));
-          ++out.hits[s];
-          ++out.protocol_hits[q][s];
-        }
+        for (Packing& p : results) insert(rec, p, q, FoundBy::Kick);
       }
       rec.protocol_kicks[q] = total;
       rec.kicks += total;
@@ -199,6 +235,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     follow(out.found_by_protocol);
     for (auto& h : out.protocol_hits) follow(h);
     follow(imaged);
+    follow(broken);
     for (auto& t : run.trials)
       if (t.state >= 0) t.state = remap[static_cast<std::size_t>(t.state)];
     rec.states = cat.distinct_polarized();
@@ -223,6 +260,20 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       out.closed = true;
       rec.unseen_mass = 0;
       for (std::size_t q = 0; q < Q; ++q) {
+        if (protocols[q].move == MoveKind::ContactBreak) {
+          // Exact closure: the fraction of the states to kick whose moves are still to be made.
+          const auto bit = static_cast<std::uint8_t>(1U << q);
+          std::int64_t due = 0, pending = 0;
+          for (std::size_t s = 0; s < cat.states().size(); ++s) {
+            if (opt.images && cat.states()[s].polarization != 0) continue;
+            ++due;
+            pending += (broken[s] & bit) ? 0 : 1;
+          }
+          const double u = due > 0 ? static_cast<double>(pending) / static_cast<double>(due) : 0.0;
+          rec.protocol_unseen_mass[q] = u;
+          out.closed = out.closed && pending == 0;
+          continue;
+        }
         const std::vector<std::int64_t> species = per_species(out.protocol_hits[q]);
         std::int64_t n = 0, f1 = 0;
         for (const std::int64_t h : species) {

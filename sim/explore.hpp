@@ -49,18 +49,27 @@
 #include <string>
 #include <vector>
 
+#include "sim/contact_breaking.hpp"
 #include "sim/enumerate.hpp"
 
 namespace msfam::sim {
 
 struct ExploreRound;
 
+/// The kind of exploration move: a random kick, or the deterministic contact-breaking
+/// moves of sim/contact_breaking.hpp (one per contact of an isostatic backbone).
+enum class MoveKind : std::uint8_t { Kick = 0, ContactBreak = 1 };
+
 /// One re-jam protocol of a multi-protocol exploration (see explore() below): its name
-/// (as recorded in files), its options and its kicks per kicked state and round.
+/// (as recorded in files), its options, its kind of move and, for kicks, its kicks per
+/// kicked state and round. Contact-breaking moves are made once per kicked state (they are
+/// deterministic): every state whose moves with this protocol have not been made yet.
 struct ExploreProtocol {
   std::string name;
   ProtocolOptions options;
   int kicks = 50;
+  MoveKind move = MoveKind::Kick;
+  ContactBreakOptions breaking;  ///< of contact-breaking moves
 };
 
 struct ExploreOptions {
@@ -94,13 +103,14 @@ struct ExploreRound {
 };
 
 /// How a state entered the catalog.
-enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2 };
+enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2, ContactBreak = 3 };
 
 struct ExploreResult {
   std::vector<ExploreRound> rounds;
   std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
   std::vector<FoundBy> found_by;   ///< per state
   std::vector<std::uint8_t> imaged;  ///< per state: its images were added (files written by `catalog` keep it; others re-image)
+  std::vector<std::uint8_t> broken;  ///< per state: bit q set once its contact-breaking moves with protocol q were made
   /// Names of the re-jam protocols, in order; protocol_hits[q][s]: kicks of protocol q
   /// that landed in state s (Σ_q = hits); found_by_protocol[s]: the protocol whose kick
   /// added state s (−1 if not a kick).
@@ -129,12 +139,17 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
 /// protocols"): every round kicks each kicked state protocols[q].kicks times with each
 /// protocol q (streams distinct per protocol; protocol 0's are those of the
 /// single-protocol explore), results inserted in (protocol, state, kick) order.
-/// Stop rule: per protocol q, over classes (states with images off), f1_q counts the
+/// Stop rule: per kick protocol q, over classes (states with images off), f1_q counts the
 /// classes exactly one of q's kicks reached *and* the catalog's classes that none of
-/// q's kicks reached (found by trials or by another protocol: a class only one method
-/// reaches counts as seen once for the others); n_q is q's MS kicks. Closed once every
-/// protocol has f1_q/n_q < until_complete with n_q ≥ 1/until_complete. With one
-/// protocol this is the single-protocol rule except for the classes no kick reached.
+/// q's kicks reached (found by trials, by another protocol or by contact-breaking moves: a
+/// class only one method reaches counts as seen once for the others); n_q is q's MS kicks.
+/// Closed once every kick protocol has f1_q/n_q < until_complete with n_q ≥
+/// 1/until_complete, and every contact-breaking protocol has made the moves of every
+/// kicked state (closure under contact breaking is exact: its unseen mass is recorded as
+/// the fraction of kicked states still to be broken). Contact-breaking moves of a round
+/// come before its kicks, in (state, contact) order; protocols in the order given, and
+/// protocols are limited to 8 (the bits of `broken`). With one protocol this is the
+/// single-protocol rule except for the classes no kick reached.
 ExploreResult explore(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
                       const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior = {});
 

@@ -7,10 +7,8 @@
 
 namespace msfam::sim {
 
-namespace {
-// Residuals r_c and Jacobian J (rows: contacts; columns: 2N' backbone coords, then L).
-void residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
-               const std::vector<int>& idx, Vec& r, Mat* J) {
+void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
+                       const std::vector<int>& idx, Vec& r, Mat* J) {
   const auto nc = static_cast<Eigen::Index>(b.contacts.size());
   r.resize(nc);
   if (J) J->setZero(nc, 2 * b.size + 1);
@@ -31,14 +29,8 @@ void residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbon
     (*J)(k, 2 * b.size) = nx * ox + ny * oy;
   }
 }
-/// Minimum-norm least-squares solution z of A z ≈ rhs. When A has full rank that is
-/// z = Aᵀ(AAᵀ)⁻¹ rhs (A wide: the Newton step, rows = contacts, every isostatic network)
-/// or z = (AᵀA)⁻¹Aᵀ rhs (A tall: the force balance), from a Cholesky of the small Gram
-/// matrix. Hyperstatic or degenerate networks make it singular or ill-conditioned
-/// (Cholesky pivot ratio below 1e-7, i.e. a condition number above 1e14): then the
-/// complete orthogonal decomposition of A. Both give the same z where both apply; the
-/// Gram route costs a fraction (the decompositions were most of a jamming-point solve
-/// at N = 6).
+// The Gram route costs a fraction of the complete orthogonal decomposition (the
+// decompositions were most of a jamming-point solve at N = 6).
 Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   const bool wide = A.rows() <= A.cols();
   const Eigen::LLT<Mat> llt(wide ? Mat(A * A.transpose()) : Mat(A.transpose() * A));
@@ -51,7 +43,6 @@ Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   return Eigen::CompleteOrthogonalDecomposition<Mat>(A).solve(rhs);
 }
 
-}  // namespace
 
 JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x0,
                                  const Backbone& b, double tolerance, int max_iterations) {
@@ -69,7 +60,7 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   double best = std::numeric_limits<double>::infinity();
   int stagnant = 0;
   for (jp.iterations = 0; jp.iterations < max_iterations; ++jp.iterations) {
-    residuals(disks, jp.cell, jp.x, b, idx, r, &J);
+    network_residuals(disks, jp.cell, jp.x, b, idx, r, &J);
     const double res = r.cwiseAbs().maxCoeff();
     jp.max_residual = res;
     if (res <= tolerance) {
@@ -128,7 +119,7 @@ std::vector<double> network_forces(const Disks& disks, const Cell& cell, const V
   const auto idx = b.index();
   Vec r;
   Mat J;
-  residuals(disks, cell, x, b, idx, r, &J);
+  network_residuals(disks, cell, x, b, idx, r, &J);
   Vec rhs = Vec::Zero(2 * b.size + 1);
   rhs[2 * b.size] = 1.0;
   Vec f;
@@ -156,7 +147,7 @@ Vec jamming_point_tangent(const Disks& disks, const Cell& cell, const Vec& x, co
   const auto idx = b.index();
   Vec r;
   Mat J;
-  residuals(disks, cell, x, b, idx, r, &J);
+  network_residuals(disks, cell, x, b, idx, r, &J);
   Vec dr_dgamma(J.rows());
   for (Eigen::Index k = 0; k < J.rows(); ++k) {
     const Contact& c = b.contacts[static_cast<std::size_t>(k)];

@@ -34,6 +34,20 @@ struct JammingPoint {
   int iterations = 0;
 };
 
+/// Constraint residuals r_c = |x_j − x_i + L·(m + nγ, n)| − σ_c of network b at (x, cell)
+/// (one per contact) and, if J is not null, their Jacobian: rows contacts, columns the 2N'
+/// backbone coordinates (backbone index order, idx = b.index()), then L.
+void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
+                       const std::vector<int>& idx, Vec& r, Mat* J);
+
+/// Minimum-norm least-squares solution z of A z ≈ rhs. When A has full rank that is
+/// z = Aᵀ(AAᵀ)⁻¹ rhs (A wide: the Newton step, rows = contacts, every isostatic network)
+/// or z = (AᵀA)⁻¹Aᵀ rhs (A tall: the force balance), from a Cholesky of the small Gram
+/// matrix. Hyperstatic or degenerate networks make it singular or ill-conditioned
+/// (Cholesky pivot ratio below 1e-7, i.e. a condition number above 1e14): then the
+/// complete orthogonal decomposition of A. Both give the same z where both apply.
+Vec min_norm_solve(const Mat& A, const Vec& rhs);
+
 /// Solve from a nearby state (x, cell) whose backbone is `b` (e.g. a packing just above
 /// jamming). tolerance: stop when max |r_c − σ_c| ≤ tolerance (σ_s units).
 JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x,

@@ -38,6 +38,7 @@ struct CatalogArgs {
   std::int64_t trial_cap = 10'000'000;
   std::string protocols = "fast,reference";
   std::string kicks = "50,10";
+  std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
   double until_complete = 1e-5;
   int max_rounds = 200;
 };
@@ -61,6 +62,7 @@ nlohmann::json settings(const CatalogArgs& a) {
           {"trial_cap", a.trial_cap},
           {"protocols", a.protocols},
           {"kicks", a.kicks},
+          {"break", a.breaks},
           {"until_complete", a.until_complete},
           {"max_rounds", a.max_rounds}};
 }
@@ -102,7 +104,8 @@ nlohmann::json tallies(const io::CatalogRun& run) {
     if (f == sim::FoundBy::Trial) return "trials";
     if (f == sim::FoundBy::Image) return "images";
     const int q = s < x.found_by_protocol.size() ? x.found_by_protocol[s] : 0;
-    return "kicks_" + (q >= 0 && static_cast<std::size_t>(q) < Q ? names[static_cast<std::size_t>(q)] : std::string("?"));
+    const std::string name = q >= 0 && static_cast<std::size_t>(q) < Q ? names[static_cast<std::size_t>(q)] : std::string("?");
+    return f == sim::FoundBy::ContactBreak ? name : "kicks_" + name;  // contact-breaking protocols are named break:NAME
   };
   for (std::size_t s = 0; s < states.size(); ++s) ++states_by[method_of(s)];
   for (const auto& cls : cat.classes()) {
@@ -110,7 +113,10 @@ nlohmann::json tallies(const io::CatalogRun& run) {
     std::size_t best = static_cast<std::size_t>(cls.states.front());
     for (int s : cls.states) {
       const auto u = static_cast<std::size_t>(s);
-      const auto rank = [&](std::size_t k) { return k < x.found_by.size() ? static_cast<int>(x.found_by[k]) : 0; };
+      const auto rank = [&](std::size_t k) {
+        const sim::FoundBy f = k < x.found_by.size() ? x.found_by[k] : sim::FoundBy::Trial;
+        return f == sim::FoundBy::Trial ? 0 : f == sim::FoundBy::Image ? 2 : 1;
+      };
       if (rank(u) < rank(best)) best = u;
     }
     ++classes_by[method_of(best)];
@@ -122,7 +128,9 @@ nlohmann::json tallies(const io::CatalogRun& run) {
       kicks += q < r.protocol_kicks.size() ? r.protocol_kicks[q] : 0;
       ms += q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0;
     }
-    per_protocol[names[q]] = {{"kicks", kicks},
+    const bool breaking = names[q].rfind("break:", 0) == 0;
+    per_protocol[names[q]] = {{"move", breaking ? "contact-breaking" : "kick"},
+                              {"kicks", kicks},  // moves of this protocol (contact-breaking moves for break:NAME)
                               {"ms_packings", ms},
                               {"classes_reached", reached[1 + q]},
                               {"classes_only_this", only[1 + q]},
@@ -140,9 +148,13 @@ nlohmann::json summary(const io::CatalogRun& run) {
   const auto& cat = run.result.catalog;
   const nlohmann::json& rec = run.record;
   const bool closed = run.exploration && run.exploration->closed;
-  std::int64_t kicks = 0;
-  if (run.exploration)
-    for (const auto& r : run.exploration->rounds) kicks += r.kicks;
+  std::int64_t kicks = 0, breaks = 0;
+  if (run.exploration) {
+    const auto& names = run.exploration->protocols;
+    for (const auto& r : run.exploration->rounds)
+      for (std::size_t q = 0; q < r.protocol_kicks.size(); ++q)
+        (q < names.size() && names[q].rfind("break:", 0) == 0 ? breaks : kicks) += r.protocol_kicks[q];
+  }
   nlohmann::json rounds = nlohmann::json::array();
   if (run.exploration)
     for (const auto& r : run.exploration->rounds)
@@ -161,6 +173,7 @@ nlohmann::json summary(const io::CatalogRun& run) {
           {"trials", run.result.trials.size()},
           {"ms_packings", run.result.ms_packings},
           {"kicks", kicks},
+          {"contact_breaking_moves", breaks},
           {"rounds", rounds},
           {"uncertain", cat.uncertain()},
           {"seconds", rec.value("seconds", 0.0)},
@@ -192,6 +205,14 @@ void run_catalog(const CatalogArgs& a) {
       if (p.kicks < 1) throw UsageError("--kicks must be >= 1");
       protocols.push_back(p);
     }
+    // Contact-breaking moves (sim/contact_breaking.hpp), after the kick protocols.
+    if (a.breaks != "none")
+      for (const std::string& name : split(a.breaks)) {
+        sim::ExploreProtocol p{"break:" + name, sim::ProtocolOptions::from_spec(name), 0};
+        p.move = sim::MoveKind::ContactBreak;
+        protocols.push_back(p);
+      }
+    if (protocols.size() > 8) throw UsageError("at most 8 protocols in --protocols and --break together");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -344,6 +365,10 @@ void setup_catalog(CLI::App& app) {
   app.add_option("--protocols", a->protocols, "re-jam protocols of the exploration, comma-separated NAME[:MINIMIZER]")
       ->default_val("fast,reference");
   app.add_option("--kicks", a->kicks, "kicks per class and round, one per protocol (or one for all)")->default_val("50,10");
+  app.add_option("--break", a->breaks,
+                 "re-jam protocols of the contact-breaking moves (one per contact of every isostatic state, made once), "
+                 "comma-separated NAME[:MINIMIZER], or none")
+      ->default_val("fast");
   app.add_option("--until-complete", a->until_complete,
                  "stop the exploration when, for every protocol, the Good-Turing estimate over its kicks (classes it "
                  "reached once or never, over its kicks) is below EPS")

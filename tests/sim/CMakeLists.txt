@@ -12,6 +12,7 @@ add_executable(sim_tests
   test_richness.cpp
   test_failure_modes.cpp
   test_audit.cpp
+  test_contact_breaking.cpp
 )
 target_link_libraries(sim_tests PRIVATE msfam::sim GTest::gtest_main nlohmann_json::nlohmann_json msfam::warnings)
 target_compile_definitions(sim_tests PRIVATE MSFAM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -51,6 +51,7 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.attr("/", "states_found_by_trials", x.states_found(sim::FoundBy::Trial));
   out.attr("/", "states_found_by_kicks", x.states_found(sim::FoundBy::Kick));
   out.attr("/", "states_found_as_images", x.states_found(sim::FoundBy::Image));
+  out.attr("/", "states_found_by_contact_breaking", x.states_found(sim::FoundBy::ContactBreak));
   // Per re-jam protocol (explorations with several protocols; one for `explore`).
   const auto Q = static_cast<hsize_t>(x.protocol_hits.size());
   if (Q > 0) {
@@ -80,6 +81,11 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
     std::vector<std::uint8_t> imaged = x.imaged;
     imaged.resize(x.hits.size(), 0);
     out.write("/packings/imaged", imaged);
+  }
+  if (!x.broken.empty()) {
+    std::vector<std::uint8_t> broken = x.broken;
+    broken.resize(x.hits.size(), 0);
+    out.write("/packings/broken", broken);
   }
 }
 /// /audit (sim/audit.hpp): per state and the counts as root attributes.
@@ -526,8 +532,8 @@ CatalogRun read_catalog(const std::string& path) {
     in.expect_dims("/packings/found_by", found, {Kd});
     in.expect_index("/packings/explore_hits", hits.data, 0, std::numeric_limits<std::int64_t>::max());
     for (std::size_t k = 0; k < K; ++k)
-      if (found.data[k] > static_cast<std::uint8_t>(sim::FoundBy::Image))
-        in.reject("/packings/found_by", "entry " + std::to_string(k) + " = " + std::to_string(found.data[k]) + " is not 0, 1 or 2");
+      if (found.data[k] > static_cast<std::uint8_t>(sim::FoundBy::ContactBreak))
+        in.reject("/packings/found_by", "entry " + std::to_string(k) + " = " + std::to_string(found.data[k]) + " is not 0, 1, 2 or 3");
     x.hits.assign(K, 0);
     x.found_by.assign(K, sim::FoundBy::Trial);
     for (std::size_t k = 0; k < K; ++k) {
@@ -604,6 +610,13 @@ CatalogRun read_catalog(const std::string& path) {
       x.imaged.assign(K, 0);
       for (std::size_t k = 0; k < K; ++k)
         x.imaged[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = im.data[k];
+    }
+    if (in.exists("/packings/broken")) {
+      const auto br = in.read_uint8("/packings/broken");
+      in.expect_dims("/packings/broken", br, {Kd});
+      x.broken.assign(K, 0);
+      for (std::size_t k = 0; k < K; ++k)
+        x.broken[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = br.data[k];
     }
     run.exploration = std::move(x);
   }

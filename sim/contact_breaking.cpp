@@ -1,0 +1,222 @@
+#include "sim/contact_breaking.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+namespace msfam::sim {
+
+std::string ContactBreakOptions::validate() const {
+  if (!(step > 0 && step <= 1)) return "contact-break step must be in (0, 1]";
+  if (!(max_travel > 0 && max_travel <= 100)) return "contact-break travel must be in (0, 100]";
+  if (!(gap_tolerance > 0 && gap_tolerance < 1e-3)) return "contact-break gap tolerance must be in (0, 1e-3)";
+  if (!(decompress >= 0 && decompress < 0.5)) return "contact-break decompress must be in [0, 0.5)";
+  return {};
+}
+
+const char* to_string(BreakEnd e) {
+  switch (e) {
+    case BreakEnd::GapClosed: return "gap-closed";
+    case BreakEnd::Travel: return "travel";
+    case BreakEnd::Fold: return "fold";
+  }
+  return "?";
+}
+
+BreakableNetwork breakable_network(const Potential& pot, const Packing& packing) {
+  BreakableNetwork net;
+  net.backbone = find_backbone(pot.contacts(packing.cell, packing.x), pot.n());
+  if (net.backbone.size == 0) return net;
+  net.point = solve_jamming_point(pot.disks(), packing.cell, packing.x, net.backbone);
+  net.isostatic = net.point.converged &&
+                  static_cast<int>(net.backbone.contacts.size()) == 2 * net.backbone.size - 1;
+  return net;
+}
+
+namespace {
+
+using Key = std::tuple<int, int, int, int>;
+
+/// A point of the path: all disks, the cell, the path parameter s and the tangent dz/ds.
+struct PathPoint {
+  Cell cell;
+  Vec x;
+  double s = 0;
+  Vec tangent;  ///< backbone coordinates (index order), then dL/ds
+};
+
+class FloppyPath {
+ public:
+  FloppyPath(const Potential& pot, const BreakableNetwork& net, int contact)
+      : pot_(pot), b_(net.backbone), idx_(net.backbone.index()), contact_(contact) {
+    for (const Contact& c : b_.contacts) keys_.emplace_back(c.i, c.j, c.m, c.n);
+    std::sort(keys_.begin(), keys_.end());
+  }
+
+  /// Gauss–Newton onto r_k = σ_k (k ≠ c), r_c = σ_c + s, from the guess in p (minimum-norm
+  /// steps: the translation null space is left alone). False if it does not converge.
+  bool correct(PathPoint& p, double* residual = nullptr) const {
+    Vec r;
+    Mat J;
+    double best = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 30; ++it) {
+      network_residuals(pot_.disks(), p.cell, p.x, b_, idx_, r, &J);
+      r[contact_] -= p.s;
+      const double res = r.cwiseAbs().maxCoeff();
+      if (residual) *residual = res;
+      // Converged, or at the rounding floor (no more progress).
+      if (res <= 1e-14 || (res < 1e-12 && res >= 0.5 * best)) {
+        p.tangent = min_norm_solve(J, Vec::Unit(J.rows(), contact_));
+        return true;
+      }
+      if (!std::isfinite(res) || (it > 8 && res > best)) return false;
+      best = std::min(best, res);
+      advance(p, min_norm_solve(J, -r), 1.0);
+    }
+    return false;
+  }
+
+  /// p += t·dz (backbone, L; rattlers affine with L).
+  void advance(PathPoint& p, const Vec& dz, double t) const {
+    for (std::size_t i = 0; i < idx_.size(); ++i) {
+      if (idx_[i] < 0) continue;
+      p.x.segment<2>(2 * static_cast<Eigen::Index>(i)) += t * dz.segment<2>(2 * idx_[i]);
+    }
+    const double L_new = p.cell.L + t * dz[2 * b_.size];
+    const double scale = L_new / p.cell.L;
+    for (std::size_t i = 0; i < idx_.size(); ++i)
+      if (idx_[i] < 0) p.x.segment<2>(2 * static_cast<Eigen::Index>(i)) *= scale;
+    p.cell.L = L_new;
+  }
+
+  /// Largest displacement of a backbone disk per unit s along the tangent.
+  [[nodiscard]] double speed(const PathPoint& p) const {
+    double v = 0;
+    for (int k = 0; k < b_.size; ++k) v = std::max(v, p.tangent.segment<2>(2 * k).norm());
+    return v;
+  }
+
+  /// Smallest relative gap (r − σ)/σ of a backbone pair image that is not a network
+  /// contact, over images closer than 1.05σ (0.05 if none), and that image.
+  double smallest_gap(const PathPoint& p, Contact* which = nullptr) const {
+    double smallest = 0.05;
+    const Disks& d = pot_.disks();
+    for (int i = 0; i < d.n(); ++i) {
+      if (idx_[static_cast<std::size_t>(i)] < 0) continue;
+      for (int j = i + 1; j < d.n(); ++j) {
+        if (idx_[static_cast<std::size_t>(j)] < 0) continue;
+        const double s = d.sigma(i, j);
+        const double dx = p.x[2 * j] - p.x[2 * i], dy = p.x[2 * j + 1] - p.x[2 * i + 1];
+        p.cell.for_each_image(dx, dy, 1.05 * s, [&](double vx, double vy, double r2, int, int) {
+          Contact c;
+          c.i = i;
+          c.j = j;
+          p.cell.image_offsets(dx, dy, vx, vy, c.m, c.n);
+          if (std::binary_search(keys_.begin(), keys_.end(), Key(c.i, c.j, c.m, c.n))) return;
+          const double gap = (std::sqrt(r2) - s) / s;
+          if (gap >= smallest) return;
+          smallest = gap;
+          if (!which) return;
+          c.vx = vx;
+          c.vy = vy;
+          c.r = std::sqrt(r2);
+          c.sigma = s;
+          *which = c;
+        });
+      }
+    }
+    return smallest;
+  }
+
+ private:
+  const Potential& pot_;
+  const Backbone& b_;
+  std::vector<int> idx_;
+  int contact_;
+  std::vector<Key> keys_;
+};
+
+}  // namespace
+
+BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, int contact,
+                             const ContactBreakOptions& opt) {
+  BreakPath out;
+  if (!net.isostatic || contact < 0 || contact >= net.moves()) return out;
+  const FloppyPath path(pot, net, contact);
+  PathPoint p{net.point.cell, net.point.x, 0.0, {}};
+  if (!path.correct(p)) return out;
+  // A pair that overlaps by less than this (relative) counts as touching, not closed.
+  const double overlap = 1e-10;
+  double travel = 0;
+  double ds = 0;
+  out.end = BreakEnd::Travel;
+  while (travel < opt.max_travel) {
+    const double v = path.speed(p);
+    if (!(v > 0) || !std::isfinite(v)) {
+      out.end = BreakEnd::Fold;
+      break;
+    }
+    if (ds == 0) ds = opt.step / v;
+    ds = std::min(ds, opt.step / v);
+    PathPoint q = p;
+    q.s = p.s + ds;
+    path.advance(q, p.tangent, ds);
+    if (!path.correct(q)) {
+      ds *= 0.5;  // too far for the corrector: a bend or a fold of the path
+      if (ds * v < 1e-9) {
+        out.end = BreakEnd::Fold;
+        break;
+      }
+      continue;
+    }
+    if (path.smallest_gap(q) < -overlap) {
+      // A contact closed in (p.s, q.s): bisect in s, each trial point predicted from p.
+      PathPoint lo = p, hi = q;
+      while (hi.s - lo.s > opt.gap_tolerance) {
+        PathPoint mid = lo;
+        mid.s = 0.5 * (lo.s + hi.s);
+        path.advance(mid, lo.tangent, mid.s - lo.s);
+        if (!path.correct(mid)) break;
+        (path.smallest_gap(mid) < -overlap ? hi : lo) = std::move(mid);
+      }
+      path.smallest_gap(hi, &out.closed);
+      p = std::move(lo);
+      ++out.steps;
+      out.end = BreakEnd::GapClosed;
+      break;
+    }
+    travel += ds * v;
+    p = std::move(q);
+    ++out.steps;
+    ds *= 1.5;  // grow back after a halving
+  }
+  double residual = 0;
+  path.correct(p, &residual);
+  out.max_residual = residual;
+  out.smallest_gap = path.smallest_gap(p);
+  out.cell = p.cell;
+  out.x = p.x;
+  out.phi = pot.disks().phi(p.cell.L);
+  out.opened_gap = p.s;
+  if (out.end == BreakEnd::Fold && out.steps == 0) out.opened_gap = 0;
+  return out;
+}
+
+Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
+                                const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                const ContactBreakOptions& opt) {
+  const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
+  if (path.steps == 0) {
+    Packing failed;
+    failed.failure = std::string("contact-breaking path: ") + to_string(path.end) + " at its start";
+    return failed;
+  }
+  Cell cell = path.cell;
+  Vec x = path.x;
+  wrap_positions(cell, x);
+  rescale(pot.disks(), cell, x, path.phi - opt.decompress);
+  return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);
+}
+
+}  // namespace msfam::sim

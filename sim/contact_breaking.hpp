@@ -1,0 +1,89 @@
+#pragma once
+// Contact-breaking moves: from an MS packing at its jamming point, open one contact of the
+// isostatic backbone network, follow the one floppy mode that opens it until another
+// contact closes, and re-jam from there with a protocol (docs/methods.md §9,
+// "Contact-breaking moves").
+//
+// The network at its jamming point z₀ = (x_backbone, L) has 2N' − 1 contacts c with
+// r_c(z) = σ_c (sim/jamming_point.hpp) and a Jacobian J of full row rank whose null space is
+// the two translations. Opening contact c alone leaves one floppy mode: the path z(s) with
+//   r_k(z(s)) = σ_k  (k ≠ c),   r_c(z(s)) = σ_c + s,   s ≥ 0,
+// whose tangent dz/ds = J⁺ e_c is the minimum-norm solution of J dz = e_c (no translation).
+// Along it φ falls at first: force balance Jᵀf = e_L (the L column normalised to 1) gives
+// dL/ds = fᵀ J dz/ds = f_c > 0 for a stable packing, so the move is the one the issue calls
+// "the direction that lowers φ". It is followed by predictor (tangent) and Gauss–Newton
+// corrector (minimum-norm steps, the jamming-point solver's) in steps that move no disk
+// by more than `step`, until a backbone pair image that is not a network contact closes
+// (located by bisection in s to `gap_tolerance`), the corrector fails (the path folds),
+// or the disks have travelled `max_travel` in all. Rattlers move affinely with L.
+//
+// Where the path ends the new contact and the 2N' − 2 kept ones form a network with as
+// many constraints as an isostatic one: the next packing along this edge of the
+// configuration-space polytope of the linear-programming jamming algorithms (Torquato &
+// Jiao, PRE 82, 061302 (2010)). It is turned into an MS packing by the protocol: the
+// end point is decompressed affinely by `decompress` in φ and re-jammed with
+// jam_from_start (as a kick's start), then analysed as a trial's stop. So a state has
+// 2N' − 1 moves, one per contact, deterministic for a given protocol.
+//
+// Only isostatic backbones have moves: a hyperstatic network stays rigid when one
+// contact opens (there is no floppy mode to follow).
+#include <string>
+#include <vector>
+
+#include "sim/packing.hpp"
+
+namespace msfam::sim {
+
+struct ContactBreakOptions {
+  double step = 0.02;            ///< σ_s: largest disk displacement per predictor step
+  double max_travel = 1.0;       ///< σ_s: the path ends after this much (sum of the steps' largest displacements)
+  double gap_tolerance = 1e-12;  ///< the closing contact's s is located to this (σ_s)
+  double decompress = 0.02;      ///< the re-jam starts at φ(end point) − decompress
+  [[nodiscard]] std::string validate() const;
+};
+
+/// A packing's backbone network at its exact jamming point, ready to be broken.
+struct BreakableNetwork {
+  Backbone backbone;
+  JammingPoint point;   ///< converged, contacts re-evaluated at the solution
+  bool isostatic = false;
+  /// Moves of this network: one per contact if isostatic, else none.
+  [[nodiscard]] int moves() const { return isostatic ? static_cast<int>(point.contacts.size()) : 0; }
+};
+
+/// The network of an MS packing: backbone from the contacts at the protocol's stop,
+/// jamming point solved from there (as analyze() does). moves() == 0 if the solve fails.
+BreakableNetwork breakable_network(const Potential& pot, const Packing& packing);
+
+enum class BreakEnd : std::int8_t {
+  GapClosed = 0,  ///< a pair image that is not a contact closed
+  Travel = 1,     ///< max_travel reached first
+  Fold = 2,       ///< the corrector failed: the path does not continue
+};
+const char* to_string(BreakEnd e);
+
+/// Where the floppy mode of a network with contact `contact` opened leads.
+struct BreakPath {
+  BreakEnd end = BreakEnd::Fold;
+  Cell cell;                 ///< at the end point
+  Vec x;                     ///< every disk at the end point (backbone on the path, rattlers affine)
+  double phi = 0;            ///< φ at the end point
+  double opened_gap = 0;     ///< s at the end point: r_c − σ_c of the opened contact (σ_s)
+  Contact closed;            ///< the pair image that closed (GapClosed), offsets absolute
+  double max_residual = 0;   ///< max |r_k − σ_k| of the kept contacts at the end point
+  double smallest_gap = 0;   ///< smallest (r − σ)/σ of a non-contact backbone pair image there (≥ −gap_tolerance)
+  int steps = 0;
+};
+
+/// Follow the floppy mode of `net` with contact index `contact` (into net.point.contacts) opened.
+BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, int contact,
+                             const ContactBreakOptions& opt = {});
+
+/// One contact-breaking move: the path above, then the re-jam and the analysis of its stop.
+/// A path that folds at s = 0 (no step could be taken) gives a packing with
+/// mechanically_stable false.
+Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
+                                const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                const ContactBreakOptions& opt = {});
+
+}  // namespace msfam::sim
