@@ -46,8 +46,15 @@ TEST(ContactBreaking, FloppyPathKeepsTheOtherContactsAndEndsAtANewContact) {
     const BreakPath path = follow_floppy_mode(six(), net, c);
     SCOPED_TRACE("contact " + std::to_string(c) + " end " + to_string(path.end));
     ASSERT_GT(path.steps, 0);
-    EXPECT_GT(path.opened_gap, 1e-3);          // the contact opened
-    EXPECT_LT(path.max_residual, 1e-12);       // the 2N' − 2 others stayed closed
+    // Measured from the end point's positions: the opened contact is open by s, the
+    // 2N' − 2 others stayed closed.
+    Vec r;
+    network_residuals(six().disks(), path.cell, path.x, net.backbone, net.backbone.index(), r, nullptr);
+    EXPECT_GT(r[c], 1e-3);
+    EXPECT_NEAR(r[c], path.opened_gap, 1e-12);
+    r[c] = 0;
+    EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(path.max_residual, 1e-12);
     EXPECT_LT(path.phi, top.phi_j - 1e-4);     // φ lowered (dL/ds = f_c > 0)
     EXPECT_GT(path.smallest_gap, -1e-9);       // no pair went through another
     if (path.end != BreakEnd::GapClosed) continue;
