@@ -182,22 +182,33 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       rec.protocol_kicks[q] = total;
       rec.kicks += total;
     }
-    // 1b. Kicks.
+    // 1b. Kicks and restarts.
     for (std::size_t q = 0; q < Q; ++q) {
-      if (protocols[q].move != MoveKind::Kick) continue;
+      if (protocols[q].move == MoveKind::ContactBreak) continue;
+      const bool restart = protocols[q].move == MoveKind::Restart;
+      if (restart && cat.states().empty()) continue;  // the strain is that of the catalog's packings
       const int kicks = protocols[q].kicks;
-      const auto total = static_cast<std::int64_t>(kicked.size()) * kicks;
+      const auto total = restart ? static_cast<std::int64_t>(kicks) : static_cast<std::int64_t>(kicked.size()) * kicks;
+      // Restart t of round r by protocol q: trial r·kicks + t of a seed of its own (the
+      // trial phase's streams are Stream(seed, t)).
+      const std::uint64_t restart_seed = splitmix64(opt.seed ^ splitmix64(0x7265737461727421ULL + q));  // "restart!"
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
         const std::int64_t b1 = std::min(total, b0 + block);
         results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
         for (std::int64_t j = b0; j < b1; ++j) {
+          if (restart) {
+            results[static_cast<std::size_t>(j - b0)] =
+                run_trial(pot, cat.states().front().packing.cell.gamma, protocols[q].options, restart_seed,
+                          static_cast<std::int64_t>(round) * kicks + j, analysis);
+            continue;
+          }
           const std::size_t s = kicked[static_cast<std::size_t>(j / kicks)];
           const int k = static_cast<int>(j % kicks);
           results[static_cast<std::size_t>(j - b0)] = kick_and_rejam(pot, cat.states()[s].packing, protocols[q].options,
                                                                      analysis, opt, protocol_kick_key(round, s, k, q));
         }
-        for (Packing& p : results) insert(rec, p, q, FoundBy::Kick);
+        for (Packing& p : results) insert(rec, p, q, restart ? FoundBy::Restart : FoundBy::Kick);
       }
       rec.protocol_kicks[q] = total;
       rec.kicks += total;

@@ -56,14 +56,20 @@ namespace msfam::sim {
 
 struct ExploreRound;
 
-/// The kind of exploration move: a random kick, or the deterministic contact-breaking
-/// moves of sim/contact_breaking.hpp (one per contact of an isostatic backbone).
-enum class MoveKind : std::uint8_t { Kick = 0, ContactBreak = 1 };
+/// The kind of exploration move: a random kick, the deterministic contact-breaking
+/// moves of sim/contact_breaking.hpp (one per contact of an isostatic backbone), or a
+/// random restart (a trial's random start and protocol, run_trial, on streams of their
+/// own): restarts make the trials a method of the stop rule like the others, so a class
+/// that only moves from known packings reach counts as seen once for them, and a class
+/// whose basin no move from a known packing enters (N = 6, γ = 0.23: the state with the
+/// lowest φ_J, 4 trials in 10^4) is still looked for until they stop finding singletons.
+enum class MoveKind : std::uint8_t { Kick = 0, ContactBreak = 1, Restart = 2 };
 
 /// One re-jam protocol of a multi-protocol exploration (see explore() below): its name
 /// (as recorded in files), its options, its kind of move and, for kicks, its kicks per
-/// kicked state and round. Contact-breaking moves are made once per kicked state (they are
-/// deterministic): every state whose moves with this protocol have not been made yet.
+/// kicked state and round (for restarts: restarts per round). Contact-breaking moves are
+/// made once per kicked state (they are deterministic): every state whose moves with this
+/// protocol have not been made yet.
 struct ExploreProtocol {
   std::string name;
   ProtocolOptions options;
@@ -103,7 +109,7 @@ struct ExploreRound {
 };
 
 /// How a state entered the catalog.
-enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2, ContactBreak = 3 };
+enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2, ContactBreak = 3, Restart = 4 };
 
 struct ExploreResult {
   std::vector<ExploreRound> rounds;
@@ -139,7 +145,7 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
 /// protocols"): every round kicks each kicked state protocols[q].kicks times with each
 /// protocol q (streams distinct per protocol; protocol 0's are those of the
 /// single-protocol explore), results inserted in (protocol, state, kick) order.
-/// Stop rule: per kick protocol q, over classes (states with images off), f1_q counts the
+/// Stop rule: per kick or restart protocol q, over classes (states with images off), f1_q counts the
 /// classes exactly one of q's kicks reached *and* the catalog's classes that none of
 /// q's kicks reached (found by trials, by another protocol or by contact-breaking moves: a
 /// class only one method reaches counts as seen once for the others); n_q is q's MS kicks.

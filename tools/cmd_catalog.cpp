@@ -39,6 +39,8 @@ struct CatalogArgs {
   std::string protocols = "fast,reference";
   std::string kicks = "50,10";
   std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
+  std::string restarts = "fast";  ///< protocols of the random restarts of every round ("none": none)
+  int restarts_per_round = 4096;
   double until_complete = 1e-5;
   int max_rounds = 200;
 };
@@ -63,6 +65,8 @@ nlohmann::json settings(const CatalogArgs& a) {
           {"protocols", a.protocols},
           {"kicks", a.kicks},
           {"break", a.breaks},
+          {"restarts", a.restarts},
+          {"restarts_per_round", a.restarts_per_round},
           {"until_complete", a.until_complete},
           {"max_rounds", a.max_rounds}};
 }
@@ -105,7 +109,8 @@ nlohmann::json tallies(const io::CatalogRun& run) {
     if (f == sim::FoundBy::Image) return "images";
     const int q = s < x.found_by_protocol.size() ? x.found_by_protocol[s] : 0;
     const std::string name = q >= 0 && static_cast<std::size_t>(q) < Q ? names[static_cast<std::size_t>(q)] : std::string("?");
-    return f == sim::FoundBy::ContactBreak ? name : "kicks_" + name;  // contact-breaking protocols are named break:NAME
+    // Contact-breaking and restart protocols are named break:NAME and restart:NAME.
+    return f == sim::FoundBy::Kick ? "kicks_" + name : name;
   };
   for (std::size_t s = 0; s < states.size(); ++s) ++states_by[method_of(s)];
   for (const auto& cls : cat.classes()) {
@@ -128,8 +133,8 @@ nlohmann::json tallies(const io::CatalogRun& run) {
       kicks += q < r.protocol_kicks.size() ? r.protocol_kicks[q] : 0;
       ms += q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0;
     }
-    const bool breaking = names[q].rfind("break:", 0) == 0;
-    per_protocol[names[q]] = {{"move", breaking ? "contact-breaking" : "kick"},
+    const bool breaking = names[q].rfind("break:", 0) == 0, restart = names[q].rfind("restart:", 0) == 0;
+    per_protocol[names[q]] = {{"move", breaking ? "contact-breaking" : restart ? "restart" : "kick"},
                               {"kicks", kicks},  // moves of this protocol (contact-breaking moves for break:NAME)
                               {"ms_packings", ms},
                               {"classes_reached", reached[1 + q]},
@@ -148,12 +153,14 @@ nlohmann::json summary(const io::CatalogRun& run) {
   const auto& cat = run.result.catalog;
   const nlohmann::json& rec = run.record;
   const bool closed = run.exploration && run.exploration->closed;
-  std::int64_t kicks = 0, breaks = 0;
+  std::int64_t kicks = 0, breaks = 0, restarts = 0;
   if (run.exploration) {
     const auto& names = run.exploration->protocols;
     for (const auto& r : run.exploration->rounds)
-      for (std::size_t q = 0; q < r.protocol_kicks.size(); ++q)
-        (q < names.size() && names[q].rfind("break:", 0) == 0 ? breaks : kicks) += r.protocol_kicks[q];
+      for (std::size_t q = 0; q < r.protocol_kicks.size(); ++q) {
+        const std::string name = q < names.size() ? names[q] : "";
+        (name.rfind("break:", 0) == 0 ? breaks : name.rfind("restart:", 0) == 0 ? restarts : kicks) += r.protocol_kicks[q];
+      }
   }
   nlohmann::json rounds = nlohmann::json::array();
   if (run.exploration)
@@ -174,6 +181,7 @@ nlohmann::json summary(const io::CatalogRun& run) {
           {"ms_packings", run.result.ms_packings},
           {"kicks", kicks},
           {"contact_breaking_moves", breaks},
+          {"restarts", restarts},
           {"rounds", rounds},
           {"uncertain", cat.uncertain()},
           {"seconds", rec.value("seconds", 0.0)},
@@ -191,16 +199,18 @@ void run_catalog(const CatalogArgs& a) {
   if (!(a.trial_eps > 0 && a.trial_eps < 1)) throw UsageError("--trial-eps must be in (0, 1)");
   if (a.trial_chunk < 1) throw UsageError("--trial-chunk must be >= 1");
   if (a.trial_cap < 1) throw UsageError("--trial-cap must be >= 1");
-  const std::vector<std::string> names = split(a.protocols), kick_items = split(a.kicks);
-  if (names.empty()) throw UsageError("--protocols needs at least one protocol");
-  if (kick_items.size() != names.size() && kick_items.size() != 1)
+  const std::vector<std::string> names = a.protocols == "none" ? std::vector<std::string>{} : split(a.protocols);
+  const std::vector<std::string> kick_items = split(a.kicks);
+  if (names.empty() && a.breaks == "none" && a.restarts == "none")
+    throw UsageError("--protocols, --break and --restarts cannot all be none");
+  if (!names.empty() && kick_items.size() != names.size() && kick_items.size() != 1)
     throw UsageError("--kicks needs one count, or one per protocol of --protocols");
   std::vector<sim::ExploreProtocol> protocols;
   sim::ProtocolOptions trial_protocol;
   try {
     trial_protocol = sim::ProtocolOptions::from_spec(a.trial_protocol);
     for (std::size_t q = 0; q < names.size(); ++q) {
-      sim::ExploreProtocol p{names[q], sim::ProtocolOptions::from_spec(names[q]), 0};
+      sim::ExploreProtocol p{names[q], sim::ProtocolOptions::from_spec(names[q]), 0, sim::MoveKind::Kick, {}};
       p.kicks = std::stoi(kick_items[kick_items.size() == 1 ? 0 : q]);
       if (p.kicks < 1) throw UsageError("--kicks must be >= 1");
       protocols.push_back(p);
@@ -208,11 +218,17 @@ void run_catalog(const CatalogArgs& a) {
     // Contact-breaking moves (sim/contact_breaking.hpp), after the kick protocols.
     if (a.breaks != "none")
       for (const std::string& name : split(a.breaks)) {
-        sim::ExploreProtocol p{"break:" + name, sim::ProtocolOptions::from_spec(name), 0};
+        sim::ExploreProtocol p{"break:" + name, sim::ProtocolOptions::from_spec(name), 0, sim::MoveKind::ContactBreak, {}};
         p.move = sim::MoveKind::ContactBreak;
         protocols.push_back(p);
       }
-    if (protocols.size() > 8) throw UsageError("at most 8 protocols in --protocols and --break together");
+    if (a.restarts != "none")
+      for (const std::string& name : split(a.restarts)) {
+        sim::ExploreProtocol p{"restart:" + name, sim::ProtocolOptions::from_spec(name), a.restarts_per_round, sim::MoveKind::Restart, {}};
+        p.move = sim::MoveKind::Restart;
+        protocols.push_back(p);
+      }
+    if (protocols.size() > 8) throw UsageError("at most 8 protocols in --protocols, --break and --restarts together");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -362,13 +378,20 @@ void setup_catalog(CLI::App& app) {
       ->default_val(1e-3);
   app.add_option("--trial-chunk", a->trial_chunk, "trials per chunk (the file is rewritten after each)")->default_val(4096);
   app.add_option("--trial-cap", a->trial_cap, "at most this many trials")->default_val(10'000'000);
-  app.add_option("--protocols", a->protocols, "re-jam protocols of the exploration, comma-separated NAME[:MINIMIZER]")
+  app.add_option("--protocols", a->protocols, "re-jam protocols of the kicks, comma-separated NAME[:MINIMIZER], or none")
       ->default_val("fast,reference");
   app.add_option("--kicks", a->kicks, "kicks per class and round, one per protocol (or one for all)")->default_val("50,10");
   app.add_option("--break", a->breaks,
                  "re-jam protocols of the contact-breaking moves (one per contact of every isostatic state, made once), "
                  "comma-separated NAME[:MINIMIZER], or none")
       ->default_val("fast");
+  app.add_option("--restarts", a->restarts,
+                 "protocols of the random restarts of every exploration round (trials on streams of their own, a method of "
+                 "the stop rule), comma-separated NAME[:MINIMIZER], or none")
+      ->default_val("fast");
+  app.add_option("--restarts-per-round", a->restarts_per_round, "random restarts per protocol and round")
+      ->default_val(4096)
+      ->check(CLI::Range(1, 100'000'000));
   app.add_option("--until-complete", a->until_complete,
                  "stop the exploration when, for every protocol, the Good-Turing estimate over its kicks (classes it "
                  "reached once or never, over its kicks) is below EPS")

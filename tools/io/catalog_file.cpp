@@ -52,6 +52,7 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
   out.attr("/", "states_found_by_kicks", x.states_found(sim::FoundBy::Kick));
   out.attr("/", "states_found_as_images", x.states_found(sim::FoundBy::Image));
   out.attr("/", "states_found_by_contact_breaking", x.states_found(sim::FoundBy::ContactBreak));
+  out.attr("/", "states_found_by_restarts", x.states_found(sim::FoundBy::Restart));
   // Per re-jam protocol (explorations with several protocols; one for `explore`).
   const auto Q = static_cast<hsize_t>(x.protocol_hits.size());
   if (Q > 0) {
@@ -532,8 +533,8 @@ CatalogRun read_catalog(const std::string& path) {
     in.expect_dims("/packings/found_by", found, {Kd});
     in.expect_index("/packings/explore_hits", hits.data, 0, std::numeric_limits<std::int64_t>::max());
     for (std::size_t k = 0; k < K; ++k)
-      if (found.data[k] > static_cast<std::uint8_t>(sim::FoundBy::ContactBreak))
-        in.reject("/packings/found_by", "entry " + std::to_string(k) + " = " + std::to_string(found.data[k]) + " is not 0, 1, 2 or 3");
+      if (found.data[k] > static_cast<std::uint8_t>(sim::FoundBy::Restart))
+        in.reject("/packings/found_by", "entry " + std::to_string(k) + " = " + std::to_string(found.data[k]) + " is not 0 … 4");
     x.hits.assign(K, 0);
     x.found_by.assign(K, sim::FoundBy::Trial);
     for (std::size_t k = 0; k < K; ++k) {
