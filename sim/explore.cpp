@@ -308,7 +308,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
 
 ExploreResult explore(EnumerationResult& run, const Potential& pot, const ProtocolOptions& protocol,
                       const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior) {
-  return explore_impl(run, pot, {ExploreProtocol{"", protocol, opt.kicks}}, analysis, opt, std::move(prior), false);
+  return explore_impl(run, pot, {ExploreProtocol{"", protocol, opt.kicks, MoveKind::Kick, {}}}, analysis, opt, std::move(prior), false);
 }
 
 ExploreResult explore(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
