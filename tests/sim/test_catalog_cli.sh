@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # msfam catalog (tools/cmd_catalog.cpp): the N = 6, gamma = 0 catalog is the published
-# 20 classes / 68 states from several seeds, closed with both re-jam protocols; a run
+# 20 classes / 68 states from several seeds, closed with both re-jam protocols, contact
+# breaking and restarts; gamma = 0.23 gives the published 26 states; a run
 # killed part-way and re-run on the same file ends exactly where an uninterrupted run
 # does; a re-run with other settings is refused.
 set -u
@@ -14,6 +15,11 @@ opts=(--n 6 --threads 1 --trial-chunk 512 --kicks 50,25 --until-complete 1e-3)
 for seed in $seeds; do
   "$msfam" catalog "${opts[@]}" --seed "$seed" -o "$dir/c$seed.h5" --json >"$dir/c$seed.json" || { echo "FAIL catalog seed $seed"; fail=1; }
 done
+# N = 6, gamma = 0.23: 26 states (the published N_s^p). The state of lowest phi_J (4 trials
+# in 10^4) is missed by the trials and reached by no kick or contact-breaking move; the
+# random restarts of the exploration rounds find it (with --restarts none: 25).
+g23=(--n 6 --gamma 0.23 --seed 1 --threads 1 --protocols fast --kicks 200 --restarts-per-round 4096 --until-complete 1e-4)
+"$msfam" catalog "${g23[@]}" -o "$dir/g23.h5" --json >"$dir/g23.json" || { echo "FAIL catalog gamma 0.23"; fail=1; }
 # Killed after ~1 s (mid-trials or mid-exploration), re-run until done; compared with seed 2's run.
 [ -f "$dir/c2.h5" ] || "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/c2.h5" >/dev/null
 for attempt in 1 2 3 4 5 6 7 8; do
@@ -31,7 +37,11 @@ for seed in map(int, sys.argv[2:]):
     got = (j["distinct"], j["distinct_polarized"], j["predicted_polarized"], j["closed"])
     print("seed", seed, got, "methods", json.dumps(j["methods"]["classes_found_by"]), "audit hypostatic", j["audit"]["hypostatic"])
     ok &= got == (20, 68, 68, True) and j["audit"]["hypostatic"] == 0 and j["audit"]["unbalanced"] == 0
-    ok &= set(j["methods"]["protocols"]) == {"fast", "reference"} and j["cpu_seconds"] > 0
+    ok &= set(j["methods"]["protocols"]) == {"fast", "reference", "break:fast", "restart:fast"} and j["cpu_seconds"] > 0
+    ok &= j["contact_breaking_moves"] > 0 and j["restarts"] > 0
+g = json.load(open(f"{d}/g23.json"))
+print("gamma 0.23:", (g["distinct"], g["distinct_polarized"], g["closed"]), json.dumps(g["methods"]["classes_found_by"]))
+ok &= (g["distinct"], g["distinct_polarized"], g["closed"]) == (26, 26, True)
 k = json.load(open(f"{d}/k.json"))
 print("killed and resumed: sessions", k["sessions"], (k["distinct"], k["distinct_polarized"], k["closed"]))
 ok &= k["sessions"] >= 2
