@@ -1,6 +1,8 @@
 // msfam catalog — one command for a complete catalog at one strain: trials until the
-// discovery rate falls, then exploration with several re-jam protocols until its stop
-// rule holds for every protocol (sim/enumerate.hpp, sim/explore.hpp, docs/methods.md §9).
+// discovery rate falls, then exploration rounds — contact-breaking moves of every state
+// not broken yet (sim/contact_breaking.hpp), random restarts, kicks with several re-jam
+// protocols — until the stop rule holds for every method (sim/enumerate.hpp,
+// sim/explore.hpp, docs/methods.md §9).
 //
 // Resumable: the output is rewritten (atomically) after every chunk of trials and every
 // exploration round, and the run continues from that file: re-running the same command
