@@ -162,7 +162,15 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
     PathPoint q = p;
     q.s = p.s + ds;
     path.advance(q, p.tangent, ds);
-    if (!path.correct(q)) {
+    // A path whose cell collapses (the backbone compressing past any packing, φ > 0.95, or
+    // non-finite coordinates) has left the physical region: it folds. Without this guard
+    // the image loops of the gap watch grow as (σ/L)² without bound (seen at N = 10).
+    const bool corrected = path.correct(q);
+    if (corrected && !(std::isfinite(q.cell.L) && q.x.allFinite() && pot.disks().phi(q.cell.L) < 0.95)) {
+      out.end = BreakEnd::Fold;
+      break;
+    }
+    if (!corrected) {
       ds *= 0.5;  // too far for the corrector: a bend or a fold of the path
       if (ds * v < 1e-9) {
         out.end = BreakEnd::Fold;
@@ -177,7 +185,7 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
         PathPoint mid = lo;
         mid.s = 0.5 * (lo.s + hi.s);
         path.advance(mid, lo.tangent, mid.s - lo.s);
-        if (!path.correct(mid)) break;
+        if (!path.correct(mid) || !mid.x.allFinite()) break;
         (path.smallest_gap(mid) < -overlap ? hi : lo) = std::move(mid);
       }
       path.smallest_gap(hi, &out.closed);

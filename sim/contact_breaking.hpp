@@ -58,7 +58,7 @@ BreakableNetwork breakable_network(const Potential& pot, const Packing& packing)
 enum class BreakEnd : std::int8_t {
   GapClosed = 0,  ///< a pair image that is not a contact closed
   Travel = 1,     ///< max_travel reached first
-  Fold = 2,       ///< the corrector failed: the path does not continue
+  Fold = 2,       ///< the corrector failed (the path does not continue), or the cell collapsed (φ > 0.95)
 };
 const char* to_string(BreakEnd e);
 

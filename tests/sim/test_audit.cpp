@@ -66,8 +66,8 @@ TEST(Audit, RejectsAHandMadeHypostaticState) {
 
 TEST(Explore, SeveralProtocolsKeepPerProtocolHitsAndAreThreadIndependent) {
   const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
-  std::vector<ExploreProtocol> protocols{{"fast", ProtocolOptions::named("fast"), 10},
-                                         {"reference", ProtocolOptions::named("reference"), 3}};
+  std::vector<ExploreProtocol> protocols{{"fast", ProtocolOptions::named("fast"), 10, MoveKind::Kick, {}},
+                                         {"reference", ProtocolOptions::named("reference"), 3, MoveKind::Kick, {}}};
   ExploreOptions e;
   e.max_rounds = 2;
   e.until_complete = 1e-9;  // two full rounds
