@@ -7,21 +7,11 @@
 #include "sim/audit.hpp"
 #include "sim/enumerate.hpp"
 #include "sim/explore.hpp"
+#include "six_disks.hpp"
 
 using namespace msfam::sim;
 
-namespace {
-
-EnumerationResult six_disks(std::int64_t trials, std::uint64_t seed) {
-  EnumerationOptions o;
-  o.n = 6;
-  o.trial_end = trials;
-  o.seed = seed;
-  o.threads = 1;
-  return enumerate(o);
-}
-
-}  // namespace
+using msfam::sim::testing::six_disks;
 
 TEST(Audit, EveryAcceptedSixDiskStateCarriesItsLoad) {
   const auto run = six_disks(3000, 1);

@@ -10,19 +10,13 @@
 
 #include "sim/contact_breaking.hpp"
 #include "sim/explore.hpp"
+#include "six_disks.hpp"
 
 using namespace msfam::sim;
 
 namespace {
 
-EnumerationResult six_disks(std::int64_t trials, std::uint64_t seed) {
-  EnumerationOptions o;
-  o.n = 6;
-  o.trial_end = trials;
-  o.seed = seed;
-  o.threads = 1;
-  return enumerate(o);
-}
+using msfam::sim::testing::six_disks;
 
 const Potential& six() {
   static const Potential pot(Disks::bidisperse(6), PairLaw{2.0});
