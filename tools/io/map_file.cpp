@@ -369,24 +369,20 @@ void write_map_file(const std::string& path, const nlohmann::json& parameters, i
   const int K = static_cast<int>(res.states.size());
   H5Writer out(path);
   cli::write_provenance(out, "transitions", parameters);
-  std::vector<std::int64_t> dest(res.dest.begin(), res.dest.end());
-  std::vector<double> phi;
-  for (const auto& s : res.states) phi.push_back(s.packing.phi_j);
-  out.write("/map/dest", dest);
-  out.write("/map/phi_j", phi);
-  std::vector<std::int64_t> tf, tt, tc;
+  // the /map group and its attributes: the one writer of that part of the format
+  graph::TransitionMap map;
+  map.n = n;
+  map.catalog_states = res.catalog_states;
+  map.repeats = settings.repeats;
+  map.dest.assign(res.dest.begin(), res.dest.end());
+  for (const auto& s : res.states) map.phi_j.push_back(s.packing.phi_j);
+  map.transitions.states = K;
   for (const auto& c : res.transitions) {
-    tf.push_back(c.from);
-    tt.push_back(c.to);
-    tc.push_back(c.count);
+    map.transitions.from.push_back(c.from);
+    map.transitions.to.push_back(c.to);
+    map.transitions.count.push_back(c.count);
   }
-  out.write("/map/transitions/from", tf);
-  out.write("/map/transitions/to", tt);
-  out.write("/map/transitions/count", tc);
-  out.attr("/", "n", static_cast<std::int64_t>(n));
-  out.attr("/", "states", static_cast<std::int64_t>(K));
-  out.attr("/", "catalog_states", static_cast<std::int64_t>(res.catalog_states));
-  out.attr("/", "repeats", static_cast<std::int64_t>(settings.repeats));
+  write_transition_map(out, map);
   out.attr("/", "new_states", static_cast<std::int64_t>(res.new_states()));
   out.attr("/", "dgamma", settings.dgamma);
   out.attr("/", "noise", settings.noise);
