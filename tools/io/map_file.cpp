@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <iterator>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/core.h>
 
@@ -127,13 +129,27 @@ const T& at(const std::vector<T>& v, std::size_t k, const std::string& what) {
   return v[k];
 }
 
+/// The per-path work counters of the event-driven shear (sim::EventPathStats) and their
+/// datasets, in file order: the one list that the writer and the reader of the path table use.
+constexpr std::pair<const char*, std::int64_t sim::EventPathStats::*> kWorkColumns[] = {
+    {"/paths/branch_points", &sim::EventPathStats::branch_points},
+    {"/paths/corrections", &sim::EventPathStats::corrections},
+    {"/paths/pivots", &sim::EventPathStats::pivots},
+    {"/paths/rejams", &sim::EventPathStats::rejams},
+    {"/paths/ambiguous", &sim::EventPathStats::ambiguous},
+    {"/paths/stepping_steps", &sim::EventPathStats::stepping},
+    {"/paths/fallback_no_branch", &sim::EventPathStats::fallback_no_branch},
+    {"/paths/fallback_stuck", &sim::EventPathStats::fallback_stuck},
+    {"/paths/fallback_caged_rattler", &sim::EventPathStats::fallback_rattler},
+    {"/paths/fallback_burst", &sim::EventPathStats::fallback_burst},
+};
+
 }  // namespace
 
 void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths) {
   std::vector<std::int64_t> p_start, p_rep, p_dest, p_ms, p_steps, p_notms, p_rec, p_nev;
   std::vector<double> p_phi0, p_phi1, p_sec;
-  std::vector<std::int64_t> w_points, w_corr, w_pivots, w_rejams, w_ambiguous, w_stepping;
-  std::vector<std::int64_t> f_nobranch, f_stuck, f_rattler, f_burst;
+  std::vector<std::vector<std::int64_t>> work(std::size(kWorkColumns));
   std::vector<std::int64_t> e_path, e_type, e_lost, e_gained, e_viol, e_rejammed, e_cause;
   std::vector<double> e_gamma, e_lo, e_hi, e_pb, e_pa, e_pob, e_disp;
   std::vector<std::int64_t> c_event, c_change, c_i, c_j, c_m, c_n;  // as in trajectory files
@@ -152,16 +168,7 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
     p_phi0.push_back(o.phi_start);
     p_phi1.push_back(o.phi_end);
     p_sec.push_back(o.seconds);
-    w_points.push_back(o.work.branch_points);
-    w_corr.push_back(o.work.corrections);
-    w_pivots.push_back(o.work.pivots);
-    w_rejams.push_back(o.work.rejams);
-    w_ambiguous.push_back(o.work.ambiguous);
-    w_stepping.push_back(o.work.stepping);
-    f_nobranch.push_back(o.work.fallback_no_branch);
-    f_stuck.push_back(o.work.fallback_stuck);
-    f_rattler.push_back(o.work.fallback_rattler);
-    f_burst.push_back(o.work.fallback_burst);
+    for (std::size_t c = 0; c < work.size(); ++c) work[c].push_back(o.work.*kWorkColumns[c].second);
     for (const auto& e : o.events) {
       e_path.push_back(static_cast<std::int64_t>(k));
       e_type.push_back(static_cast<std::int64_t>(e.type));
@@ -224,16 +231,7 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
   out.write("/events/phi_violation", e_viol);
   out.write("/events/rejammed", e_rejammed);
   out.write("/events/cause", e_cause);
-  out.write("/paths/branch_points", w_points);
-  out.write("/paths/corrections", w_corr);
-  out.write("/paths/pivots", w_pivots);
-  out.write("/paths/rejams", w_rejams);
-  out.write("/paths/ambiguous", w_ambiguous);
-  out.write("/paths/stepping_steps", w_stepping);
-  out.write("/paths/fallback_no_branch", f_nobranch);
-  out.write("/paths/fallback_stuck", f_stuck);
-  out.write("/paths/fallback_caged_rattler", f_rattler);
-  out.write("/paths/fallback_burst", f_burst);
+  for (std::size_t c = 0; c < work.size(); ++c) out.write(kWorkColumns[c].first, work[c]);
   out.write("/events/contacts/event", c_event);
   out.write("/events/contacts/change", c_change);
   out.write("/events/contacts/i", c_i);
@@ -256,11 +254,8 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
              p_ms = ints("/paths/ms_end"), p_steps = ints("/paths/steps"), p_notms = ints("/paths/not_ms_steps"),
              p_rec = ints("/paths/recoveries"), p_nev = ints("/paths/events");
   const auto p_phi0 = reals("/paths/phi_start"), p_phi1 = reals("/paths/phi_end"), p_sec = reals("/paths/seconds");
-  const auto w_points = ints("/paths/branch_points"), w_corr = ints("/paths/corrections"),
-             w_pivots = ints("/paths/pivots"), w_rejams = ints("/paths/rejams"),
-             w_ambiguous = ints("/paths/ambiguous"), w_stepping = ints("/paths/stepping_steps"),
-             f_nobranch = ints("/paths/fallback_no_branch"), f_stuck = ints("/paths/fallback_stuck"),
-             f_rattler = ints("/paths/fallback_caged_rattler"), f_burst = ints("/paths/fallback_burst");
+  std::vector<std::vector<std::int64_t>> work;
+  for (const auto& [name, member] : kWorkColumns) work.push_back(ints(name));
   const auto e_path = ints("/events/path"), e_type = ints("/events/type"), e_lost = ints("/events/lost"),
              e_gained = ints("/events/gained"), e_viol = ints("/events/phi_violation"),
              e_rejammed = ints("/events/rejammed"), e_cause = ints("/events/cause");
@@ -291,16 +286,8 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
     o.phi_start = at(p_phi0, k, "/paths/phi_start");
     o.phi_end = at(p_phi1, k, "/paths/phi_end");
     o.seconds = at(p_sec, k, "/paths/seconds");
-    o.work.branch_points = at(w_points, k, "/paths/branch_points");
-    o.work.corrections = at(w_corr, k, "/paths/corrections");
-    o.work.pivots = at(w_pivots, k, "/paths/pivots");
-    o.work.rejams = at(w_rejams, k, "/paths/rejams");
-    o.work.ambiguous = at(w_ambiguous, k, "/paths/ambiguous");
-    o.work.stepping = at(w_stepping, k, "/paths/stepping_steps");
-    o.work.fallback_no_branch = at(f_nobranch, k, "/paths/fallback_no_branch");
-    o.work.fallback_stuck = at(f_stuck, k, "/paths/fallback_stuck");
-    o.work.fallback_rattler = at(f_rattler, k, "/paths/fallback_caged_rattler");
-    o.work.fallback_burst = at(f_burst, k, "/paths/fallback_burst");
+    for (std::size_t c = 0; c < work.size(); ++c)
+      o.work.*kWorkColumns[c].second = at(work[c], k, kWorkColumns[c].first);
     o.end_cell = {at(f_L, k, "/path_states/end_box_length"), at(f_gamma, k, "/path_states/end_gamma")};
     o.end_x = Eigen::Map<const sim::Vec>(f_x.data() + k * coords, static_cast<Eigen::Index>(coords));
     paths[k].start_cell = {at(s_L, k, "/path_states/start_box_length"), at(s_gamma, k, "/path_states/start_gamma")};
