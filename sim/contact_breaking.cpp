@@ -5,6 +5,8 @@
 #include <limits>
 #include <tuple>
 
+#include <Eigen/LU>
+
 namespace msfam::sim {
 
 std::string ContactBreakOptions::validate() const {
@@ -32,6 +34,75 @@ BreakableNetwork breakable_network(const Potential& pot, const Packing& packing)
   net.isostatic = net.point.converged &&
                   static_cast<int>(net.backbone.contacts.size()) == 2 * net.backbone.size - 1;
   return net;
+}
+
+BreakMoves break_moves(const Potential& pot, const Packing& packing, int max_excess) {
+  BreakMoves out;
+  BreakableNetwork net = breakable_network(pot, packing);
+  if (!net.point.converged || net.backbone.size == 0) return out;
+  const auto contacts = static_cast<int>(net.backbone.contacts.size());
+  const int excess = contacts - (2 * net.backbone.size - 1);
+  if (excess == 0) {
+    for (int c = 0; c < net.moves(); ++c) out.moves.emplace_back(0, c);
+    out.networks.push_back(std::move(net));
+    return out;
+  }
+  if (excess < 0 || excess > max_excess) return out;
+  // Jacobian of the whole network at its jamming point; a ray t must satisfy J t ≥ 0.
+  const std::vector<int> idx = net.backbone.index();
+  Vec r;
+  Mat J;
+  network_residuals(pot.disks(), net.point.cell, net.point.x, net.backbone, idx, r, &J);
+  const int rank_needed = 2 * net.backbone.size - 1;
+  std::vector<Vec> rays;  // unit tangents already kept
+  // Dropped sets D in lexicographic order (e nested indices).
+  std::vector<int> drop(static_cast<std::size_t>(excess));
+  for (int k = 0; k < excess; ++k) drop[static_cast<std::size_t>(k)] = k;
+  while (true) {
+    std::vector<int> keep;
+    for (int c = 0; c < contacts; ++c)
+      if (std::find(drop.begin(), drop.end(), c) == drop.end()) keep.push_back(c);
+    Mat Jk(static_cast<Eigen::Index>(keep.size()), J.cols());
+    for (std::size_t k = 0; k < keep.size(); ++k) Jk.row(static_cast<Eigen::Index>(k)) = J.row(keep[k]);
+    if (Eigen::FullPivLU<Mat>(Jk).rank() == rank_needed) {
+      int network = -1;
+      for (int c = 0; c < static_cast<int>(keep.size()); ++c) {
+        const Vec t = min_norm_solve(Jk, Vec::Unit(Jk.rows(), c));
+        const double scale = t.norm();
+        if (!(scale > 0) || !t.allFinite()) continue;
+        // Every dropped contact must open along the ray (to first order, relative 1e-9).
+        bool opens = true;
+        for (const int d : drop) opens = opens && J.row(d).dot(t) > 1e-9 * scale * J.row(d).norm();
+        if (!opens) continue;
+        const Vec u = t / scale;
+        if (std::any_of(rays.begin(), rays.end(), [&](const Vec& v) { return (v - u).cwiseAbs().maxCoeff() < 1e-8; }))
+          continue;
+        rays.push_back(u);
+        if (network < 0) {
+          BreakableNetwork sub = net;
+          sub.backbone.contacts.clear();
+          sub.point.contacts.clear();
+          sub.point.forces.clear();
+          for (const int k : keep) {
+            sub.backbone.contacts.push_back(net.backbone.contacts[static_cast<std::size_t>(k)]);
+            sub.point.contacts.push_back(net.point.contacts[static_cast<std::size_t>(k)]);
+            if (static_cast<std::size_t>(k) < net.point.forces.size()) sub.point.forces.push_back(net.point.forces[static_cast<std::size_t>(k)]);
+          }
+          sub.isostatic = true;
+          network = static_cast<int>(out.networks.size());
+          out.networks.push_back(std::move(sub));
+        }
+        out.moves.emplace_back(network, c);
+      }
+    }
+    // Next dropped set.
+    int k = excess - 1;
+    while (k >= 0 && drop[static_cast<std::size_t>(k)] == contacts - excess + k) --k;
+    if (k < 0) break;
+    ++drop[static_cast<std::size_t>(k)];
+    for (int m = k + 1; m < excess; ++m) drop[static_cast<std::size_t>(m)] = drop[static_cast<std::size_t>(m - 1)] + 1;
+  }
+  return out;
 }
 
 namespace {
@@ -222,6 +293,12 @@ Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& ne
   }
   Cell cell = path.cell;
   Vec x = path.x;
+  // Rattlers rode affinely: push those the backbone ran into off it (a cage too tight
+  // for its rattler is left to the re-jam).
+  std::vector<int> rattlers;
+  for (int i = 0; i < pot.n(); ++i)
+    if (net.backbone.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
+  if (!rattlers.empty()) push_off_overlaps(pot.disks(), cell, x, rattlers);
   wrap_positions(cell, x);
   rescale(pot.disks(), cell, x, path.phi - opt.decompress);
   return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);

@@ -25,9 +25,26 @@
 // jam_from_start (as a kick's start), then analysed as a trial's stop. So a state has
 // 2N' − 1 moves, one per contact, deterministic for a given protocol.
 //
-// Only isostatic backbones have moves: a hyperstatic network stays rigid when one
-// contact opens (there is no floppy mode to follow).
+// A hyperstatic backbone (2N' − 1 + e contacts, e > 0: common at γ = 0, where symmetric
+// packings carry redundant contacts) stays rigid when one contact opens. Its moves are
+// the edges of its degenerate vertex instead: the extreme rays of the cone of directions
+// that open no contact to first order, {t : J t ≥ 0} modulo translations. Each ray keeps
+// 2N' − 2 independent contacts closed, so it is the floppy mode of an isostatic
+// subnetwork — the network less a set D of e contacts, with full row rank — with one
+// more contact c opened, t = J_D⁺ e_c, that opens every dropped contact too
+// (J_d t > 0 for d ∈ D; the gap watch then covers them like any other pair). Rays found
+// from several (D, c) are kept once. Without them the move graph has no edge out of a
+// hyperstatic state: at N = 8, γ = 0 (25 of 165 classes hyperstatic) closure under the
+// isostatic moves alone stopped at 155 classes, the full-backbone states of lowest φ_J
+// among those missed, reached only through hyperstatic neighbours (bench/RESULTS.md
+// "Complete catalogs"). Excess above `max_excess` (3) is not broken (C(2N'+e, e)
+// subsets).
+//
+// Rattlers ride affinely along the path; at its end those the backbone ran into are
+// pushed off (push_off_overlaps) before the re-jam, so the protocol starts from a state
+// whose only overlaps are none.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/packing.hpp"
@@ -54,6 +71,16 @@ struct BreakableNetwork {
 /// The network of an MS packing: backbone from the contacts at the protocol's stop,
 /// jamming point solved from there (as analyze() does). moves() == 0 if the solve fails.
 BreakableNetwork breakable_network(const Potential& pot, const Packing& packing);
+
+/// Every contact-breaking move of a packing: the isostatic (sub)networks and, per move,
+/// which network and which of its contacts opens (see above). An isostatic packing has
+/// one network and 2N' − 1 moves; a hyperstatic one (excess ≤ max_excess) one network per
+/// dropped set that has a move, and one move per distinct edge of its vertex.
+struct BreakMoves {
+  std::vector<BreakableNetwork> networks;
+  std::vector<std::pair<int, int>> moves;  ///< (network, contact), in a fixed order
+};
+BreakMoves break_moves(const Potential& pot, const Packing& packing, int max_excess = 3);
 
 enum class BreakEnd : std::int8_t {
   GapClosed = 0,  ///< a pair image that is not a contact closed

@@ -160,21 +160,22 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       std::vector<std::size_t> todo;
       for (const std::size_t s : kicked)
         if (!(broken[s] & bit)) todo.push_back(s);
-      std::vector<BreakableNetwork> nets(todo.size());
+      std::vector<BreakMoves> nets(todo.size());
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
-      for (std::size_t k = 0; k < todo.size(); ++k) nets[k] = breakable_network(pot, cat.states()[todo[k]].packing);
-      std::vector<std::pair<std::size_t, int>> moves;  // (network, contact), in state then contact order
+      for (std::size_t k = 0; k < todo.size(); ++k) nets[k] = break_moves(pot, cat.states()[todo[k]].packing);
+      std::vector<std::pair<std::size_t, std::pair<int, int>>> moves;  // (state, (network, contact)), in state then move order
       for (std::size_t k = 0; k < todo.size(); ++k)
-        for (int c = 0; c < nets[k].moves(); ++c) moves.emplace_back(k, c);
+        for (const auto& m : nets[k].moves) moves.emplace_back(k, m);
       const auto total = static_cast<std::int64_t>(moves.size());
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
         const std::int64_t b1 = std::min(total, b0 + block);
         results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
         for (std::int64_t j = b0; j < b1; ++j) {
-          const auto& [k, c] = moves[static_cast<std::size_t>(j)];
+          const auto& [k, move] = moves[static_cast<std::size_t>(j)];
           results[static_cast<std::size_t>(j - b0)] =
-              break_contact_and_rejam(pot, nets[k], c, protocols[q].options, analysis, protocols[q].breaking);
+              break_contact_and_rejam(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second,
+                                      protocols[q].options, analysis, protocols[q].breaking);
         }
         for (Packing& p : results) insert(rec, p, q, FoundBy::ContactBreak);
       }

@@ -41,6 +41,7 @@ struct CatalogArgs {
   std::string protocols = "fast,reference";
   std::string kicks = "50,10";
   std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
+  std::string break_decompress = "0.02";  ///< φ decompressions of the contact-breaking re-jams (one move set per value)
   std::string restarts = "fast";  ///< protocols of the random restarts of every round ("none": none)
   int restarts_per_round = 4096;
   double until_complete = 1e-5;
@@ -67,6 +68,7 @@ nlohmann::json settings(const CatalogArgs& a) {
           {"protocols", a.protocols},
           {"kicks", a.kicks},
           {"break", a.breaks},
+          {"break_decompress", a.break_decompress},
           {"restarts", a.restarts},
           {"restarts_per_round", a.restarts_per_round},
           {"until_complete", a.until_complete},
@@ -218,12 +220,19 @@ void run_catalog(const CatalogArgs& a) {
       protocols.push_back(p);
     }
     // Contact-breaking moves (sim/contact_breaking.hpp), after the kick protocols.
+    // One move set per (protocol, decompression): break:NAME, or break:NAME@D when
+    // --break-decompress lists more than one value.
+    const std::vector<std::string> decompressions = split(a.break_decompress);
+    if (decompressions.empty()) throw UsageError("--break-decompress needs at least one value");
     if (a.breaks != "none")
-      for (const std::string& name : split(a.breaks)) {
-        sim::ExploreProtocol p{"break:" + name, sim::ProtocolOptions::from_spec(name), 0, sim::MoveKind::ContactBreak, {}};
-        p.move = sim::MoveKind::ContactBreak;
-        protocols.push_back(p);
-      }
+      for (const std::string& name : split(a.breaks))
+        for (const std::string& d : decompressions) {
+          sim::ExploreProtocol p{decompressions.size() == 1 ? "break:" + name : "break:" + name + "@" + d,
+                                 sim::ProtocolOptions::from_spec(name), 0, sim::MoveKind::ContactBreak, {}};
+          p.breaking.decompress = std::stod(d);
+          if (const std::string why = p.breaking.validate(); !why.empty()) throw UsageError("--break-decompress: " + why);
+          protocols.push_back(p);
+        }
     if (a.restarts != "none")
       for (const std::string& name : split(a.restarts)) {
         sim::ExploreProtocol p{"restart:" + name, sim::ProtocolOptions::from_spec(name), a.restarts_per_round, sim::MoveKind::Restart, {}};
@@ -387,6 +396,10 @@ void setup_catalog(CLI::App& app) {
                  "re-jam protocols of the contact-breaking moves (one per contact of every isostatic state, made once), "
                  "comma-separated NAME[:MINIMIZER], or none")
       ->default_val("fast");
+  app.add_option("--break-decompress", a->break_decompress,
+                 "decompressions in phi of the contact-breaking re-jams, comma-separated (each value is a move set of "
+                 "its own with every --break protocol)")
+      ->default_val("0.02");
   app.add_option("--restarts", a->restarts,
                  "protocols of the random restarts of every exploration round (trials on streams of their own, a method of "
                  "the stop rule), comma-separated NAME[:MINIMIZER], or none")
