@@ -153,7 +153,85 @@ nlohmann::json tallies(const io::CatalogRun& run) {
           {"protocols", per_protocol}};
 }
 
-nlohmann::json summary(const io::CatalogRun& run) {
+/// How completeness was judged (the record written to the file and to --json): the stop
+/// rule's parts, each with what it measured. A catalog is closed when (1) the systematic
+/// sweep is closed — every state's contact-breaking moves made with every move set, so
+/// every single-contact-break neighbour of every state (through that move set's re-jam)
+/// is in the catalog — and (2) for every kick and restart protocol the Good–Turing
+/// estimate f1/n over classes (f1: classes it reached once or never, n: its MS moves) is
+/// below --until-complete with n ≥ 1/EPS (docs/methods.md §9, "Stop rule").
+/// The same f1/n is given for the trials and the contact-breaking move sets, for
+/// information: their rule is the trial phase's --trial-eps and closure of the sweep.
+nlohmann::json completeness(const io::CatalogRun& run, double until_complete) {
+  const auto& cat = run.result.catalog;
+  const std::size_t C = cat.classes().size();
+  const sim::ExploreResult empty;
+  const sim::ExploreResult& x = run.exploration ? *run.exploration : empty;
+  auto estimate = [&](const std::vector<std::int64_t>& per_state, bool by_trials) {
+    std::vector<std::int64_t> per_class(C, 0);
+    for (std::size_t s = 0; s < cat.states().size(); ++s)
+      per_class[static_cast<std::size_t>(cat.states()[s].class_id)] +=
+          by_trials ? cat.states()[s].count : (s < per_state.size() ? per_state[s] : 0);
+    std::int64_t n = 0, f1 = 0, never = 0;
+    for (const std::int64_t h : per_class) {
+      n += h;
+      f1 += h == 1 ? 1 : 0;
+      never += h == 0 ? 1 : 0;
+    }
+    return nlohmann::json{{"moves", n}, {"classes_once", f1}, {"classes_never", never},
+                          {"unseen_mass", n > 0 ? static_cast<double>(f1 + never) / static_cast<double>(n) : 1.0}};
+  };
+  nlohmann::json methods = nlohmann::json::object();
+  nlohmann::json trials = estimate({}, true);
+  const sim::Richness rs = sim::state_richness(cat);
+  trials["good_turing_states"] = rs.unseen_mass;
+  trials["stopped_on_trial_eps"] = run.result.complete;
+  methods["trials"] = trials;
+  bool sweep_closed = true, estimates_hold = true;
+  int move_sets = 0;
+  double largest = 0;
+  for (std::size_t q = 0; q < x.protocols.size() && q < x.protocol_hits.size(); ++q) {
+    const std::string& name = x.protocols[q];
+    nlohmann::json m = estimate(x.protocol_hits[q], false);
+    const double last = x.rounds.empty() || q >= x.rounds.back().protocol_unseen_mass.size()
+                            ? 1.0 : x.rounds.back().protocol_unseen_mass[q];
+    if (name.rfind("break:", 0) == 0) {
+      ++move_sets;
+      m["rule"] = "sweep";
+      m["states_pending_fraction"] = last;
+      m["holds"] = last == 0.0;
+      sweep_closed = sweep_closed && last == 0.0;
+    } else {
+      const double n = m["moves"].get<double>();
+      const bool holds = n * until_complete >= 1.0 && last < until_complete;
+      m["rule"] = "good-turing";
+      m["holds"] = holds;
+      largest = std::max(largest, last);
+      estimates_hold = estimates_hold && holds;
+    }
+    methods[name] = m;
+  }
+  const bool closed = run.exploration && run.exploration->closed;
+  std::string judged;
+  if (!run.exploration) judged = "not judged: the exploration has not run";
+  else if (closed)
+    judged = fmt::format("closed: the contact-breaking sweep of {} move set{} is closed (every state's moves made, every "
+                         "neighbour in the catalog) and every kick and restart protocol's Good-Turing estimate is below {:g} "
+                         "(largest {:.3g})", move_sets, move_sets == 1 ? "" : "s", until_complete, largest);
+  else
+    judged = fmt::format("NOT closed: sweep {}, Good-Turing estimates {} (largest {:.3g}, EPS {:g})",
+                         sweep_closed ? "closed" : "open", estimates_hold ? "below EPS" : "not all below EPS", largest,
+                         until_complete);
+  return {{"closed", closed},
+          {"sweep_closed", sweep_closed && move_sets > 0},
+          {"estimates_below_eps", estimates_hold},
+          {"until_complete", until_complete},
+          {"largest_unseen_mass", largest},
+          {"judged", judged},
+          {"methods", methods}};
+}
+
+nlohmann::json summary(const io::CatalogRun& run, double until_complete) {
   const auto& cat = run.result.catalog;
   const nlohmann::json& rec = run.record;
   const bool closed = run.exploration && run.exploration->closed;
@@ -192,6 +270,7 @@ nlohmann::json summary(const io::CatalogRun& run) {
           {"cpu_seconds", rec.value("cpu_seconds", 0.0)},
           {"sessions", rec.value("sessions", 0)},
           {"methods", tallies(run)},
+          {"completeness", completeness(run, until_complete)},
           {"audit", io::audit_json(io::audit_catalog(run).summary)}};
 }
 
@@ -297,6 +376,7 @@ void run_catalog(const CatalogArgs& a) {
   // Write, then continue from what was written (identical whether or not a kill came between).
   auto checkpoint = [&](const std::string& phase) {
     run.record["phase"] = phase;
+    run.record["completeness"] = completeness(run, a.until_complete);
     run.record["seconds"] = seconds_before + (cli::now_seconds() - wall0);
     run.record["cpu_seconds"] = cpu_before + (cli::process_cpu_seconds() - cpu0);
     io::write_catalog(a.output, "catalog", run);
@@ -361,7 +441,7 @@ void run_catalog(const CatalogArgs& a) {
     run.exploration = std::move(x);
     checkpoint(stop ? "done" : "explore");
   }
-  const nlohmann::json j = summary(run);
+  const nlohmann::json j = summary(run, a.until_complete);
   if (a.json) {
     cli::print_json(j);
   } else {
@@ -371,6 +451,7 @@ void run_catalog(const CatalogArgs& a) {
                              j["predicted_polarized"].get<int>(), j["trials"].get<std::int64_t>(), j["kicks"].get<std::int64_t>(),
                              j["closed"].get<bool>() ? "closed" : "NOT closed (--max-rounds)", j["seconds"].get<double>(),
                              j["cpu_seconds"].get<double>());
+    std::cout << j["completeness"]["judged"].get<std::string>() << "\n";
     std::cout << j["methods"].dump(1) << "\n" << j["audit"].dump(1) << "\n";
   }
 }

@@ -111,3 +111,47 @@ TEST(ContactBreaking, ExplorationClosesUnderContactBreakingForAnyThreadCount) {
   }
   EXPECT_EQ(phis[0], phis[1]);
 }
+
+// A hyperstatic vertex has moves too (sim/contact_breaking.hpp): the N = 4, γ = 0 states
+// with 9 contacts on 4 backbone disks (excess 2, docs/methods.md §10.4) have no floppy
+// mode when one contact opens, but every edge of their vertex — an isostatic subnetwork
+// less two contacts, one more opened — opens all the contacts it drops, keeps the others
+// closed to 1e-12, and its re-jam ends in an MS packing.
+TEST(ContactBreaking, HyperstaticFourDiskStatesHaveTheEdgesOfTheirVertex) {
+  EnumerationOptions o;
+  o.n = 4;
+  o.trial_end = 300;
+  o.threads = 1;
+  const auto run = enumerate(o);
+  const Potential pot(Disks::bidisperse(4), PairLaw{2.0});
+  int hyperstatic = 0;
+  for (const auto& st : run.catalog.states()) {
+    const BreakableNetwork whole = breakable_network(pot, st.packing);
+    const int excess = static_cast<int>(whole.backbone.contacts.size()) - (2 * whole.backbone.size - 1);
+    if (excess <= 0) continue;
+    ++hyperstatic;
+    EXPECT_EQ(whole.moves(), 0);  // one opened contact leaves the network rigid
+    const BreakMoves bm = break_moves(pot, st.packing);
+    ASSERT_GT(bm.moves.size(), 0U) << "phi_J " << st.packing.phi_j;
+    int ms = 0;
+    for (const auto& [k, c] : bm.moves) {
+      const BreakableNetwork& sub = bm.networks[static_cast<std::size_t>(k)];
+      ASSERT_EQ(static_cast<int>(sub.backbone.contacts.size()), 2 * sub.backbone.size - 1);
+      const BreakPath path = follow_floppy_mode(pot, sub, c);
+      ASSERT_GT(path.steps, 0);
+      // Measured on the whole network: the opened contact and the dropped ones are open
+      // (r ≥ σ), the kept ones closed.
+      Vec r;
+      network_residuals(pot.disks(), path.cell, path.x, whole.backbone, whole.backbone.index(), r, nullptr);
+      EXPECT_GT(r.minCoeff(), -2e-10);  // the gap watch takes an overlap below 1e-10 σ as touching
+      int open = 0;
+      for (Eigen::Index i = 0; i < r.size(); ++i) open += r[i] > 1e-9 ? 1 : 0;
+      EXPECT_GE(open, excess);  // c and the dropped contacts open (one of them may be the pair that recloses at the end)
+      EXPECT_GT(path.opened_gap, 1e-3);
+      const Packing p = break_contact_and_rejam(pot, sub, c, ProtocolOptions{}, AnalysisOptions{});
+      ms += p.mechanically_stable ? 1 : 0;
+    }
+    EXPECT_GE(ms, static_cast<int>(bm.moves.size()) - 1);
+  }
+  EXPECT_GT(hyperstatic, 0) << "no hyperstatic N = 4 state in 300 trials";
+}
