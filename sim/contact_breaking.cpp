@@ -14,6 +14,7 @@ std::string ContactBreakOptions::validate() const {
   if (!(max_travel > 0 && max_travel <= 100)) return "contact-break travel must be in (0, 100]";
   if (!(gap_tolerance > 0 && gap_tolerance < 1e-3)) return "contact-break gap tolerance must be in (0, 1e-3)";
   if (!(decompress >= 0 && decompress < 0.5)) return "contact-break decompress must be in [0, 0.5)";
+  if (depth != 1 && depth != 2) return "contact-break depth must be 1 or 2";
   return {};
 }
 
@@ -282,10 +283,45 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
   return out;
 }
 
+namespace {
+
+Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt);
+
+}  // namespace
+
 Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
                                 const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                 const ContactBreakOptions& opt) {
+  return rejam_path_end(pot, net, follow_floppy_mode(pot, net, contact, opt), protocol, analysis, opt);
+}
+
+std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
+                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                        const ContactBreakOptions& opt) {
   const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
+  std::vector<Packing> out;
+  out.push_back(rejam_path_end(pot, net, path, protocol, analysis, opt));
+  const Packing& first = out.front();
+  if (opt.depth < 2 || path.end != BreakEnd::GapClosed || path.steps == 0) return out;
+  if (first.mechanically_stable && std::abs(first.phi_j - path.phi) <= 1e-9) return out;  // V is that packing
+  // The end vertex's network: the kept contacts and the closed one (last).
+  BreakableNetwork vertex = net;
+  vertex.backbone.contacts.erase(vertex.backbone.contacts.begin() + contact);
+  vertex.backbone.contacts.push_back(path.closed);
+  vertex.point.contacts = vertex.backbone.contacts;
+  vertex.point.forces.clear();  // not needed to follow a path
+  vertex.point.cell = path.cell;
+  vertex.point.x = path.x;
+  const int back = static_cast<int>(vertex.backbone.contacts.size()) - 1;
+  for (int c = 0; c < back; ++c) out.push_back(break_contact_and_rejam(pot, vertex, c, protocol, analysis, opt));
+  return out;
+}
+
+namespace {
+
+Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt) {
   if (path.steps == 0) {
     Packing failed;
     failed.failure = std::string("contact-breaking path: ") + to_string(path.end) + " at its start";
@@ -303,5 +339,7 @@ Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& ne
   rescale(pot.disks(), cell, x, path.phi - opt.decompress);
   return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);
 }
+
+}  // namespace
 
 }  // namespace msfam::sim

@@ -56,6 +56,9 @@ struct ContactBreakOptions {
   double max_travel = 1.0;       ///< σ_s: the path ends after this much (sum of the steps' largest displacements)
   double gap_tolerance = 1e-12;  ///< the closing contact's s is located to this (σ_s)
   double decompress = 0.02;      ///< the re-jam starts at φ(end point) − decompress
+  /// 1: one move per edge. 2: also, where the end vertex is unstable (its re-jam ends in
+  /// another packing), the moves of that vertex's network but the edge back.
+  int depth = 1;
   [[nodiscard]] std::string validate() const;
 };
 
@@ -112,5 +115,17 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
 Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
                                 const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                 const ContactBreakOptions& opt = {});
+
+/// A move with depth 2 (see ContactBreakOptions::depth): the move of break_contact_and_rejam
+/// first; then, if the path closed a contact at a vertex V that the re-jam left (it ended
+/// at another φ_J than V's, |Δφ| > 1e-9), the network of V — the kept 2N' − 2 contacts and
+/// the one that closed, positions and cell of the end point — broken at each of its
+/// contacts but the one that closed (that edge leads back), each re-jammed. Why: a state
+/// whose every edge ends at an unstable vertex (N = 8, γ = 0: φ_J = 0.6828551689, 11
+/// trials in 1.5·10⁶) is no state's single-edge neighbour; it is the neighbour of a vertex
+/// that is one (bench/RESULTS.md "Complete catalogs").
+std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
+                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                        const ContactBreakOptions& opt = {});
 
 }  // namespace msfam::sim

@@ -167,21 +167,27 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       for (std::size_t k = 0; k < todo.size(); ++k)
         for (const auto& m : nets[k].moves) moves.emplace_back(k, m);
       const auto total = static_cast<std::int64_t>(moves.size());
+      std::int64_t jams = 0;  // re-jams: one per move, more with depth 2
+      std::vector<std::vector<Packing>> deep;
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
         const std::int64_t b1 = std::min(total, b0 + block);
-        results.assign(static_cast<std::size_t>(b1 - b0), Packing{});
+        deep.assign(static_cast<std::size_t>(b1 - b0), {});
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
         for (std::int64_t j = b0; j < b1; ++j) {
           const auto& [k, move] = moves[static_cast<std::size_t>(j)];
-          results[static_cast<std::size_t>(j - b0)] =
-              break_contact_and_rejam(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second,
-                                      protocols[q].options, analysis, protocols[q].breaking);
+          deep[static_cast<std::size_t>(j - b0)] =
+              break_contact_deep(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second,
+                                 protocols[q].options, analysis, protocols[q].breaking);
         }
-        for (Packing& p : results) insert(rec, p, q, FoundBy::ContactBreak);
+        for (auto& packings : deep)
+          for (Packing& p : packings) {
+            ++jams;
+            insert(rec, p, q, FoundBy::ContactBreak);
+          }
       }
       for (const std::size_t s : todo) broken[s] |= bit;
-      rec.protocol_kicks[q] = total;
-      rec.kicks += total;
+      rec.protocol_kicks[q] = jams;
+      rec.kicks += jams;
     }
     // 1b. Kicks and restarts.
     for (std::size_t q = 0; q < Q; ++q) {

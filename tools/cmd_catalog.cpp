@@ -42,6 +42,7 @@ struct CatalogArgs {
   std::string kicks = "50,10";
   std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
   std::string break_decompress = "0.02";  ///< φ decompressions of the contact-breaking re-jams (one move set per value)
+  int break_depth = 1;  ///< 2: also break the unstable end vertices (sim/contact_breaking.hpp)
   std::string restarts = "fast";  ///< protocols of the random restarts of every round ("none": none)
   int restarts_per_round = 4096;
   double until_complete = 1e-5;
@@ -69,6 +70,7 @@ nlohmann::json settings(const CatalogArgs& a) {
           {"kicks", a.kicks},
           {"break", a.breaks},
           {"break_decompress", a.break_decompress},
+          {"break_depth", a.break_depth},
           {"restarts", a.restarts},
           {"restarts_per_round", a.restarts_per_round},
           {"until_complete", a.until_complete},
@@ -309,6 +311,7 @@ void run_catalog(const CatalogArgs& a) {
           sim::ExploreProtocol p{decompressions.size() == 1 ? "break:" + name : "break:" + name + "@" + d,
                                  sim::ProtocolOptions::from_spec(name), 0, sim::MoveKind::ContactBreak, {}};
           p.breaking.decompress = std::stod(d);
+          p.breaking.depth = a.break_depth;
           if (const std::string why = p.breaking.validate(); !why.empty()) throw UsageError("--break-decompress: " + why);
           protocols.push_back(p);
         }
@@ -481,6 +484,11 @@ void setup_catalog(CLI::App& app) {
                  "decompressions in phi of the contact-breaking re-jams, comma-separated (each value is a move set of "
                  "its own with every --break protocol)")
       ->default_val("0.02");
+  app.add_option("--break-depth", a->break_depth,
+                 "1: one contact-breaking move per edge of every state; 2: also the edges of every end vertex whose re-jam "
+                 "left it")
+      ->default_val(1)
+      ->check(CLI::Range(1, 2));
   app.add_option("--restarts", a->restarts,
                  "protocols of the random restarts of every exploration round (trials on streams of their own, a method of "
                  "the stop rule), comma-separated NAME[:MINIMIZER], or none")
