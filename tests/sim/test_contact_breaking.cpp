@@ -155,3 +155,32 @@ TEST(ContactBreaking, HyperstaticFourDiskStatesHaveTheEdgesOfTheirVertex) {
   }
   EXPECT_GT(hyperstatic, 0) << "no hyperstatic N = 4 state in 300 trials";
 }
+
+// Depth 2 (sim/contact_breaking.hpp): a move whose end vertex the re-jam leaves is followed
+// by the moves of that vertex (2N' − 2: all its contacts but the one that closed), and those
+// are genuine moves — their paths start (a wrong vertex network makes the corrector fail at
+// s = 0: not MS) and nearly all end in MS packings; the first packing is the depth-1 move's.
+TEST(ContactBreaking, DepthTwoBreaksTheUnstableEndVertices) {
+  const auto run = six_disks(400, 1);
+  const Packing& top = run.catalog.states().front().packing;
+  const BreakableNetwork net = breakable_network(six(), top);
+  ContactBreakOptions deep;
+  deep.depth = 2;
+  int expanded = 0, second = 0, second_ms = 0;
+  for (int c = 0; c < net.moves(); ++c) {
+    const std::vector<Packing> out = break_contact_deep(six(), net, c, ProtocolOptions{}, AnalysisOptions{}, deep);
+    ASSERT_FALSE(out.empty());
+    const Packing one = break_contact_and_rejam(six(), net, c, ProtocolOptions{}, AnalysisOptions{});
+    EXPECT_EQ(out.front().mechanically_stable, one.mechanically_stable);
+    if (one.mechanically_stable) EXPECT_NEAR(out.front().phi_j, one.phi_j, 1e-12);
+    if (out.size() == 1) continue;
+    ++expanded;
+    EXPECT_EQ(static_cast<int>(out.size()), 1 + 2 * net.backbone.size - 2);
+    for (std::size_t k = 1; k < out.size(); ++k) {
+      ++second;
+      second_ms += out[k].mechanically_stable ? 1 : 0;
+    }
+  }
+  EXPECT_GT(expanded, 0) << "no end vertex of the densest state was left by its re-jam";
+  EXPECT_GE(second_ms, second * 9 / 10) << second_ms << " of " << second << " depth-2 moves MS";
+}
