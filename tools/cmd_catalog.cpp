@@ -42,7 +42,7 @@ struct CatalogArgs {
   std::string kicks = "50,10";
   std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
   std::string break_decompress = "0.02";  ///< φ decompressions of the contact-breaking re-jams (one move set per value)
-  int break_depth = 1;  ///< 2: also break the unstable end vertices (sim/contact_breaking.hpp)
+  std::string break_depth = "1";  ///< per --break protocol (or one for all): 2 also breaks the unstable end vertices (sim/contact_breaking.hpp)
   std::string restarts = "fast";  ///< protocols of the random restarts of every round ("none": none)
   int restarts_per_round = 4096;
   double until_complete = 1e-5;
@@ -305,16 +305,23 @@ void run_catalog(const CatalogArgs& a) {
     // --break-decompress lists more than one value.
     const std::vector<std::string> decompressions = split(a.break_decompress);
     if (decompressions.empty()) throw UsageError("--break-decompress needs at least one value");
-    if (a.breaks != "none")
-      for (const std::string& name : split(a.breaks))
+    const std::vector<std::string> break_names = a.breaks == "none" ? std::vector<std::string>{} : split(a.breaks);
+    const std::vector<std::string> depths = split(a.break_depth);
+    if (depths.size() != 1 && depths.size() != break_names.size())
+      throw UsageError("--break-depth needs one value, or one per protocol of --break");
+    for (std::size_t b = 0; b < break_names.size(); ++b) {
+      const std::string& name = break_names[b];
+      const std::string& depth = depths[depths.size() == 1 ? 0 : b];
+      if (depth != "1" && depth != "2") throw UsageError("--break-depth values must be 1 or 2");
         for (const std::string& d : decompressions) {
           sim::ExploreProtocol p{decompressions.size() == 1 ? "break:" + name : "break:" + name + "@" + d,
                                  sim::ProtocolOptions::from_spec(name), 0, sim::MoveKind::ContactBreak, {}};
           p.breaking.decompress = std::stod(d);
-          p.breaking.depth = a.break_depth;
+          p.breaking.depth = std::stoi(depth);
           if (const std::string why = p.breaking.validate(); !why.empty()) throw UsageError("--break-decompress: " + why);
           protocols.push_back(p);
         }
+    }
     if (a.restarts != "none")
       for (const std::string& name : split(a.restarts)) {
         sim::ExploreProtocol p{"restart:" + name, sim::ProtocolOptions::from_spec(name), a.restarts_per_round, sim::MoveKind::Restart, {}};
@@ -485,10 +492,9 @@ void setup_catalog(CLI::App& app) {
                  "its own with every --break protocol)")
       ->default_val("0.02");
   app.add_option("--break-depth", a->break_depth,
-                 "1: one contact-breaking move per edge of every state; 2: also the edges of every end vertex whose re-jam "
-                 "left it")
-      ->default_val(1)
-      ->check(CLI::Range(1, 2));
+                 "per --break protocol, comma-separated (or one for all): 1, one contact-breaking move per edge of every "
+                 "state; 2, also the edges of every end vertex whose re-jam left it")
+      ->default_val("1");
   app.add_option("--restarts", a->restarts,
                  "protocols of the random restarts of every exploration round (trials on streams of their own, a method of "
                  "the stop rule), comma-separated NAME[:MINIMIZER], or none")
