@@ -381,6 +381,7 @@ void run_catalog(const CatalogArgs& a) {
     run.record = {{"phase", "trials"}, {"seconds", 0.0}, {"cpu_seconds", 0.0}, {"sessions", 0},
                   {"trial_chunks", nlohmann::json::array()}, {"explore_rounds", nlohmann::json::array()}};
   }
+  run.result.complete = run.record.value("trials_stopped_on_eps", false);
   run.record["sessions"] = run.record.value("sessions", 0) + 1;
   const double seconds_before = run.record.value("seconds", 0.0), cpu_before = run.record.value("cpu_seconds", 0.0);
   // Write, then continue from what was written (identical whether or not a kill came between).
@@ -393,6 +394,8 @@ void run_catalog(const CatalogArgs& a) {
     const nlohmann::json record = run.record;
     run = io::read_catalog(a.output);
     run.record = record;
+    // The reader does not restore `complete` (enumerate's flag); the record keeps it.
+    run.result.complete = run.record.value("trials_stopped_on_eps", false);
   };
   const sim::Potential pot(sim::Disks::bidisperse(a.n), sim::PairLaw{2.0});
   sim::AnalysisOptions analysis;
@@ -425,6 +428,7 @@ void run_catalog(const CatalogArgs& a) {
     const sim::Richness rs = sim::state_richness(run.result.catalog);
     const bool done = static_cast<double>(run.result.ms_packings) * a.trial_eps >= 1.0 && rs.unseen_mass < a.trial_eps;
     run.result.complete = done;
+    run.record["trials_stopped_on_eps"] = done;
     run.parameters["trial_end"] = end;
     run.parameters["trials"] = end;
     run.record["trial_chunks"].push_back({{"trials", end}, {"classes", run.result.catalog.distinct()},
