@@ -189,9 +189,21 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       rec.protocol_kicks[q] = jams;
       rec.kicks += jams;
     }
-    // 1b. Kicks and restarts.
+    // 1b. Kicks and restarts. With the cross-protocol rule, a protocol whose part of the
+    //     rule held after the last round (f1_q/n_q < EPS with n_q ≥ 1/EPS) pauses: its
+    //     estimate is recomputed after this round (classes others find raise it), and it
+    //     runs again in the next round if it no longer holds. The rounds then spend their
+    //     moves on the protocols that still decide the stop.
+    auto satisfied = [&](std::size_t q) {
+      if (!cross_protocol_rule || out.rounds.empty()) return false;
+      const ExploreRound& last = out.rounds.back();
+      if (q >= last.protocol_unseen_mass.size()) return false;
+      std::int64_t n = 0;
+      for (const ExploreRound& r : out.rounds) n += q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0;
+      return static_cast<double>(n) * opt.until_complete >= 1.0 && last.protocol_unseen_mass[q] < opt.until_complete;
+    };
     for (std::size_t q = 0; q < Q; ++q) {
-      if (protocols[q].move == MoveKind::ContactBreak) continue;
+      if (protocols[q].move == MoveKind::ContactBreak || satisfied(q)) continue;
       const bool restart = protocols[q].move == MoveKind::Restart;
       if (restart && cat.states().empty()) continue;  // the strain is that of the catalog's packings
       const int kicks = protocols[q].kicks;

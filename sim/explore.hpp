@@ -155,7 +155,10 @@ ExploreResult explore(EnumerationResult& run, const Potential& pot, const Protoc
 /// the fraction of kicked states still to be broken). Contact-breaking moves of a round
 /// come before its kicks, in (state, contact) order; protocols in the order given, and
 /// protocols are limited to 8 (the bits of `broken`). With one protocol this is the
-/// single-protocol rule except for the classes no kick reached.
+/// single-protocol rule except for the classes no kick reached. A kick or restart
+/// protocol whose part of the rule held after the previous round makes no moves in this
+/// one (its estimate is still recomputed after it; if classes found by others raise it
+/// above EPS, the protocol runs again next round).
 ExploreResult explore(EnumerationResult& run, const Potential& pot, const std::vector<ExploreProtocol>& protocols,
                       const AnalysisOptions& analysis, const ExploreOptions& opt, ExploreResult prior = {});
 

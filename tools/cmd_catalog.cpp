@@ -40,9 +40,9 @@ struct CatalogArgs {
   std::int64_t trial_cap = 10'000'000;
   std::string protocols = "fast,reference";
   std::string kicks = "50,10";
-  std::string breaks = "fast";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
+  std::string breaks = "fast,reference";  ///< re-jam protocols of the contact-breaking moves ("none": no such moves)
   std::string break_decompress = "0.02";  ///< φ decompressions of the contact-breaking re-jams (one move set per value)
-  std::string break_depth = "1";  ///< per --break protocol (or one for all): 2 also breaks the unstable end vertices (sim/contact_breaking.hpp)
+  std::string break_depth;  ///< per --break protocol (or one for all; empty: 2 for the first, 1 for the others): 2 also breaks the unstable end vertices (sim/contact_breaking.hpp)
   std::string restarts = "fast";  ///< protocols of the random restarts of every round ("none": none)
   int restarts_per_round = 4096;
   double until_complete = 1e-5;
@@ -307,11 +307,12 @@ void run_catalog(const CatalogArgs& a) {
     if (decompressions.empty()) throw UsageError("--break-decompress needs at least one value");
     const std::vector<std::string> break_names = a.breaks == "none" ? std::vector<std::string>{} : split(a.breaks);
     const std::vector<std::string> depths = split(a.break_depth);
-    if (depths.size() != 1 && depths.size() != break_names.size())
+    if (!depths.empty() && depths.size() != 1 && depths.size() != break_names.size())
       throw UsageError("--break-depth needs one value, or one per protocol of --break");
     for (std::size_t b = 0; b < break_names.size(); ++b) {
       const std::string& name = break_names[b];
-      const std::string& depth = depths[depths.size() == 1 ? 0 : b];
+      // Default: depth 2 with the first protocol (the cheap re-jam), 1 with the others.
+      const std::string depth = depths.empty() ? (b == 0 ? "2" : "1") : depths[depths.size() == 1 ? 0 : b];
       if (depth != "1" && depth != "2") throw UsageError("--break-depth values must be 1 or 2");
         for (const std::string& d : decompressions) {
           sim::ExploreProtocol p{decompressions.size() == 1 ? "break:" + name : "break:" + name + "@" + d,
@@ -490,15 +491,15 @@ void setup_catalog(CLI::App& app) {
   app.add_option("--break", a->breaks,
                  "re-jam protocols of the contact-breaking moves (one per contact of every isostatic state, made once), "
                  "comma-separated NAME[:MINIMIZER], or none")
-      ->default_val("fast");
+      ->default_val("fast,reference");
   app.add_option("--break-decompress", a->break_decompress,
                  "decompressions in phi of the contact-breaking re-jams, comma-separated (each value is a move set of "
                  "its own with every --break protocol)")
       ->default_val("0.02");
   app.add_option("--break-depth", a->break_depth,
                  "per --break protocol, comma-separated (or one for all): 1, one contact-breaking move per edge of every "
-                 "state; 2, also the edges of every end vertex whose re-jam left it")
-      ->default_val("1");
+                 "state; 2, also the edges of every end vertex whose re-jam left it (default: 2 for the first --break "
+                 "protocol, 1 for the others)");
   app.add_option("--restarts", a->restarts,
                  "protocols of the random restarts of every exploration round (trials on streams of their own, a method of "
                  "the stop rule), comma-separated NAME[:MINIMIZER], or none")

@@ -37,7 +37,8 @@ for seed in map(int, sys.argv[2:]):
     got = (j["distinct"], j["distinct_polarized"], j["predicted_polarized"], j["closed"])
     print("seed", seed, got, "methods", json.dumps(j["methods"]["classes_found_by"]), "audit hypostatic", j["audit"]["hypostatic"])
     ok &= got == (20, 68, 68, True) and j["audit"]["hypostatic"] == 0 and j["audit"]["unbalanced"] == 0
-    ok &= set(j["methods"]["protocols"]) == {"fast", "reference", "break:fast", "restart:fast"} and j["cpu_seconds"] > 0
+    ok &= set(j["methods"]["protocols"]) == {"fast", "reference", "break:fast", "break:reference", "restart:fast"} and j["cpu_seconds"] > 0
+    ok &= j["completeness"]["closed"] and j["completeness"]["sweep_closed"] and j["completeness"]["estimates_below_eps"]
     ok &= j["contact_breaking_moves"] > 0 and j["restarts"] > 0
 g = json.load(open(f"{d}/g23.json"))
 print("gamma 0.23:", (g["distinct"], g["distinct_polarized"], g["closed"]), json.dumps(g["methods"]["classes_found_by"]))
