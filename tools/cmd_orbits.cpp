@@ -3,10 +3,12 @@
 // Periodic orbits, transients and basins of the integer-strain transition map written by
 // `msfam transitions` (data/schema/map.md), docs/methods.md §7. Prints the orbit table (N, γ_t^max,
 // T, <φ_J>, basin size) and the basin report; with --json one JSON object instead; with
-// -o the full report (data/schema/orbits.md). When the observed transitions show
+// -o the full report (data/schema/orbits.md); with --csv the orbit table as CSV (one row
+// per orbit, with the map's provenance and how the starts were chosen). When the observed transitions show
 // splitting (or with --classes always) also SCCs, closed classes and absorption
 // probabilities of the stochastic map. The analysis is O(K) and single-threaded;
 // --threads is accepted for uniformity with the other stages.
+#include <fstream>
 #include <iostream>
 
 #include "graph/orbit_report.hpp"
@@ -15,17 +17,57 @@
 #include "io/h5.hpp"
 #include "io/map_file.hpp"
 #include "io/orbits_file.hpp"
+#include "msfam_version.hpp"
 
 namespace {
 
 struct Options {
   std::string map;
   std::string output;
+  std::string csv;
+  std::string start_selection;
   bool json = false;
   std::string classes = "auto";
   std::int64_t contraction_strain = -1;
   int threads = 0;
 };
+
+/// The CSV's comment lines: this command, the map's and (when it can still be read) its
+/// catalog's command lines; and the start_selection column: --start-selection, else "every
+/// state of the catalog".
+msfam::io::OrbitTableProvenance table_provenance(const Options& opt,
+                                                 const msfam::graph::OrbitReport& report) {
+  msfam::io::OrbitTableProvenance p;
+  p.comments.emplace_back("stage", "orbits --csv");
+  p.comments.emplace_back("command_line", msfam::cli::command_line());
+  p.comments.emplace_back("msfam_version", std::string(MSFAM_VERSION) + " " + MSFAM_GIT_DESCRIBE);
+  p.comments.emplace_back("map", opt.map);
+  std::string catalog;
+  {
+    const msfam::io::H5Reader map(opt.map);
+    for (const char* key : {"command_line", "msfam_version"})
+      if (map.has_attr("/", key)) p.comments.emplace_back(std::string("map_") + key, map.attr_string("/", key));
+    if (map.has_attr("/", "parameters")) {
+      const auto params = nlohmann::json::parse(map.attr_string("/", "parameters"), nullptr, false);
+      if (params.is_object() && params.contains("catalog") && params["catalog"].is_string())
+        catalog = params["catalog"].get<std::string>();
+    }
+  }
+  if (!catalog.empty()) {
+    p.comments.emplace_back("catalog", catalog);
+    try {  // the catalog is provenance only: a moved or deleted catalog is not an error
+      const msfam::io::H5Reader cat(catalog);
+      if (cat.has_attr("/", "command_line"))
+        p.comments.emplace_back("catalog_command_line", cat.attr_string("/", "command_line"));
+    } catch (const std::exception&) {
+      p.comments.emplace_back("catalog_command_line", "(catalog file not readable here)");
+    }
+  }
+  p.start_selection = !opt.start_selection.empty()
+                          ? opt.start_selection
+                          : "every state of the catalog (" + std::to_string(report.catalog_states) + " states)";
+  return p;
+}
 
 void run(const Options& opt) {
   namespace g = msfam::graph;
@@ -43,6 +85,9 @@ void run(const Options& opt) {
     throw msfam::cli::UsageError("--classes must be auto, always or never, got '" + opt.classes + "'");
   ro.contraction_max_strain = opt.contraction_strain;
   if (!opt.output.empty()) msfam::cli::check_output_path(opt.output, {opt.map});
+  if (!opt.csv.empty()) msfam::cli::check_output_path(opt.csv, {opt.map});
+  if (!opt.csv.empty() && opt.csv == opt.output)
+    throw msfam::cli::UsageError("--csv and -o name the same file " + opt.csv);
 
   const double t0 = msfam::cli::now_seconds();
   msfam::cli::note("orbits", "reading " + opt.map);
@@ -60,6 +105,15 @@ void run(const Options& opt) {
     out.commit();
     msfam::cli::note("orbits", "wrote " + opt.output);
   }
+  if (!opt.csv.empty()) {
+    msfam::io::TempOutput out(opt.csv);  // removed on every error path and on SIGTERM
+    std::ofstream f(out.path());
+    msfam::io::write_orbit_table_csv(f, report, table_provenance(opt, report));
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + out.path());
+    out.commit();
+    msfam::cli::note("orbits", "wrote " + opt.csv);
+  }
   if (opt.json)
     msfam::cli::print_json(msfam::io::orbit_report_json(report));
   else
@@ -71,6 +125,11 @@ void setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--map", opt->map, "transition map file (msfam transitions)")->required();
   sub.add_option("-o,--output", opt->output, "write the report to this HDF5 file");
+  sub.add_option("--csv", opt->csv,
+                 "write the orbit table (one row per orbit) to this CSV file (data/schema/orbits.md)");
+  sub.add_option("--start-selection", opt->start_selection,
+                 "how the start states were chosen, for the CSV's start_selection column "
+                 "(default: every state of the catalog)");
   sub.add_flag("--json", opt->json, "print one JSON object instead of the table");
   sub.add_option("--classes", opt->classes,
                  "stochastic analysis (SCCs, closed classes, absorption): auto (if the "

@@ -68,6 +68,43 @@ with h5py.File(sys.argv[2]) as f:
     assert list(f["/states/transient"][:]) == [2, 1, 0, 0, 0, -1]
 PYEOF
 
+# Orbit table CSV: one row per orbit, the JSON's figures, basin starts summing to the starts
+# less the undetermined ones, the provenance comment lines, a quoted start_selection.
+"$MAKE_MAP" small_open "$T/open.h5"
+for m in small open; do
+  "$MSFAM" orbits --map "$T/$m.h5" --json --csv "$T/$m.csv" --start-selection 'test map, "small"' \
+    >"$T/$m-csv.json" 2>/dev/null
+  $PY - "$T/$m.csv" "$T/$m-csv.json" "$m" <<'PYEOF' || fail "orbit table CSV of the $m map"
+import csv, json, sys
+lines = open(sys.argv[1]).read().splitlines()
+comments = dict(l[2:].split(": ", 1) for l in lines if l.startswith("# "))
+rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
+j = json.load(open(sys.argv[2]))
+assert comments["stage"] == "orbits --csv" and "--csv" in comments["command_line"], comments
+assert "make_test_map" in comments["map_command_line"], comments
+starts = int(comments["starts"])
+assert starts == j["catalog_states"] == (6 if sys.argv[3] == "open" else 5), comments
+undetermined = int(comments["undetermined_starts"])
+assert undetermined == (1 if sys.argv[3] == "open" else 0), comments
+assert len(rows) == len(j["orbits"]) == int(comments["orbits"]) == 2, rows
+assert sum(int(r["basin_starts"]) for r in rows) + undetermined == starts, rows
+for k, (r, o) in enumerate(zip(rows, j["orbits"])):
+    assert int(r["orbit"]) == k and int(r["starts"]) == starts, r
+    for key in ("period", "transient_max", "basin_starts", "basin_size"):
+        assert int(r[key]) == o[key], (key, r, o)
+    assert float(r["mean_phi_j"]) == o["mean_phi_j"], (r, o)  # shortest round-trip form
+    assert abs(float(r["mean_transient"]) - o["mean_transient"]) < 1e-12, (r, o)
+    assert [int(s) for s in r["states"].split()] == o["states"], (r, o)
+    assert r["start_selection"] == 'test map, "small"', r
+PYEOF
+done
+"$MSFAM" orbits --map "$T/small.h5" --csv "$T/default.csv" >/dev/null 2>&1
+grep -q ',every state of the catalog (5 states)$' "$T/default.csv" || fail "default start_selection: $(cat "$T/default.csv")"
+expect_error 2 orbits --map "$T/small.h5" --csv "$T/no-such-dir/t.csv"
+expect_error 2 orbits --map "$T/small.h5" --csv "$T/same.out" -o "$T/same.out"
+expect_error 2 orbits --map "$T/bad.h5" --csv "$T/bad.csv"
+[ ! -e "$T/bad.csv" ] || fail "a CSV was written by a failed run"
+
 # Splitting map: closed classes and absorption in the JSON.
 "$MSFAM" orbits --map "$T/noisy.h5" --json 2>/dev/null >"$T/noisy.json"
 $PY - "$T/noisy.json" <<'PYEOF' || fail "noisy map JSON"

@@ -1,8 +1,61 @@
 #include "io/orbits_file.hpp"
 
+#include <charconv>
+#include <numeric>
+#include <sstream>
+
 #include "io/h5.hpp"
 
 namespace msfam::io {
+
+namespace {
+/// RFC 4180 field: quoted (inner quotes doubled) when it holds a comma, quote or line break.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+/// Shortest decimal that reads back as the same double (std::to_chars).
+std::string shortest(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+/// A comment value on one line: line breaks become spaces.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+}  // namespace
+
+void write_orbit_table_csv(std::ostream& out, const graph::OrbitReport& r,
+                           const OrbitTableProvenance& provenance) {
+  const auto& f = r.functional;
+  const std::int64_t starts = r.catalog_states;
+  const std::int64_t in_basins =
+      std::accumulate(r.orbit_basin_starts.begin(), r.orbit_basin_starts.end(), std::int64_t{0});
+  for (const auto& [key, value] : provenance.comments) out << "# " << key << ": " << one_line(value) << '\n';
+  out << "# n: " << r.n << '\n'
+      << "# states: " << r.states << '\n'
+      << "# starts: " << starts << '\n'
+      << "# undetermined_starts: " << (starts - in_basins) << '\n'
+      << "# orbits: " << f.orbits.size() << '\n';
+  out << "orbit,period,transient_max,mean_phi_j,basin_starts,starts,basin_size,mean_transient,states,"
+         "start_selection\n";
+  const std::string selection = csv_field(provenance.start_selection);
+  for (std::size_t o = 0; o < f.orbits.size(); ++o) {
+    std::ostringstream ids;
+    for (std::size_t k = 0; k < f.orbits[o].states.size(); ++k) ids << (k ? " " : "") << f.orbits[o].states[k];
+    std::ostringstream row;
+    // Doubles in their shortest round-trip form: a reader gets the report's values exactly.
+    row << o << ',' << f.orbits[o].period() << ',' << f.orbits[o].transient_max << ','
+        << shortest(r.orbit_mean_phi_j[o]) << ',' << r.orbit_basin_starts[o] << ',' << starts << ','
+        << f.orbits[o].basin_size << ',' << shortest(r.orbit_mean_transient[o]) << ',' << ids.str() << ',' << selection;
+    out << row.str() << '\n';
+  }
+}
 
 nlohmann::json orbit_report_json(const graph::OrbitReport& r) {
   using nlohmann::json;
