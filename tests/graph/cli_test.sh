@@ -105,6 +105,26 @@ expect_error 2 orbits --map "$T/small.h5" --csv "$T/same.out" -o "$T/same.out"
 expect_error 2 orbits --map "$T/bad.h5" --csv "$T/bad.csv"
 [ ! -e "$T/bad.csv" ] || fail "a CSV was written by a failed run"
 
+# tools/orbit_robustness.py compares existing maps (it shears only the ones missing): the
+# same map matches itself; small_moved moves start 0 from orbit {2} to orbit {3, 4}.
+ROBUST="$(dirname "$PLOT")/orbit_robustness.py"
+mkdir "$T/rob"
+cp "$T/small.h5" "$T/rob/baseline.map.h5"
+cp "$T/small.h5" "$T/rob/same.map.h5"
+"$MAKE_MAP" small_moved "$T/rob/moved.map.h5"
+$PY "$ROBUST" --msfam "$MSFAM" --catalog "$T/small.h5" --out "$T/rob" --only same,moved \
+  --variant same= --variant moved= --markdown "$T/rob.md" >/dev/null || fail "orbit_robustness.py failed"
+$PY - "$T/rob/robustness.json" <<'PYEOF' || fail "orbit_robustness.py comparison"
+import json, sys
+j = json.load(open(sys.argv[1]))["variants"]
+same, moved = j["same"]["comparison"], j["moved"]["comparison"]
+assert same["match"] == [0, 1] and same["dest_moved"] == [] and same["orbit_moved"] == [] and same["extra"] == [], same
+assert moved["match"] == [1, 0] and moved["dest_moved"] == [0] and moved["orbit_moved"] == [0], moved
+assert moved["extra"] == [], moved
+assert [o["basin_starts"] for o in j["moved"]["orbits"]] == [3, 2], j["moved"]["orbits"]
+PYEOF
+grep -q '^| 0 | 1 | 2 | 0.840000 | 3 | = 3 | = 2 |$' "$T/rob.md" || fail "robustness table: $(cat "$T/rob.md")"
+
 # Splitting map: closed classes and absorption in the JSON.
 "$MSFAM" orbits --map "$T/noisy.h5" --json 2>/dev/null >"$T/noisy.json"
 $PY - "$T/noisy.json" <<'PYEOF' || fail "noisy map JSON"

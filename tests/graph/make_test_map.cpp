@@ -1,6 +1,6 @@
 // Writes small transition-map files (data/schema/map.md) with the project's H5Writer, for
 // cli_test.sh (msfam transitions does not exist yet). Usage:
-//   make_test_map small|small_open|noisy|bad_dest|no_phi OUT.h5
+//   make_test_map small|small_open|small_moved|noisy|bad_dest|no_phi OUT.h5
 //   make_test_map random OUT.h5 K SEED
 #include <cstdlib>
 #include <iostream>
@@ -16,18 +16,20 @@
 int main(int argc, char** argv) {
   using msfam::graph::TransitionMap;
   if (argc < 3) {
-    std::cerr << "usage: make_test_map small|small_open|noisy|bad_dest|no_phi|random OUT.h5 [K SEED]\n";
+    std::cerr << "usage: make_test_map small|small_open|small_moved|noisy|bad_dest|no_phi|random OUT.h5 [K SEED]\n";
     return 2;
   }
   msfam::cli::set_command_line(argc, argv);
   const std::string kind = argv[1];
   TransitionMap m;
   m.n = 6;
-  if (kind == "small" || kind == "small_open" || kind == "bad_dest" || kind == "no_phi") {
+  if (kind == "small" || kind == "small_open" || kind == "small_moved" || kind == "bad_dest" ||
+      kind == "no_phi") {
     // 0 -> 1 -> 2 -> 2, 3 <-> 4, 5 -> unknown; catalog = 0..4 (same as test_orbit_report);
-    // small_open: catalog = 0..5, so one start (5) is undetermined.
+    // small_open: catalog = 0..5, so one start (5) is undetermined; small_moved: 0 -> 3
+    // instead (start 0 moves to the other orbit, as a change of numerics might move it).
     m.catalog_states = kind == "small_open" ? 6 : 5;
-    m.dest = {1, 2, 2, 4, 3, -1};
+    m.dest = {kind == "small_moved" ? 3 : 1, 2, 2, 4, 3, -1};
     m.phi_j = {0.80, 0.81, 0.84, 0.82, 0.83, 0.79};
     if (kind == "bad_dest") m.dest[3] = 17;
     m.transitions = msfam::graph::counts_from_functional(m.dest);
