@@ -71,7 +71,8 @@ PYEOF
 # Orbit table CSV: one row per orbit, the JSON's figures, basin starts summing to the starts
 # less the undetermined ones, the provenance comment lines, a quoted start_selection.
 "$MAKE_MAP" small_open "$T/open.h5"
-for m in small open; do
+"$MAKE_MAP" many_orbits "$T/many.h5"
+for m in small open many; do
   "$MSFAM" orbits --map "$T/$m.h5" --json --csv "$T/$m.csv" --start-selection 'test map, "small"' \
     >"$T/$m-csv.json" 2>/dev/null
   $PY - "$T/$m.csv" "$T/$m-csv.json" "$m" <<'PYEOF' || fail "orbit table CSV of the $m map"
@@ -83,11 +84,18 @@ j = json.load(open(sys.argv[2]))
 assert comments["stage"] == "orbits --csv" and "--csv" in comments["command_line"], comments
 assert "make_test_map" in comments["map_command_line"], comments
 starts = int(comments["starts"])
-assert starts == j["catalog_states"] == (6 if sys.argv[3] == "open" else 5), comments
 undetermined = int(comments["undetermined_starts"])
-assert undetermined == (1 if sys.argv[3] == "open" else 0), comments
-assert len(rows) == len(j["orbits"]) == int(comments["orbits"]) == 2, rows
+want = {"small": (5, 0, 2), "open": (6, 1, 2), "many": (10, 0, 6)}[sys.argv[3]]
+assert (starts, undetermined, len(rows)) == want, (comments, rows)
+assert starts == j["catalog_states"] and len(rows) == len(j["orbits"]) == int(comments["orbits"]), rows
 assert sum(int(r["basin_starts"]) for r in rows) + undetermined == starts, rows
+f1 = sum(int(r["basin_starts"]) == 1 for r in rows)
+f2 = sum(int(r["basin_starts"]) == 2 for r in rows)
+assert (int(comments["orbits_with_one_start"]), int(comments["orbits_with_two_starts"])) == (f1, f2), comments
+chao1 = len(rows) + (f1 * f1 / (2 * f2) if f2 else f1 * (f1 - 1) / 2 * (starts - 1) / starts)
+assert abs(float(comments["chao1_orbits"]) - chao1) < 1e-9 * chao1, (comments, chao1)
+if sys.argv[3] == "many":
+    assert (f1, f2, float(comments["chao1_orbits"])) == (3, 2, 8.25), comments
 for k, (r, o) in enumerate(zip(rows, j["orbits"])):
     assert int(r["orbit"]) == k and int(r["starts"]) == starts, r
     for key in ("period", "transient_max", "basin_starts", "basin_size"):

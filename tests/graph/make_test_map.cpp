@@ -1,6 +1,6 @@
 // Writes small transition-map files (data/schema/map.md) with the project's H5Writer, for
 // cli_test.sh (msfam transitions does not exist yet). Usage:
-//   make_test_map small|small_open|small_moved|noisy|bad_dest|no_phi OUT.h5
+//   make_test_map small|small_open|small_moved|many_orbits|noisy|bad_dest|no_phi OUT.h5
 //   make_test_map random OUT.h5 K SEED
 #include <cstdlib>
 #include <iostream>
@@ -16,7 +16,7 @@
 int main(int argc, char** argv) {
   using msfam::graph::TransitionMap;
   if (argc < 3) {
-    std::cerr << "usage: make_test_map small|small_open|small_moved|noisy|bad_dest|no_phi|random OUT.h5 [K SEED]\n";
+    std::cerr << "usage: make_test_map small|small_open|small_moved|many_orbits|noisy|bad_dest|no_phi|random OUT.h5 [K SEED]\n";
     return 2;
   }
   msfam::cli::set_command_line(argc, argv);
@@ -32,6 +32,12 @@ int main(int argc, char** argv) {
     m.dest = {kind == "small_moved" ? 3 : 1, 2, 2, 4, 3, -1};
     m.phi_j = {0.80, 0.81, 0.84, 0.82, 0.83, 0.79};
     if (kind == "bad_dest") m.dest[3] = 17;
+    m.transitions = msfam::graph::counts_from_functional(m.dest);
+  } else if (kind == "many_orbits") {
+    // Six fixed points whose basins hold 1, 1, 1, 2, 2 and 3 starts (f1 = 3, f2 = 2).
+    m.catalog_states = 10;
+    m.dest = {0, 1, 2, 3, 3, 5, 5, 7, 7, 7};
+    m.phi_j = {0.80, 0.81, 0.82, 0.83, 0.84, 0.85, 0.86, 0.87, 0.88, 0.89};
     m.transitions = msfam::graph::counts_from_functional(m.dest);
   } else if (kind == "noisy") {
     m.n = 8;

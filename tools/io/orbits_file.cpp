@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "io/h5.hpp"
+#include "sim/richness.hpp"
 
 namespace msfam::io {
 
@@ -42,6 +43,12 @@ void write_orbit_table_csv(std::ostream& out, const graph::OrbitReport& r,
       << "# starts: " << starts << '\n'
       << "# undetermined_starts: " << (starts - in_basins) << '\n'
       << "# orbits: " << f.orbits.size() << '\n';
+  // Orbits not reached by any start yet: Chao1 over the orbits' basin_starts
+  // (sim/richness.hpp; docs/methods.md §7, orbit tables from sampled starts).
+  const sim::Richness seen = sim::richness(r.orbit_basin_starts);
+  out << "# orbits_with_one_start: " << seen.f1 << '\n'
+      << "# orbits_with_two_starts: " << seen.f2 << '\n'
+      << "# chao1_orbits: " << shortest(seen.chao1) << '\n';
   out << "orbit,period,transient_max,mean_phi_j,basin_starts,starts,basin_size,mean_transient,states,"
          "start_selection\n";
   const std::string selection = csv_field(provenance.start_selection);
