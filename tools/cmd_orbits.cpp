@@ -45,7 +45,7 @@ msfam::io::OrbitTableProvenance table_provenance(const Options& opt,
   std::string catalog;
   {
     const msfam::io::H5Reader map(opt.map);
-    for (const char* key : {"command_line", "msfam_version"})
+    for (const char* key : {"command_line", "msfam_version", "msfam_git_describe"})
       if (map.has_attr("/", key)) p.comments.emplace_back(std::string("map_") + key, map.attr_string("/", key));
     if (map.has_attr("/", "parameters")) {
       const auto params = nlohmann::json::parse(map.attr_string("/", "parameters"), nullptr, false);
