@@ -4,6 +4,7 @@
 Usage: tools/orbit_robustness.py --msfam BUILD/tools/msfam --catalog CAT.h5 --out DIR
            [--threads 2] [--max-new 20000] [--variant NAME='ARGS' ...] [--only NAME,...]
            [--markdown TABLE.md]
+       tools/orbit_robustness.py … --refollow S[,S…] [--baseline-map MAP.h5]
 
 Shears every state of CAT.h5 once with the default settings (`baseline`) and once per
 variant, makes each map's orbit report (`msfam orbits -o`), and compares every variant's
@@ -26,6 +27,14 @@ basin_starts, and for each variant `=` (same states) or `✗` (no orbit with the
 and the matched orbit's basin_starts; then per variant the starts whose destination or
 whose orbit differs from the baseline, the variant's orbits that the baseline lacks, its
 CPU seconds and its map's event tallies. DIR/robustness.json holds the same figures.
+
+--refollow S,…: instead of the whole catalog, shear only state S (and the new states its
+trajectory reaches: `transitions --state-range S:S+1`) per variant, DIR/NAME.sS.map.h5, and
+compare its φ_J at γ = 0, 1, 2, … with the trajectory of S in the baseline map
+(--baseline-map, default DIR/baseline.map.h5, a whole map): the first γ at which φ_J
+differs by more than 1e-9, and where the variant's trajectory ends (a cycle, or a catalog
+state the slice does not shear). For a look at single orbits where a whole map costs too
+much (N = 14).
 """
 import argparse
 import json
@@ -113,6 +122,68 @@ def compare(base, var):
     return dict(match=match, extra=extra, dest_moved=dest_moved, orbit_moved=orbit_moved)
 
 
+def trajectory(dest, s, catalog_states, limit=10000):
+    """States from s under the map until a repeat or an unknown destination.
+    Returns (states, cycle_start) with cycle_start the index where the cycle begins, or -1."""
+    seen, states = {}, []
+    while s >= 0 and s not in seen and len(states) < limit:
+        seen[s] = len(states)
+        states.append(int(s))
+        s = int(dest[s])
+    return states, (seen[s] if s >= 0 and s in seen else -1)
+
+
+def refollow(args, variants):
+    with h5py.File(args.baseline_map or os.path.join(args.out, "baseline.map.h5"), "r") as f:
+        base_dest, base_phi, k0 = f["map/dest"][()], f["map/phi_j"][()], int(f.attrs["catalog_states"])
+    lines = ["| state | variant | default map | first γ with another φ_J | variant's trajectory | CPU s |",
+             "|---|---|---|---|---|---|"]
+    results = []
+    for s in (int(x) for x in args.refollow.split(",")):
+        if not 0 <= s < k0:
+            sys.exit(f"orbit_robustness.py: --refollow state {s} is not a catalog state (0 … {k0 - 1})")
+        b_states, b_cycle = trajectory(base_dest, s, k0)
+        if b_cycle < 0:
+            sys.exit(f"orbit_robustness.py: state {s} has no orbit in the baseline map")
+        b_period = len(b_states) - b_cycle
+        for name, extra in variants.items():
+            if name == "baseline":
+                continue
+            path = os.path.join(args.out, f"{name}.s{s}.map.h5")
+            cpu = None
+            if not os.path.exists(path):
+                t0 = children_cpu()
+                run([args.msfam, "transitions", "--catalog", args.catalog, "--state-range", f"{s}:{s + 1}",
+                     "--threads", args.threads, "--max-new", args.max_new, *extra, "-o", path], path[:-3] + ".err")
+                cpu = children_cpu() - t0
+            with h5py.File(path, "r") as f:
+                dest, phi = f["map/dest"][()], f["map/phi_j"][()]
+            states, cycle = trajectory(dest, s, k0)
+            # The baseline's φ_J at γ = g (its cycle repeated) against the variant's.
+            def base_at(g):
+                return base_phi[b_states[g] if g < len(b_states) else b_states[b_cycle + (g - b_cycle) % b_period]]
+            differs = next((g for g, v in enumerate(states) if abs(phi[v] - base_at(g)) > 10 ** -PHI_KEY_DIGITS), None)
+            if cycle >= 0:
+                end = f"T = {len(states) - cycle} after a transient of {cycle}"
+            else:
+                end = f"reaches state {states[-1]} " \
+                      f"(not sheared in the slice) at γ = {len(states) - 1}"
+            same = differs is None and cycle >= 0 and len(states) - cycle == b_period
+            results.append(dict(state=s, variant=name, baseline_period=b_period, baseline_transient=b_cycle,
+                                first_gamma_differs=differs, cycle_start=cycle, states=len(states),
+                                same_orbit=same, cpu_seconds=cpu))
+            lines.append(f"| {s} | {name} | T = {b_period}, transient {b_cycle} | "
+                         f"{'none' if differs is None else differs} | {'same orbit' if same else end} | "
+                         f"{'—' if cpu is None else f'{cpu:.1f}'} |")
+    table = "\n".join(lines) + "\n"
+    sys.stdout.write(table)
+    if args.markdown:
+        with open(args.markdown, "w") as f:
+            f.write(table)
+    with open(os.path.join(args.out, "refollow.json"), "w") as f:
+        json.dump(results, f, indent=1)
+
+
 def map_tallies(map_json):
     try:
         j = json.load(open(map_json))
@@ -133,6 +204,8 @@ def main():
                     help="add (or replace) a variant: NAME='--option value ...' (transitions options)")
     ap.add_argument("--only", help="comma-separated variant names to run and compare (baseline always)")
     ap.add_argument("--markdown", help="also write the table to this file")
+    ap.add_argument("--refollow", help="comma-separated catalog states: shear only these per variant (see above)")
+    ap.add_argument("--baseline-map", help="with --refollow: the whole default map (default DIR/baseline.map.h5)")
     args = ap.parse_args()
     variants = dict(DEFAULT_VARIANTS)
     for v in args.variant:
@@ -149,6 +222,8 @@ def main():
     if not os.path.isfile(args.catalog):
         sys.exit(f"orbit_robustness.py: catalog {args.catalog} does not exist")
     os.makedirs(args.out, exist_ok=True)
+    if args.refollow:
+        return refollow(args, variants)
 
     reports, cpu = {}, {}
     for name, extra_args in variants.items():

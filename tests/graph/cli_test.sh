@@ -132,6 +132,20 @@ assert moved["extra"] == [], moved
 assert [o["basin_starts"] for o in j["moved"]["orbits"]] == [3, 2], j["moved"]["orbits"]
 PYEOF
 grep -q '^| 0 | 1 | 2 | 0.840000 | 3 | = 3 | = 2 |$' "$T/rob.md" || fail "robustness table: $(cat "$T/rob.md")"
+# --refollow: state 0 of the small map (0 -> 1 -> 2 -> 2) against itself and against
+# small_moved (0 -> 3 -> 4 -> 3): the same orbit, and another phi_J from gamma = 1 on a T = 2 cycle.
+cp "$T/small.h5" "$T/rob/same.s0.map.h5"
+cp "$T/rob/moved.map.h5" "$T/rob/moved.s0.map.h5"
+$PY "$ROBUST" --msfam "$MSFAM" --catalog "$T/small.h5" --out "$T/rob" --only same,moved \
+  --variant same= --variant moved= --refollow 0 >/dev/null || fail "orbit_robustness.py --refollow failed"
+$PY - "$T/rob/refollow.json" <<'PYEOF' || fail "orbit_robustness.py --refollow comparison"
+import json, sys
+r = {x["variant"]: x for x in json.load(open(sys.argv[1]))}
+assert r["same"]["same_orbit"] and r["same"]["first_gamma_differs"] is None, r
+assert (r["same"]["baseline_period"], r["same"]["baseline_transient"]) == (1, 2), r
+m = r["moved"]
+assert not m["same_orbit"] and m["first_gamma_differs"] == 1 and m["cycle_start"] == 1 and m["states"] == 3, m
+PYEOF
 
 # Splitting map: closed classes and absorption in the JSON.
 "$MSFAM" orbits --map "$T/noisy.h5" --json 2>/dev/null >"$T/noisy.json"
