@@ -29,11 +29,11 @@ whose orbit differs from the baseline, the variant's orbits that the baseline la
 CPU seconds and its map's event tallies. DIR/robustness.json holds the same figures.
 
 --refollow S,…: instead of the whole catalog, shear only state S (and the new states its
-trajectory reaches: `transitions --state-range S:S+1`) per variant, DIR/NAME.sS.map.h5, and
-compare its φ_J at γ = 0, 1, 2, … with the trajectory of S in the baseline map
+trajectory reaches: `transitions --state-range S:S+1`) per variant, DIR/NAME.sS.map.h5, one
+more such slice for every other catalog state the trajectory enters, and compare its φ_J at γ = 0, 1, 2, … with the trajectory of S in the baseline map
 (--baseline-map, default DIR/baseline.map.h5, a whole map): the first γ at which φ_J
-differs by more than 1e-9, and where the variant's trajectory ends (a cycle, or a catalog
-state the slice does not shear). For a look at single orbits where a whole map costs too
+differs by more than 1e-9, and the cycle the variant's trajectory closes (states keyed as
+above; at most --refollow-limit units). For a look at single orbits where a whole map costs too
 much (N = 14).
 """
 import argparse
@@ -122,7 +122,7 @@ def compare(base, var):
     return dict(match=match, extra=extra, dest_moved=dest_moved, orbit_moved=orbit_moved)
 
 
-def trajectory(dest, s, catalog_states, limit=10000):
+def trajectory(dest, s, limit=10000):
     """States from s under the map until a repeat or an unknown destination.
     Returns (states, cycle_start) with cycle_start the index where the cycle begins, or -1."""
     seen, states = {}, []
@@ -131,6 +131,42 @@ def trajectory(dest, s, catalog_states, limit=10000):
         states.append(int(s))
         s = int(dest[s])
     return states, (seen[s] if s >= 0 and s in seen else -1)
+
+
+def refollow_map(args, name, extra, s):
+    """The variant's slice map of catalog state s (sheared unless it exists): dest, φ_J, CPU s."""
+    path = os.path.join(args.out, f"{name}.s{s}.map.h5")
+    cpu = 0.0
+    if not os.path.exists(path):
+        t0 = children_cpu()
+        run([args.msfam, "transitions", "--catalog", args.catalog, "--state-range", f"{s}:{s + 1}",
+             "--threads", args.threads, "--max-new", args.max_new, *extra, "-o", path], path[:-3] + ".err")
+        cpu = children_cpu() - t0
+    with h5py.File(path, "r") as f:
+        return f["map/dest"][()], f["map/phi_j"][()], cpu
+
+
+def chained_trajectory(args, name, extra, s, k0, limit):
+    """φ_J at γ = 0, 1, … of catalog state s under the variant, shearing one slice per catalog
+    state the trajectory enters (a slice shears its start and the new states it reaches).
+    States are keyed as in the orbit comparison (catalog index; new states by φ_J).
+    Returns (φ_J list, index where the cycle starts or -1, CPU s)."""
+    dest, phi, cpu = refollow_map(args, name, extra, s)
+    here, cur, seen, seq = s, s, {}, []
+    while len(seq) < limit:
+        if cur < k0 and cur != here and dest[cur] < 0:  # a catalog state this slice did not shear
+            dest, phi, c = refollow_map(args, name, extra, cur)
+            cpu += c
+            here = cur
+        key = ("catalog", cur) if cur < k0 else ("phi", round(float(phi[cur]), PHI_KEY_DIGITS))
+        if key in seen:
+            return seq, seen[key], cpu
+        seen[key] = len(seq)
+        seq.append(float(phi[cur]))
+        if dest[cur] < 0:
+            return seq, -1, cpu
+        cur = int(dest[cur])
+    return seq, -1, cpu
 
 
 def refollow(args, variants):
@@ -142,39 +178,28 @@ def refollow(args, variants):
     for s in (int(x) for x in args.refollow.split(",")):
         if not 0 <= s < k0:
             sys.exit(f"orbit_robustness.py: --refollow state {s} is not a catalog state (0 … {k0 - 1})")
-        b_states, b_cycle = trajectory(base_dest, s, k0)
+        b_states, b_cycle = trajectory(base_dest, s)
         if b_cycle < 0:
             sys.exit(f"orbit_robustness.py: state {s} has no orbit in the baseline map")
         b_period = len(b_states) - b_cycle
         for name, extra in variants.items():
             if name == "baseline":
                 continue
-            path = os.path.join(args.out, f"{name}.s{s}.map.h5")
-            cpu = None
-            if not os.path.exists(path):
-                t0 = children_cpu()
-                run([args.msfam, "transitions", "--catalog", args.catalog, "--state-range", f"{s}:{s + 1}",
-                     "--threads", args.threads, "--max-new", args.max_new, *extra, "-o", path], path[:-3] + ".err")
-                cpu = children_cpu() - t0
-            with h5py.File(path, "r") as f:
-                dest, phi = f["map/dest"][()], f["map/phi_j"][()]
-            states, cycle = trajectory(dest, s, k0)
-            # The baseline's φ_J at γ = g (its cycle repeated) against the variant's.
-            def base_at(g):
+            seq, cycle, cpu = chained_trajectory(args, name, extra, s, k0, args.refollow_limit)
+
+            def base_at(g):  # the baseline's φ_J at γ = g, its cycle repeated
                 return base_phi[b_states[g] if g < len(b_states) else b_states[b_cycle + (g - b_cycle) % b_period]]
-            differs = next((g for g, v in enumerate(states) if abs(phi[v] - base_at(g)) > 10 ** -PHI_KEY_DIGITS), None)
+            differs = next((g for g, v in enumerate(seq) if abs(v - base_at(g)) > 10 ** -PHI_KEY_DIGITS), None)
             if cycle >= 0:
-                end = f"T = {len(states) - cycle} after a transient of {cycle}"
+                end = f"T = {len(seq) - cycle} after a transient of {cycle}"
             else:
-                end = f"reaches state {states[-1]} " \
-                      f"(not sheared in the slice) at γ = {len(states) - 1}"
-            same = differs is None and cycle >= 0 and len(states) - cycle == b_period
+                end = f"no cycle within γ = {len(seq) - 1} (unknown destination or --refollow-limit)"
+            same = differs is None and cycle >= 0 and len(seq) - cycle == b_period
             results.append(dict(state=s, variant=name, baseline_period=b_period, baseline_transient=b_cycle,
-                                first_gamma_differs=differs, cycle_start=cycle, states=len(states),
+                                first_gamma_differs=differs, cycle_start=cycle, states=len(seq),
                                 same_orbit=same, cpu_seconds=cpu))
             lines.append(f"| {s} | {name} | T = {b_period}, transient {b_cycle} | "
-                         f"{'none' if differs is None else differs} | {'same orbit' if same else end} | "
-                         f"{'—' if cpu is None else f'{cpu:.1f}'} |")
+                         f"{'none' if differs is None else differs} | {'same orbit' if same else end} | {cpu:.1f} |")
     table = "\n".join(lines) + "\n"
     sys.stdout.write(table)
     if args.markdown:
@@ -206,6 +231,7 @@ def main():
     ap.add_argument("--markdown", help="also write the table to this file")
     ap.add_argument("--refollow", help="comma-separated catalog states: shear only these per variant (see above)")
     ap.add_argument("--baseline-map", help="with --refollow: the whole default map (default DIR/baseline.map.h5)")
+    ap.add_argument("--refollow-limit", type=int, default=200, help="with --refollow: follow at most this many strain units")
     args = ap.parse_args()
     variants = dict(DEFAULT_VARIANTS)
     for v in args.variant:

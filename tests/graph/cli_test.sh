@@ -135,7 +135,10 @@ grep -q '^| 0 | 1 | 2 | 0.840000 | 3 | = 3 | = 2 |$' "$T/rob.md" || fail "robust
 # --refollow: state 0 of the small map (0 -> 1 -> 2 -> 2) against itself and against
 # small_moved (0 -> 3 -> 4 -> 3): the same orbit, and another phi_J from gamma = 1 on a T = 2 cycle.
 cp "$T/small.h5" "$T/rob/same.s0.map.h5"
+# moved.s0 is a slice that does not shear catalog state 3: the script continues in moved.s3.
 cp "$T/rob/moved.map.h5" "$T/rob/moved.s0.map.h5"
+cp "$T/rob/moved.map.h5" "$T/rob/moved.s3.map.h5"
+$PY -c 'import h5py, sys; f = h5py.File(sys.argv[1], "r+"); f["map/dest"][3] = -1' "$T/rob/moved.s0.map.h5"
 $PY "$ROBUST" --msfam "$MSFAM" --catalog "$T/small.h5" --out "$T/rob" --only same,moved \
   --variant same= --variant moved= --refollow 0 >/dev/null || fail "orbit_robustness.py --refollow failed"
 $PY - "$T/rob/refollow.json" <<'PYEOF' || fail "orbit_robustness.py --refollow comparison"
