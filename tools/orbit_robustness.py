@@ -191,12 +191,16 @@ def refollow(args, variants):
                 return base_phi[b_states[g] if g < len(b_states) else b_states[b_cycle + (g - b_cycle) % b_period]]
             differs = next((g for g, v in enumerate(seq) if abs(v - base_at(g)) > 10 ** -PHI_KEY_DIGITS), None)
             if cycle >= 0:
-                end = f"T = {len(seq) - cycle} after a transient of {cycle}"
+                base_cycle = sorted(round(float(base_phi[x]), PHI_KEY_DIGITS) for x in b_states[b_cycle:])
+                back = sorted(round(v, PHI_KEY_DIGITS) for v in seq[cycle:]) == base_cycle
+                end = f"T = {len(seq) - cycle} after a transient of {cycle}" + (
+                    " (back on the default map's orbit, by φ_J)" if back else "")
             else:
                 end = f"no cycle within γ = {len(seq) - 1} (unknown destination or --refollow-limit)"
             same = differs is None and cycle >= 0 and len(seq) - cycle == b_period
             results.append(dict(state=s, variant=name, baseline_period=b_period, baseline_transient=b_cycle,
                                 first_gamma_differs=differs, cycle_start=cycle, states=len(seq),
+                                back_on_orbit=cycle >= 0 and back,
                                 same_orbit=same, cpu_seconds=cpu))
             lines.append(f"| {s} | {name} | T = {b_period}, transient {b_cycle} | "
                          f"{'none' if differs is None else differs} | {'same orbit' if same else end} | {cpu:.1f} |")

@@ -148,6 +148,7 @@ assert r["same"]["same_orbit"] and r["same"]["first_gamma_differs"] is None, r
 assert (r["same"]["baseline_period"], r["same"]["baseline_transient"]) == (1, 2), r
 m = r["moved"]
 assert not m["same_orbit"] and m["first_gamma_differs"] == 1 and m["cycle_start"] == 1 and m["states"] == 3, m
+assert r["same"]["back_on_orbit"] and not m["back_on_orbit"], r
 PYEOF
 
 # Splitting map: closed classes and absorption in the JSON.
