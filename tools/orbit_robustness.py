@@ -204,13 +204,18 @@ def refollow(args, variants):
                                 same_orbit=same, cpu_seconds=cpu))
             lines.append(f"| {s} | {name} | T = {b_period}, transient {b_cycle} | "
                          f"{'none' if differs is None else differs} | {'same orbit' if same else end} | {cpu:.1f} |")
-    table = "\n".join(lines) + "\n"
-    sys.stdout.write(table)
-    if args.markdown:
-        with open(args.markdown, "w") as f:
-            f.write(table)
+    emit_table(lines, args.markdown)
     with open(os.path.join(args.out, "refollow.json"), "w") as f:
         json.dump(results, f, indent=1)
+
+
+def emit_table(lines, markdown):
+    """The markdown table on stdout and, with --markdown, in that file."""
+    table = "\n".join(lines) + "\n"
+    sys.stdout.write(table)
+    if markdown:
+        with open(markdown, "w") as f:
+            f.write(table)
 
 
 def map_tallies(map_json):
@@ -299,11 +304,7 @@ def main():
         lines.append(f"| {n} | `{shlex.join(variants[n])}` | {len(c['dest_moved'])} of {k0} | "
                      f"{len(c['orbit_moved'])} | {extra} | {int(np.sum(r['orbit_of'] < 0))} | "
                      f"{cpu.get(n, float('nan')):.0f} |")
-    table = "\n".join(lines) + "\n"
-    sys.stdout.write(table)
-    if args.markdown:
-        with open(args.markdown, "w") as f:
-            f.write(table)
+    emit_table(lines, args.markdown)
     summary = {"catalog": args.catalog, "starts": k0,
                "variants": {n: {"options": variants[n], "cpu_seconds": cpu.get(n),
                                 "map": map_tallies(os.path.join(args.out, n + ".map.json")),
