@@ -16,6 +16,7 @@ add_library(msfam_sim
   contact_breaking.cpp
   richness.cpp
   branch.cpp
+  cage.cpp
   shear.cpp
   transitions.cpp
   network_key.cpp

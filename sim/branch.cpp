@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "sim/cage.hpp"
 #include "sim/jamming_point.hpp"
 
 namespace msfam::sim {
@@ -38,41 +39,32 @@ std::string BranchOptions::validate() const {
 }
 
 double BranchPoint::margin() const {
-  return std::min({force_margin + kTouch, gap_margin + kTouch, stability_margin});
+  return std::min({force_margin + kTouch, gap_margin + kTouch, stability_margin, cage_margin + kTouch});
 }
 
 BranchEnd BranchPoint::limiting() const {
-  const double f = force_margin + kTouch, g = gap_margin + kTouch;
-  if (f <= g && f <= stability_margin) return BranchEnd::ForceZero;
-  if (g <= stability_margin) return BranchEnd::GapZero;
+  const double f = force_margin + kTouch, g = gap_margin + kTouch, c = cage_margin + kTouch;
+  if (f <= g && f <= stability_margin && f <= c) return BranchEnd::ForceZero;
+  if (g <= stability_margin && g <= c) return BranchEnd::GapZero;
+  if (c <= stability_margin) return BranchEnd::Rattler;
   return BranchEnd::Unstable;
 }
 
 Branch::Branch(const Potential& pot, Backbone b, int g, BranchOptions opt)
-    : pot_(&pot), b_(std::move(b)), g_(g), opt_(opt), idx_(b_.index()) {}
+    : pot_(&pot), b_(std::move(b)), g_(g), opt_(opt), idx_(b_.index()) {
+  for (int i = 0; i < static_cast<int>(idx_.size()); ++i)
+    if (idx_[static_cast<std::size_t>(i)] < 0) rattlers_.push_back(i);
+}
 
 namespace {
 
 using Key = std::array<int, 4>;
 Key key_of(const Contact& c) { return {c.i, c.j, c.m, c.n}; }
 
-/// Fractional coordinates (u, v) of x in the working cell: x = L(u + γv), y = Lv.
-void fractional(const Cell& cell, const Vec& x, int i, double& u, double& v) {
-  v = x[2 * i + 1] / cell.L;
-  u = x[2 * i] / cell.L - cell.gamma * v;
-}
-
 }  // namespace
 
 bool Branch::start(const Cell& true_cell, const Vec& x, BranchPoint& out) {
-  const int n = pot_->n();
-  const Cell cell{true_cell.L, true_cell.gamma - g_};
-  u_.assign(static_cast<std::size_t>(n), 0);
-  v_.assign(static_cast<std::size_t>(n), 0);
-  for (int i = 0; i < n; ++i)
-    if (b_.rattler[static_cast<std::size_t>(i)])
-      fractional(cell, x, i, u_[static_cast<std::size_t>(i)], v_[static_cast<std::size_t>(i)]);
-  return correct(true_cell.gamma, cell, x, out);
+  return correct(true_cell.gamma, {true_cell.L, true_cell.gamma - g_}, x, out);
 }
 
 bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
@@ -114,93 +106,12 @@ bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPo
   out.gamma = gamma;
   out.cell = jp.cell;
   out.x = jp.x;
-  for (std::size_t i = 0; i < idx_.size(); ++i) {
-    if (idx_[i] >= 0) continue;
-    const auto k = static_cast<Eigen::Index>(i);
-    out.x[2 * k] = out.cell.L * (u_[i] + out.cell.gamma * v_[i]);
-    out.x[2 * k + 1] = out.cell.L * v_[i];
-  }
   out.contacts = jp.contacts;
   out.force = jp.forces;
   out.tangent = jamming_point_tangent(pot_->disks(), out.cell, out.x, b_);
-  if (!keep_rattlers_in_cage(out)) return false;
+  out.cage_margin = centre_rattlers(pot_->disks(), out.cell, out.x, rattlers_);
   measure(out);
   return true;
-}
-
-namespace {
-
-/// Overlaps d_k = σ_k − r_k > tolerance of disk i with every image of every other disk:
-/// unit vectors n̂_k (from i to the image) and d_k.
-void overlaps_of(const Disks& d, const Cell& cell, const Vec& x, int i, double tolerance,
-                 std::vector<std::array<double, 3>>& out) {
-  out.clear();
-  for (int j = 0; j < d.n(); ++j) {
-    if (j == i) continue;
-    const double s = d.sigma(i, j);
-    cell.for_each_image(x[2 * j] - x[2 * i], x[2 * j + 1] - x[2 * i + 1], s, [&](double vx, double vy, double r2, int, int) {
-      const double r = std::sqrt(r2);
-      if (s - r > tolerance) out.push_back({vx / r, vy / r, s - r});
-    });
-  }
-}
-
-/// Push rattler i off every overlap, everything else fixed: Gauss–Newton on its overlaps,
-/// (Σ n̂n̂ᵀ + μI) Δx = −Σ n̂ d (the minimum of its harmonic overlap energy ½Σd², μ = 1e-12
-/// regularises one contact or parallel ones). Converges in a few iterations against one
-/// or two walls; against a cage of three or more its least-squares minimum keeps an
-/// overlap, and then it fails: the rattler is caged.
-bool push_rattler(const Disks& d, const Cell& cell, Vec& x, int i) {
-  constexpr double tolerance = 1e-14;
-  std::vector<std::array<double, 3>> ov;
-  for (int it = 0; it < 50; ++it) {
-    overlaps_of(d, cell, x, i, tolerance, ov);
-    if (ov.empty()) return true;
-    double a11 = 1e-12, a12 = 0, a22 = 1e-12, b1 = 0, b2 = 0;
-    for (const auto& [nx, ny, dk] : ov) {
-      a11 += nx * nx;
-      a12 += nx * ny;
-      a22 += ny * ny;
-      b1 -= nx * dk;
-      b2 -= ny * dk;
-    }
-    const double det = a11 * a22 - a12 * a12;
-    x[2 * i] += (a22 * b1 - a12 * b2) / det;
-    x[2 * i + 1] += (a11 * b2 - a12 * b1) / det;
-  }
-  // What is left after the iterations: accepted below 1e-11 σ_s (far below the overlaps
-  // of the protocol's window, ~1e-8 σ_s; two walls nearly parallel can leave a rounding
-  // residue of ~1e-12 that the iteration only moves between them).
-  overlaps_of(d, cell, x, i, 1e-11, ov);
-  return ov.empty();
-}
-
-}  // namespace
-
-bool Branch::keep_rattlers_in_cage(BranchPoint& p) {
-  const Disks& d = pot_->disks();
-  const int n = d.n();
-  std::vector<std::array<double, 3>> ov;
-  // A wall that moves into a rattler pushes it (at zero pressure this costs nothing); a
-  // rattler that cannot be pushed off is caged: it joins the backbone. Pushing one
-  // rattler can push it into another: a few passes.
-  for (int pass = 0; pass < 4; ++pass) {
-    bool any = false;
-    for (int i = 0; i < n; ++i) {
-      if (!b_.rattler[static_cast<std::size_t>(i)]) continue;
-      overlaps_of(d, p.cell, p.x, i, 1e-13, ov);
-      if (ov.empty()) continue;
-      any = true;
-      if (!push_rattler(d, p.cell, p.x, i)) {
-        rattler_caged_ = true;
-        return false;
-      }
-      fractional(p.cell, p.x, i, u_[static_cast<std::size_t>(i)], v_[static_cast<std::size_t>(i)]);
-    }
-    if (!any) return true;
-  }
-  rattler_caged_ = true;
-  return false;
 }
 
 template <class F>
@@ -306,23 +217,22 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
       }
       const double srate = (p.stability_margin - prev.stability_margin) / dg;
       if (srate < 0) reach = std::min(reach, p.stability_margin / -srate);
+      const double crate = (p.cage_margin - prev.cage_margin) / dg;
+      if (crate < 0) reach = std::min(reach, p.cage_margin / -crate);
     }
     double h = have_prev ? std::min(opt_.max_step, 8.0 * h_prev) : opt_.first_step;
     h = std::min(h, opt_.overshoot * reach);
     h = std::max(h, opt_.min_step);
     BranchPoint next;
     bool ok = false;
-    rattler_caged_ = false;
     while (true) {
       const double target = std::min(p.gamma + h, gamma_end);
       ok = point_at(p, target, next);
-      // A caged rattler is not resolved by smaller steps (its cage closes at some strain
-      // in between; where exactly does not change the backbone, so it is not located).
-      if (ok || h < opt_.min_step || (rattler_caged_ && h < 1e-8)) break;
+      if (ok || h < opt_.min_step) break;
       h *= 0.25;
     }
     if (!ok) {
-      res.end = rattler_caged_ ? BranchEnd::Rattler : BranchEnd::Fold;
+      res.end = BranchEnd::Fold;
       res.last = p;
       break;
     }
@@ -347,10 +257,26 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
     double fa = a.margin(), fb = b.margin();
     int side = 0;
     bool b_valid = true;
+    double w_last = std::numeric_limits<double>::infinity();
     while (b.gamma - a.gamma > opt_.event_tolerance) {
       const double w = b.gamma - a.gamma;
       double c = b_valid ? a.gamma + w * fa / (fa - fb) : a.gamma + 0.5 * w;
-      if (!(c > a.gamma + 1e-3 * w && c < b.gamma - 1e-3 * w)) c = a.gamma + 0.5 * w;
+      // A regula falsi estimate within 1e-3 w of an end: in the superlinear regime the
+      // root is that close to the end, so probe twice as far from the end — the probe then
+      // lands just past the root and closes the bracket (never nearer the end than a
+      // quarter of the tolerance). Outside that regime (the last probe shrank the bracket
+      // by less than half: a margin that jumps, not a smooth root) bisect.
+      const double near = 1e-3 * w, inset = std::min(0.25 * opt_.event_tolerance, 0.25 * w);
+      const bool superlinear = opt_.overshoot_near_ends && w <= 0.5 * w_last;
+      w_last = w;
+      if (!(c > a.gamma + near && c < b.gamma - near)) {
+        if (superlinear && c > a.gamma && c <= a.gamma + near)
+          c = a.gamma + std::max(2.0 * (c - a.gamma), inset);
+        else if (superlinear && c < b.gamma && c >= b.gamma - near)
+          c = b.gamma - std::max(2.0 * (b.gamma - c), inset);
+        else
+          c = a.gamma + 0.5 * w;
+      }
       BranchPoint pc;
       if (!point_at(a, c, pc)) {  // the corrector fails past a fold: bisect towards it
         b.gamma = c;

@@ -6,27 +6,29 @@
 // offsets in the working cell of shift g, sim/shear.cpp) and the network's jamming point
 // z(γ) = (x_backbone, L): the solution of r_c(z, γ) = σ_c for every c ∈ C
 // (sim/jamming_point.hpp). z(γ) is smooth in γ. It is followed by a predictor along the
-// tangent dz/dγ and the Gauss–Newton corrector of the jamming point. Rattlers keep their
-// fractional coordinates in the cell (they move affinely) and are pushed off a wall that
-// moves into them (push_off_overlaps, sim/stability.hpp); one that cannot be pushed off (its
-// cage has closed on it) ends the branch.
+// tangent dz/dγ and the Gauss–Newton corrector of the jamming point. Rattlers sit at
+// their cage centres (sim/cage.hpp): the local maximum of their clearance, a function of
+// the backbone and γ alone.
 //
-// Three margins are watched along the branch, each zero at its kind of event:
+// Four margins are watched along the branch, each zero at its kind of event:
 //   force      f_min / f̄: the smallest contact force over the mean force (a contact opens);
 //   gap        (r_p − σ_p)/σ_p: the smallest gap of a backbone pair image that is not a
 //              contact (a contact closes);
 //   stability  λ_3/λ_max − threshold: the first non-translation eigenvalue of the
-//              network's stiffness matrix at jamming (the network stops being rigid).
-// margin(γ) = min of the three is continuous; the branch ends at its first root, located
+//              network's stiffness matrix at jamming (the network stops being rigid);
+//   cage       the smallest clearance of a rattler at its cage centre (σ_s): the cage
+//              closes on it.
+// margin(γ) = min of the four is continuous; the branch ends at its first root, located
 // by the Illinois method (regula falsi with halving of the stale end) to |Δγ| ≤
 // event_tolerance. A corrector that does not converge even for tiny steps (the branch
 // folds back in γ) ends the branch as well.
 //
-// The step: each margin is extrapolated along the branch (gaps from the tangent, forces
-// and stability from the last two points) to the strain where it would reach zero; the
+// The step: each margin is extrapolated along the branch (gaps from the tangent, forces,
+// stability and cages from the last two points) to the strain where it would reach zero; the
 // step goes `overshoot` times as far as the nearest such strain (so one step usually
 // brackets an event that is coming), at most max_step.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "sim/potential.hpp"
@@ -43,6 +45,12 @@ struct BranchOptions {
   double gap_horizon = 0.3;        ///< σ_s: non-contact images closer than σ + this are watched
   double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue of the MS test
   int max_points = 100000;         ///< bound on the points of one follow() call
+  /// Event location: an Illinois estimate within 1e-3 of the bracket from one end is
+  /// taken past the root (true: the bracket closes in ~8 probes on a smooth margin) or
+  /// replaced by bisection (false: ~25 probes; what `families` uses, whose N = 4 ends at
+  /// the hyperstatic junctions near γ ≈ 0.40, where the elastic forces jump, are
+  /// classified from the probes that bisection leaves).
+  bool overshoot_near_ends = true;
   [[nodiscard]] std::string validate() const;
 };
 
@@ -52,7 +60,7 @@ enum class BranchEnd : std::int8_t {
   GapZero = 2,    ///< a gap reached zero (a contact closes)
   Unstable = 3,   ///< the stiffness matrix lost a mode with all forces positive
   Fold = 4,       ///< the corrector fails: the branch does not continue in γ
-  Rattler = 5,    ///< a rattler that the backbone pushed cannot stay in its cage
+  Rattler = 5,    ///< a rattler's cage closed on it (its clearance reached zero)
   Bound = 6,      ///< max_points reached
 };
 const char* to_string(BranchEnd e);
@@ -71,6 +79,7 @@ struct BranchPoint {
   Contact closest;                ///< that image (i, j, m, n)
   double gap_rate = 0;            ///< d(gap_margin)/dγ along the tangent
   double stability_margin = 0;    ///< λ_3/λ_max − ms_threshold
+  double cage_margin = std::numeric_limits<double>::infinity();  ///< smallest rattler clearance (σ_s)
   /// A force or a gap counts as crossed once it is below −kTouch (relative): a pair that
   /// touches along a whole stretch of strain without carrying load (a contact implied by a
   /// symmetry of the network, its gap ≡ 0 to rounding) is not an event at every step, and
@@ -89,8 +98,8 @@ class Branch {
   [[nodiscard]] int shift() const { return g_; }
 
   /// The jamming point at true strain `gamma` of the cell of side `cell.L`, corrected from
-  /// positions x (rattlers' fractional coordinates are taken from x). False if the
-  /// corrector does not converge or a rattler overlaps and cannot be pushed off.
+  /// positions x (each rattler centred in its cage from where x has it). False if the
+  /// corrector does not converge.
   bool start(const Cell& true_cell, const Vec& x, BranchPoint& out);
 
   /// The jamming point at strain gamma, predicted from `near` along its tangent.
@@ -121,16 +130,14 @@ class Branch {
   void for_each_open_image(const BranchPoint& p, double horizon, F&& visit) const;
   bool correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPoint& out);
   void measure(BranchPoint& p) const;
-  bool keep_rattlers_in_cage(BranchPoint& p);
 
   const Potential* pot_;
   Backbone b_;
   int g_;
   BranchOptions opt_;
   std::vector<int> idx_;
-  std::vector<double> u_, v_;  ///< fractional coordinates of the rattlers
+  std::vector<int> rattlers_;  ///< the disks outside the backbone
   std::int64_t corrections_ = 0;
-  bool rattler_caged_ = false;  ///< the last failed correction was a caged rattler
 };
 
 /// Of an enlarged network (one contact more than a network that continues: a contact has

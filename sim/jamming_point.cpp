@@ -58,7 +58,7 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   Vec r;
   Mat J;
   double best = std::numeric_limits<double>::infinity();
-  int stagnant = 0;
+  int stagnant = 0, stalled = 0;
   for (jp.iterations = 0; jp.iterations < max_iterations; ++jp.iterations) {
     network_residuals(disks, jp.cell, jp.x, b, idx, r, &J);
     const double res = r.cwiseAbs().maxCoeff();
@@ -73,6 +73,15 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
         jp.converged = true;
         break;
       }
+    }
+    // Far above it, no progress means no solution: the constraints of a hyperstatic
+    // network that are inconsistent at this strain have a least-squares minimum with a
+    // residual > 0, and Gauss–Newton converges to it linearly. Stop after three
+    // iterations that gain less than 10 % each (a fold converges linearly at ratio 1/2).
+    if (res >= 1e-13) stalled = res >= 0.9 * best ? stalled + 1 : 0;
+    if (stalled >= 3) {
+      jp.failure = "Gauss-Newton stalled (max residual " + std::to_string(res) + ")";
+      return jp;
     }
     best = std::min(best, res);
     const Vec step = min_norm_solve(J, -r);

@@ -888,11 +888,27 @@ bool segment_of_state(const Potential& pot, const ShearState& s, const ShearOpti
   Backbone b = find_backbone(pot.contacts(working_cell(s.cell, g), s.x), pot.n());
   out.wrap = s.wrap;
   if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) {
-    auto br = std::make_unique<Branch>(pot, std::move(b), g, branch_options(opt));
+    auto br = std::make_unique<Branch>(pot, b, g, branch_options(opt));
     BranchPoint q;
-    if (!br->start(s.cell, s.x, q) || !(q.margin() > 0)) return false;
-    out.branch = std::move(br);
-    out.at = std::move(q);
+    if (!br->start(s.cell, s.x, q)) return false;
+    // A pair that touches at the network's jamming point without being one of its
+    // contacts (the state a re-jam lands in can be such a junction): whether the window
+    // state counted it as a contact is decided by an overlap of ~1e-9 σ_s, i.e. by the
+    // minimizer's rounding. The network that continues is decided by the pivot of the
+    // enlarged network instead, whichever of the touching pairs the state had.
+    const std::vector<Contact> touching = br->closed_gaps(q, kSimultaneousGap);
+    if (touching.empty()) {
+      if (!(q.margin() > 0)) return false;
+      out.branch = std::move(br);
+      out.at = std::move(q);
+      return true;
+    }
+    Backbone enlarged = std::move(b);
+    for (const Contact& c : touching) enlarged.contacts.push_back(c);
+    int admissible = 0;
+    if (pivot(pot, enlarged, g, q, opt, out, admissible) < 0) return false;
+    ++stats.landing_junctions;
+    stats.ambiguous += admissible > 1;
     return true;
   }
   Branch whole(pot, b, g, branch_options(opt));
@@ -958,6 +974,7 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
   constexpr int max_burst = 8;
   std::deque<double> burst;  // strains of the recent events
   bool from_state = false;  // the current branch was started from `cur` (not by a pivot)
+  double last_cage_rejam = -std::numeric_limits<double>::infinity();
   auto fixed_step = [&] {  // a non-MS state, or one whose branch cannot start
     const double h = std::min(opt.dgamma, gamma_end - cur.cell.gamma);
     ShearOptions so = opt;
@@ -1000,7 +1017,11 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     burst.push_back(lo.gamma);
     while (!burst.empty() && burst.front() < lo.gamma - opt.dgamma) burst.pop_front();
     const bool stuck = fr.points == 0 && from_state && fr.end == BranchEnd::Fold;
-    if (stuck || fr.end == BranchEnd::Rattler || static_cast<int>(burst.size()) > max_burst) {
+    // A caged rattler is re-jammed as a jump is (below), from the last point where it
+    // fits; a second cage closing within dgamma of the last one so re-jammed (the re-jam
+    // put the rattler back where the cage closes again) falls back to protocol steps.
+    const bool cage_rejam = fr.end == BranchEnd::Rattler && lo.gamma > last_cage_rejam + opt.dgamma;
+    if (stuck || (fr.end == BranchEnd::Rattler && !cage_rejam) || static_cast<int>(burst.size()) > max_burst) {
       if (stuck)
         ++stats.fallback_stuck;
       else if (fr.end == BranchEnd::Rattler)
@@ -1018,7 +1039,7 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     ShearEvent ev;
     ev.step = step;
     ev.gamma_lo = lo.gamma;
-    ev.gamma_hi = fr.end == BranchEnd::Fold ? lo.gamma : fr.beyond.gamma;
+    ev.gamma_hi = fr.end == BranchEnd::Fold || fr.end == BranchEnd::Rattler ? lo.gamma : fr.beyond.gamma;
     ev.phi_before = phi_before;
     ev.cause = fr.end;
     ev.refined = true;
@@ -1109,6 +1130,10 @@ ShearState shear_by_events(const Potential& pot, const ShearState& start, double
     jump.phi_violation = jump.type == EventType::Jump && jump.ms_after && std::isfinite(jump.phi_old_branch) &&
                          jump_lowers_phi(jump.phi_after, jump.phi_old_branch, opt.phi_jump_tolerance);
     ++stats.rejams;
+    if (fr.end == BranchEnd::Rattler) {
+      ++stats.cage_rejams;
+      last_cage_rejam = lo.gamma;
+    }
     if (after.network != from.network) events.push_back(std::move(jump));
     cur = std::move(after);
     on_branch = false;

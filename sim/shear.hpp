@@ -190,7 +190,9 @@ struct EventPathStats {
   std::int64_t corrections = 0;    ///< Newton solves of networks (event location included)
   std::int64_t pivots = 0;         ///< events resolved by the continuation (no re-jam)
   std::int64_t rejams = 0;         ///< events re-jammed by the protocol
+  std::int64_t cage_rejams = 0;    ///< of them, where a rattler's cage closed on it
   std::int64_t ambiguous = 0;      ///< pivots with more than one admissible network
+  std::int64_t landing_junctions = 0;  ///< states whose jamming point touches a pair more (pivoted)
   std::int64_t stepping = 0;       ///< fixed protocol steps (non-MS states, failed starts)
   // why the fixed steps were taken (each counts the fallbacks, not the steps)
   std::int64_t fallback_no_branch = 0;  ///< the state is not MS or its network cannot start
@@ -202,7 +204,9 @@ struct EventPathStats {
     corrections += o.corrections;
     pivots += o.pivots;
     rejams += o.rejams;
+    cage_rejams += o.cage_rejams;
     ambiguous += o.ambiguous;
+    landing_junctions += o.landing_junctions;
     stepping += o.stepping;
     fallback_no_branch += o.fallback_no_branch;
     fallback_stuck += o.fallback_stuck;

@@ -6,6 +6,7 @@ add_executable(sim_tests
   test_enumeration.cpp
   test_shear.cpp
   test_branch.cpp
+  test_cage.cpp
   test_transitions.cpp
   test_network_key.cpp
   test_families.cpp
