@@ -840,13 +840,14 @@ bool start_network(const Potential& pot, Backbone b, int g, const BranchPoint& p
 /// Of an enlarged network at point p (every constraint holds there), the network that
 /// continues past p: the enlarged network itself if its constraints stay consistent (then
 /// returns enlarged.contacts.size(): nothing removed), else the reduction by one contact —
-/// the admissible reductions (positive_reductions) are tried in contact order and the first
-/// whose margins are positive `settle` past p is taken. Returns the index of the removed
+/// of the admissible reductions (positive_reductions) whose margins are positive `settle`
+/// past p, the one with the largest margin there. Returns the index of the removed
 /// contact (−1: none continues); `admissible` counts the reductions that continue.
 int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoint& p,
           const ShearOptions& opt, Segment& out, int& admissible) {
   admissible = 0;
   int chosen = -1;
+  double best_margin = 0;
   // A closing contact that the network implies (a symmetric packing): the enlarged network
   // itself continues, and no contact opens.
   if (start_network(pot, enlarged, g, p, opt.settle, opt, out)) {
@@ -869,8 +870,11 @@ int pivot(const Potential& pot, const Backbone& enlarged, int g, const BranchPoi
     Segment s;
     if (!start_network(pot, std::move(reduced), g, p, opt.settle, opt, s)) continue;
     ++admissible;
-    if (chosen < 0) {
+    // Of several that continue (a degenerate junction), the one with the largest margin
+    // `settle` past p: a property of the networks, not of the order of their contacts.
+    if (chosen < 0 || s.at.margin() > best_margin) {
       chosen = k;
+      best_margin = s.at.margin();
       out.branch = std::move(s.branch);
       out.at = std::move(s.at);
     }
@@ -903,8 +907,9 @@ bool segment_of_state(const Potential& pot, const ShearState& s, const ShearOpti
       out.at = std::move(q);
       return true;
     }
-    Backbone enlarged = std::move(b);
-    for (const Contact& c : touching) enlarged.contacts.push_back(c);
+    std::vector<Contact> contacts = b.contacts;
+    for (const Contact& c : touching) contacts.push_back(c);
+    const Backbone enlarged = find_backbone(contacts, pot.n());
     int admissible = 0;
     if (pivot(pot, enlarged, g, q, opt, out, admissible) < 0) return false;
     ++stats.landing_junctions;

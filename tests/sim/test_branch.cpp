@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "sim/branch.hpp"
+#include "sim/cage.hpp"
 #include "sim/jamming_point.hpp"
 #include "sim/minimize.hpp"
 #include "sim/packing_objective.hpp"
@@ -204,9 +205,44 @@ TEST(Branch, EventDrivenMapEqualsFixedStepMap) {
   EXPECT_GT(kinks_event, 0);
 }
 
-TEST(Branch, RattlerPushedByAWallStaysOutOfOverlap) {
-  // Along every branch of a path the rattlers are pushed, never left overlapping: the
-  // points of a followed N = 10 network have no overlapping pair image anywhere.
+TEST(Branch, CageClosingOnARattlerIsLocatedAtTheRootOfItsClearance) {
+  // Networks of N = 10 packings followed until a cage closes on a rattler: the located
+  // strain must be the root of the rattler's clearance at its cage centre, found
+  // independently by bisection with fresh Gauss–Newton solves of the backbone and a fresh
+  // centring from the rattlers' place at the last point, to 1e-10.
+  const Potential pot(Disks::bidisperse(10));
+  int cages = 0;
+  for (std::int64_t t = 0; t < 400 && cages < 3; ++t) {
+    const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), 5, t);
+    if (!p.mechanically_stable) continue;
+    Backbone b = backbone_of(pot, p);
+    if (b.size == pot.n()) continue;
+    Branch br(pot, b, 0, BranchOptions{});
+    BranchPoint start;
+    ASSERT_TRUE(br.start(p.cell, p.x, start));
+    if (!(start.margin() > 0)) continue;
+    const Branch::Result r = br.follow(start, 1.0);
+    if (r.end != BranchEnd::Rattler) continue;
+    ++cages;
+    std::vector<int> rattlers;
+    for (int i = 0; i < pot.n(); ++i)
+      if (b.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
+    const auto clearance = [&](double g) {
+      JammingPoint jp = solve_at(pot, b, r.last, g);
+      return centre_rattlers(pot.disks(), jp.cell, jp.x, rattlers);
+    };
+    const double located = r.last.gamma;
+    EXPECT_LE(r.beyond.gamma - r.last.gamma, 1e-12);
+    ASSERT_GT(clearance(located - 1e-7), 0);
+    ASSERT_LT(clearance(located + 1e-7), 0);
+    EXPECT_NEAR(located, bisect(clearance, located - 1e-7, located + 1e-7), 1e-10);
+  }
+  EXPECT_GE(cages, 1);
+}
+
+TEST(Branch, RattlersStayOutOfOverlap) {
+  // Along every branch of a path the rattlers sit at their cage centres, never
+  // overlapping: the points of a followed N = 10 network have no overlapping pair image.
   const Potential pot(Disks::bidisperse(10));
   int with_rattlers = 0;
   for (const Packing& p : ms_packings(pot, 12)) {

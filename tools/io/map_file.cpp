@@ -257,7 +257,9 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
              p_rec = ints("/paths/recoveries"), p_nev = ints("/paths/events");
   const auto p_phi0 = reals("/paths/phi_start"), p_phi1 = reals("/paths/phi_end"), p_sec = reals("/paths/seconds");
   std::vector<std::vector<std::int64_t>> work;
-  for (const auto& [name, member] : kWorkColumns) work.push_back(ints(name));
+  // a counter added after a file was written reads as zeros (data/schema/map.md)
+  for (const auto& [name, member] : kWorkColumns)
+    work.push_back(in.exists(name) ? ints(name) : std::vector<std::int64_t>(p_start.size(), 0));
   const auto e_path = ints("/events/path"), e_type = ints("/events/type"), e_lost = ints("/events/lost"),
              e_gained = ints("/events/gained"), e_viol = ints("/events/phi_violation"),
              e_rejammed = ints("/events/rejammed"), e_cause = ints("/events/cause");
