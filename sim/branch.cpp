@@ -180,7 +180,18 @@ void Branch::measure(BranchPoint& p) const {
       p.gap_rate = (c.vx * dvx + c.vy * dvy) / (c.r * c.sigma);
     }
   });
-  // stability margin: stiffness matrix of the network at jamming
+  // stability margin: stiffness matrix of the network at jamming. Inside an event bracket
+  // whose ends both have a stability margin above kStableInBracket (another margin is
+  // being located) it is interpolated between them instead: over a bracket narrower
+  // than the step that found it, λ₃/λ_max moves by far less than that, so it cannot
+  // decide the event, and its eigen-solve was the largest single cost of the probes.
+  if (opt_.fast_event_location && bracket_ && bracket_->first->stability_margin > kStableInBracket &&
+      bracket_->second->stability_margin > kStableInBracket) {
+    const BranchPoint &a = *bracket_->first, &b = *bracket_->second;
+    const double t = (p.gamma - a.gamma) / (b.gamma - a.gamma);
+    p.stability_margin = a.stability_margin + t * (b.stability_margin - a.stability_margin);
+    return;
+  }
   Backbone at = b_;
   at.contacts = p.contacts;
   const Mat K = stiffness_matrix(at);
@@ -267,7 +278,7 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
       // quarter of the tolerance). Outside that regime (the last probe shrank the bracket
       // by less than half: a margin that jumps, not a smooth root) bisect.
       const double near = 1e-3 * w, inset = std::min(0.25 * opt_.event_tolerance, 0.25 * w);
-      const bool superlinear = opt_.overshoot_near_ends && w <= 0.5 * w_last;
+      const bool superlinear = opt_.fast_event_location && w <= 0.5 * w_last;
       w_last = w;
       if (!(c > a.gamma + near && c < b.gamma - near)) {
         if (superlinear && c > a.gamma && c <= a.gamma + near)
@@ -278,7 +289,9 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
           c = a.gamma + 0.5 * w;
       }
       BranchPoint pc;
-      if (!point_at(a, c, pc)) {  // the corrector fails past a fold: bisect towards it
+      bracket_.emplace(&a, &b);
+      bracket_.reset();
+      if (!okc) {  // the corrector fails past a fold: bisect towards it
         b.gamma = c;
         b_valid = false;
         side = 0;

@@ -29,6 +29,8 @@
 // brackets an event that is coming), at most max_step.
 #include <cstdint>
 #include <limits>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "sim/potential.hpp"
@@ -45,12 +47,13 @@ struct BranchOptions {
   double gap_horizon = 0.3;        ///< σ_s: non-contact images closer than σ + this are watched
   double ms_threshold = 1e-10;     ///< relative stiffness eigenvalue of the MS test
   int max_points = 100000;         ///< bound on the points of one follow() call
-  /// Event location: an Illinois estimate within 1e-3 of the bracket from one end is
-  /// taken past the root (true: the bracket closes in ~8 probes on a smooth margin) or
-  /// replaced by bisection (false: ~25 probes; what `families` uses, whose N = 4 ends at
-  /// the hyperstatic junctions near γ ≈ 0.40, where the elastic forces jump, are
-  /// classified from the probes that bisection leaves).
-  bool overshoot_near_ends = true;
+  /// Event location (true): an Illinois estimate within 1e-3 of the bracket from one end
+  /// is taken past the root (the bracket closes in ~9 probes on a smooth margin, not ~25),
+  /// and the probes interpolate the stability margin between the bracket's ends when both
+  /// are above kStableInBracket. false: bisection near the ends and an eigen-solve at every
+  /// probe — what `families` uses, whose N = 4 ends at the hyperstatic junctions near
+  /// γ ≈ 0.40, where the elastic forces jump, are classified from those probes.
+  bool fast_event_location = true;
   [[nodiscard]] std::string validate() const;
 };
 
@@ -137,6 +140,10 @@ class Branch {
   BranchOptions opt_;
   std::vector<int> idx_;
   std::vector<int> rattlers_;  ///< the disks outside the backbone
+  /// During event location, the bracket's two ends (measure interpolates the stability
+  /// margin between them when both are above kStableInBracket).
+  std::optional<std::pair<const BranchPoint*, const BranchPoint*>> bracket_;
+  static constexpr double kStableInBracket = 1e-3;
   std::int64_t corrections_ = 0;
 };
 

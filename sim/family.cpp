@@ -650,7 +650,7 @@ BranchOptions branch_options(const FamilyOptions& opt) {
   bo.event_tolerance = opt.locate_tolerance;
   bo.min_step = std::min(bo.min_step, opt.locate_tolerance);
   bo.ms_threshold = opt.ms_threshold;
-  bo.overshoot_near_ends = false;  // BranchOptions: the N = 4 junctions near γ ≈ 0.40
+  bo.fast_event_location = false;  // BranchOptions: the N = 4 junctions near γ ≈ 0.40
   return bo;
 }
 
