@@ -136,7 +136,9 @@ constexpr std::pair<const char*, std::int64_t sim::EventPathStats::*> kWorkColum
     {"/paths/corrections", &sim::EventPathStats::corrections},
     {"/paths/pivots", &sim::EventPathStats::pivots},
     {"/paths/rejams", &sim::EventPathStats::rejams},
+    {"/paths/caged_rattler_rejams", &sim::EventPathStats::cage_rejams},
     {"/paths/ambiguous", &sim::EventPathStats::ambiguous},
+    {"/paths/landing_junctions", &sim::EventPathStats::landing_junctions},
     {"/paths/stepping_steps", &sim::EventPathStats::stepping},
     {"/paths/fallback_no_branch", &sim::EventPathStats::fallback_no_branch},
     {"/paths/fallback_stuck", &sim::EventPathStats::fallback_stuck},
@@ -255,7 +257,9 @@ std::vector<StoredPath> read_path_table(const H5Reader& in, int n) {
              p_rec = ints("/paths/recoveries"), p_nev = ints("/paths/events");
   const auto p_phi0 = reals("/paths/phi_start"), p_phi1 = reals("/paths/phi_end"), p_sec = reals("/paths/seconds");
   std::vector<std::vector<std::int64_t>> work;
-  for (const auto& [name, member] : kWorkColumns) work.push_back(ints(name));
+  // a counter added after a file was written reads as zeros (data/schema/map.md)
+  for (const auto& [name, member] : kWorkColumns)
+    work.push_back(in.exists(name) ? ints(name) : std::vector<std::int64_t>(p_start.size(), 0));
   const auto e_path = ints("/events/path"), e_type = ints("/events/type"), e_lost = ints("/events/lost"),
              e_gained = ints("/events/gained"), e_viol = ints("/events/phi_violation"),
              e_rejammed = ints("/events/rejammed"), e_cause = ints("/events/cause");
@@ -477,7 +481,9 @@ nlohmann::json map_summary(const sim::TransitionResult& res, int n, const Transi
           {"corrections", t.work.corrections},
           {"pivots", t.work.pivots},
           {"rejams", t.work.rejams},
+          {"caged_rattler_rejams", t.work.cage_rejams},
           {"ambiguous_pivots", t.work.ambiguous},
+          {"landing_junctions", t.work.landing_junctions},
           {"stepping_steps", t.work.stepping},
           {"fallbacks", {{"no_branch", t.work.fallback_no_branch},
                          {"stuck", t.work.fallback_stuck},
