@@ -290,8 +290,9 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
       }
       BranchPoint pc;
       bracket_.emplace(&a, &b);
+      const bool ok_c = point_at(a, c, pc);
       bracket_.reset();
-      if (!okc) {  // the corrector fails past a fold: bisect towards it
+      if (!ok_c) {  // the corrector fails past a fold: bisect towards it
         b.gamma = c;
         b_valid = false;
         side = 0;
