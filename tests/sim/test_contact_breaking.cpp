@@ -172,7 +172,9 @@ TEST(ContactBreaking, DepthTwoBreaksTheUnstableEndVertices) {
     ASSERT_FALSE(out.empty());
     const Packing one = break_contact_and_rejam(six(), net, c, ProtocolOptions{}, AnalysisOptions{});
     EXPECT_EQ(out.front().mechanically_stable, one.mechanically_stable);
-    if (one.mechanically_stable) EXPECT_NEAR(out.front().phi_j, one.phi_j, 1e-12);
+    if (one.mechanically_stable) {
+      EXPECT_NEAR(out.front().phi_j, one.phi_j, 1e-12);
+    }
     if (out.size() == 1) continue;
     ++expanded;
     EXPECT_EQ(static_cast<int>(out.size()), 1 + 2 * net.backbone.size - 2);
