@@ -197,7 +197,7 @@ struct EventPathStats {
   // why the fixed steps were taken (each counts the fallbacks, not the steps)
   std::int64_t fallback_no_branch = 0;  ///< the state is not MS or its network cannot start
   std::int64_t fallback_stuck = 0;      ///< a branch started from a state folds at once
-  std::int64_t fallback_rattler = 0;    ///< a rattler's cage closed
+  std::int64_t fallback_rattler = 0;    ///< a second cage closing within dgamma of one just re-jammed
   std::int64_t fallback_burst = 0;      ///< more than 8 events within one dgamma
   EventPathStats& operator+=(const EventPathStats& o) {
     branch_points += o.branch_points;
