@@ -63,6 +63,20 @@ double bisect(const std::function<double(double)>& q, double lo, double hi) {
   return 0.5 * (lo + hi);
 }
 
+/// MS packings of fast-protocol trials (seed `seed`, trials 0, 1, … up to max_trials)
+/// whose backbone leaves some disk out, with that backbone: at most `count`.
+std::vector<std::pair<Packing, Backbone>> packings_with_rattlers(const Potential& pot, std::uint64_t seed, int count,
+                                                                 int max_trials) {
+  std::vector<std::pair<Packing, Backbone>> out;
+  for (std::int64_t t = 0; t < max_trials && static_cast<int>(out.size()) < count; ++t) {
+    Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), seed, t);
+    if (!p.mechanically_stable) continue;
+    Backbone b = find_backbone(pot.contacts(p.cell, p.x), pot.n());
+    if (b.size < pot.n()) out.emplace_back(std::move(p), std::move(b));
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST(Branch, EventStrainsMatchIndependentRoots) {
@@ -212,11 +226,8 @@ TEST(Branch, CageClosingOnARattlerIsLocatedAtTheRootOfItsClearance) {
   // centring from the rattlers' place at the last point, to 1e-10.
   const Potential pot(Disks::bidisperse(10));
   int cages = 0;
-  for (std::int64_t t = 0; t < 400 && cages < 3; ++t) {
-    const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), 5, t);
-    if (!p.mechanically_stable) continue;
-    Backbone b = backbone_of(pot, p);
-    if (b.size == pot.n()) continue;
+  for (const auto& [p, b] : packings_with_rattlers(pot, 5, 40, 400)) {
+    if (cages >= 3) break;
     Branch br(pot, b, 0, BranchOptions{});
     BranchPoint start;
     ASSERT_TRUE(br.start(p.cell, p.x, start));
@@ -321,4 +332,30 @@ TEST(Branch, SymmetricHyperstaticNetworkIsFollowedWithItsElasticForces) {
   }
   EXPECT_GE(followed, 2);
   EXPECT_GE(followed_8, 1);  // crystal-like N = 8 packings: 16 and 18 contacts on 8 disks
+}
+
+TEST(Branch, ARattlerSitsWhereTheStrainPutsItNotWhereTheStepsLedIt) {
+  // The same N = 10 network followed with the largest step 0.02 and 0.0025: at the first
+  // event both branches end at the same strain with every rattler at the same place.
+  const Potential pot(Disks::bidisperse(10));
+  int compared = 0;
+  for (const auto& [p, b] : packings_with_rattlers(pot, 11, 8, 200)) {
+    if (compared >= 4) break;
+    BranchOptions coarse, fine;
+    fine.max_step = 0.0025;
+    Branch bc(pot, b, 0, coarse), bf(pot, b, 0, fine);
+    BranchPoint sc, sf;
+    ASSERT_TRUE(bc.start(p.cell, p.x, sc));
+    ASSERT_TRUE(bf.start(p.cell, p.x, sf));
+    const Branch::Result rc = bc.follow(sc, 0.5), rf = bf.follow(sf, 0.5);
+    if (rc.end != rf.end) continue;  // a different first event: compared elsewhere
+    ++compared;
+    EXPECT_NEAR(rc.last.gamma, rf.last.gamma, 1e-11);
+    for (int i = 0; i < pot.n(); ++i)
+      if (b.rattler[static_cast<std::size_t>(i)]) {
+        EXPECT_NEAR(rc.last.x[2 * i], rf.last.x[2 * i], 1e-9) << "rattler " << i;
+        EXPECT_NEAR(rc.last.x[2 * i + 1], rf.last.x[2 * i + 1], 1e-9) << "rattler " << i;
+      }
+  }
+  EXPECT_GE(compared, 2);
 }

@@ -1,7 +1,6 @@
 // Rattlers at their cage centres (sim/cage.hpp): the centre against closed-form and
-// independently solved Apollonius points, several rattlers in one cage, and the property
-// the continuation needs — a rattler's place on a branch does not depend on the steps
-// that led there.
+// independently solved Apollonius points, and several rattlers in one cage. (That a
+// rattler's place on a branch does not depend on the steps: test_branch.cpp.)
 #include <gtest/gtest.h>
 
 #include <array>
@@ -9,10 +8,7 @@
 
 #include <Eigen/LU>
 
-#include "sim/branch.hpp"
 #include "sim/cage.hpp"
-#include "sim/jamming.hpp"
-#include "sim/packing.hpp"
 
 using namespace msfam::sim;
 
@@ -123,33 +119,4 @@ TEST(Cage, TwoRattlersInOneCageSettleWhereNeitherCanGainRoom) {
     EXPECT_GT(x[2 * i + 1], 10.0);
     EXPECT_LT(x[2 * i + 1], 11.6);
   }
-}
-
-TEST(Cage, ARattlerOnABranchSitsWhereTheStrainPutsItNotWhereTheStepsLedIt) {
-  // The same N = 10 network followed with the largest step 0.02 and 0.0025: at the first
-  // event both branches end at the same strain with every rattler at the same place.
-  const Potential pot(Disks::bidisperse(10));
-  int compared = 0;
-  for (std::int64_t t = 0; t < 200 && compared < 4; ++t) {
-    const Packing p = run_trial(pot, 0.0, ProtocolOptions::named("fast"), 11, t);
-    if (!p.mechanically_stable) continue;
-    const Backbone b = find_backbone(pot.contacts(p.cell, p.x), pot.n());
-    if (b.size == pot.n()) continue;
-    BranchOptions coarse, fine;
-    fine.max_step = 0.0025;
-    Branch bc(pot, b, 0, coarse), bf(pot, b, 0, fine);
-    BranchPoint sc, sf;
-    ASSERT_TRUE(bc.start(p.cell, p.x, sc));
-    ASSERT_TRUE(bf.start(p.cell, p.x, sf));
-    const Branch::Result rc = bc.follow(sc, 0.5), rf = bf.follow(sf, 0.5);
-    if (rc.end != rf.end) continue;  // a different first event: compared elsewhere
-    ++compared;
-    EXPECT_NEAR(rc.last.gamma, rf.last.gamma, 1e-11);
-    for (int i = 0; i < pot.n(); ++i)
-      if (b.rattler[static_cast<std::size_t>(i)]) {
-        EXPECT_NEAR(rc.last.x[2 * i], rf.last.x[2 * i], 1e-9) << "rattler " << i;
-        EXPECT_NEAR(rc.last.x[2 * i + 1], rf.last.x[2 * i + 1], 1e-9) << "rattler " << i;
-      }
-  }
-  EXPECT_GE(compared, 2);
 }
