@@ -78,16 +78,14 @@ void write_exploration(H5Writer& out, const sim::ExploreResult& x) {
     names.resize(Q);
     out.write_strings("/explore/protocols", names);
   }
-  if (!x.imaged.empty()) {
-    std::vector<std::uint8_t> imaged = x.imaged;
-    imaged.resize(x.hits.size(), 0);
-    out.write("/packings/imaged", imaged);
-  }
-  if (!x.broken.empty()) {
-    std::vector<std::uint8_t> broken = x.broken;
-    broken.resize(x.hits.size(), 0);
-    out.write("/packings/broken", broken);
-  }
+  // per-packing flags of the exploration, padded with 0 to every packing
+  auto write_flags = [&](const char* name, std::vector<std::uint8_t> flags) {
+    if (flags.empty()) return;
+    flags.resize(x.hits.size(), 0);
+    out.write(name, flags);
+  };
+  write_flags("/packings/imaged", x.imaged);
+  write_flags("/packings/broken", x.broken);
 }
 /// /audit (sim/audit.hpp): per state and the counts as root attributes.
 void write_audit(H5Writer& out, const CatalogRun& run) {
@@ -614,20 +612,17 @@ CatalogRun read_catalog(const H5Reader& in) {
           x.rounds[r].protocol_unseen_mass.push_back(pu.data[r * Q + q]);
         }
     }
-    if (in.exists("/packings/imaged")) {
-      const auto im = in.read_uint8("/packings/imaged");
-      in.expect_dims("/packings/imaged", im, {Kd});
-      x.imaged.assign(K, 0);
+    // per-packing flags, in the file's packing order, put into the catalog's order
+    auto read_flags = [&](const char* name, std::vector<std::uint8_t>& flags) {
+      if (!in.exists(name)) return;
+      const auto f = in.read_uint8(name);
+      in.expect_dims(name, f, {Kd});
+      flags.assign(K, 0);
       for (std::size_t k = 0; k < K; ++k)
-        x.imaged[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = im.data[k];
-    }
-    if (in.exists("/packings/broken")) {
-      const auto br = in.read_uint8("/packings/broken");
-      in.expect_dims("/packings/broken", br, {Kd});
-      x.broken.assign(K, 0);
-      for (std::size_t k = 0; k < K; ++k)
-        x.broken[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = br.data[k];
-    }
+        flags[static_cast<std::size_t>(remap[static_cast<std::size_t>(file_to_insert[k])])] = f.data[k];
+    };
+    read_flags("/packings/imaged", x.imaged);
+    read_flags("/packings/broken", x.broken);
     run.exploration = std::move(x);
   }
   return run;
