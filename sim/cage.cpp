@@ -15,15 +15,18 @@ struct Wall {
   double g, ux, uy;
 };
 
-/// Walls within `reach` (σ_s) of contact of disk i at p = (px, py): every image of
-/// every other disk.
-void walls_of(const Disks& d, const Cell& cell, const Vec& x, int i, double px, double py, double reach,
-              std::vector<Wall>& out) {
+/// Walls within 1.5 σ_s of contact: a cage is a few disks across, so the walls that can
+/// become active within the largest step of the ascent (0.2 σ_s) are among them.
+constexpr double kWallReach = 1.5;
+
+/// Walls within kWallReach of contact of disk i at p = (px, py): every image of every
+/// other disk.
+void walls_of(const Disks& d, const Cell& cell, const Vec& x, int i, double px, double py, std::vector<Wall>& out) {
   out.clear();
   for (int j = 0; j < d.n(); ++j) {
     if (j == i) continue;
     const double s = d.sigma(i, j);
-    cell.for_each_image(x[2 * j] - px, x[2 * j + 1] - py, s + reach, [&](double vx, double vy, double r2, int, int) {
+    cell.for_each_image(x[2 * j] - px, x[2 * j + 1] - py, s + kWallReach, [&](double vx, double vy, double r2, int, int) {
       const double r = std::sqrt(r2);
       out.push_back({r - s, -vx / r, -vy / r});
     });
@@ -80,20 +83,18 @@ std::array<double, 2> best_step(const std::vector<Wall>& w, double delta) {
 
 /// Clearance of disk i at its place in x against every other disk.
 double clearance_of(const Disks& d, const Cell& cell, const Vec& x, int i, std::vector<Wall>& w) {
-  walls_of(d, cell, x, i, x[2 * i], x[2 * i + 1], 1.5, w);
+  walls_of(d, cell, x, i, x[2 * i], x[2 * i + 1], w);
   return lowest(w);
 }
 
 }  // namespace
 
 double centre_in_cage(const Disks& d, const Cell& cell, Vec& x, int i) {
-  // Walls within 1.5 σ_s of contact: a cage is a few disks across, so the walls that can
-  // become active within the largest step (0.2 σ_s) are among them.
-  constexpr double reach = 1.5, max_delta = 0.2;
+  constexpr double max_delta = 0.2;  // largest step of the ascent (σ_s), see kWallReach
   std::vector<Wall> all, near;
   double px = x[2 * i], py = x[2 * i + 1];
   double delta = 0.05;
-  walls_of(d, cell, x, i, px, py, reach, all);
+  walls_of(d, cell, x, i, px, py, all);
   double t = lowest(all);
   for (int it = 0; it < 200 && delta > 1e-15; ++it) {
     // only walls that can be the lowest somewhere in the box take part in the LP
@@ -104,7 +105,7 @@ double centre_in_cage(const Disks& d, const Cell& cell, Vec& x, int i) {
     const double predicted = linear_clearance(near, dx, dy) - t;
     if (!(predicted > 1e-16) || std::max(std::abs(dx), std::abs(dy)) < 1e-15) break;
     std::vector<Wall> trial;
-    walls_of(d, cell, x, i, px + dx, py + dy, reach, trial);
+    walls_of(d, cell, x, i, px + dx, py + dy, trial);
     const double t_new = lowest(trial);
     const double ratio = (t_new - t) / predicted;
     if (ratio > 0.1) {

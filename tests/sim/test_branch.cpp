@@ -256,9 +256,7 @@ TEST(Branch, RattlersStayOutOfOverlap) {
   // overlapping: the points of a followed N = 10 network have no overlapping pair image.
   const Potential pot(Disks::bidisperse(10));
   int with_rattlers = 0;
-  for (const Packing& p : ms_packings(pot, 12)) {
-    Backbone b = backbone_of(pot, p);
-    if (b.size == pot.n()) continue;
+  for (const auto& [p, b] : packings_with_rattlers(pot, 11, 12, 400)) {
     ++with_rattlers;
     Branch br(pot, b, 0, BranchOptions{});
     BranchPoint start;
