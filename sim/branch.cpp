@@ -99,7 +99,8 @@ bool Branch::point_at(const BranchPoint& near, double gamma, BranchPoint& out) {
 
 bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPoint& out) {
   ++corrections_;
-  const JammingPoint jp = solve_jamming_point(pot_->disks(), cell_guess, x_guess, b_);
+  JammingPoint jp = solve_jamming_point(pot_->disks(), cell_guess, x_guess, b_, kJammingPointTolerance,
+                                        kJammingPointIterations, /*with_tangent=*/true);
   if (!jp.converged) {
     return false;
   }
@@ -108,7 +109,7 @@ bool Branch::correct(double gamma, const Cell& cell_guess, Vec x_guess, BranchPo
   out.x = jp.x;
   out.contacts = jp.contacts;
   out.force = jp.forces;
-  out.tangent = jamming_point_tangent(pot_->disks(), out.cell, out.x, b_);
+  out.tangent = std::move(jp.tangent);
   out.cage_margin = centre_rattlers(pot_->disks(), out.cell, out.x, rattlers_);
   measure(out);
   return true;

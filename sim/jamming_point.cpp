@@ -31,6 +31,77 @@ void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const
 }
 // The Gram route costs a fraction of the complete orthogonal decomposition (the
 // decompositions were most of a jamming-point solve at N = 6).
+namespace {
+
+/// Both minimum-norm solves with one network Jacobian J (rows = contacts): the wide system
+/// J z = rhs (the Newton step, the tangent) and the tall one Jᵀ f = rhs (force balance),
+/// from one Cholesky of the Gram matrix J Jᵀ, which the two share (min_norm_solve).
+class GramSolver {
+ public:
+  explicit GramSolver(const Mat& J) : J_(&J), llt_(Mat(J * J.transpose())) {
+    if (llt_.info() == Eigen::Success) {
+      const auto d = llt_.matrixLLT().diagonal();
+      full_rank_ = d.minCoeff() > 1e-7 * d.maxCoeff();
+    }
+  }
+  /// minimum-norm z of J z = rhs: Jᵀ (J Jᵀ)⁻¹ rhs
+  [[nodiscard]] Vec wide(const Vec& rhs) const {
+    if (full_rank_) return J_->transpose() * llt_.solve(rhs);
+    return Eigen::CompleteOrthogonalDecomposition<Mat>(*J_).solve(rhs);
+  }
+  /// least-squares f of Jᵀ f = rhs: (J Jᵀ)⁻¹ J rhs
+  [[nodiscard]] Vec tall(const Vec& rhs) const {
+    if (full_rank_) return llt_.solve(*J_ * rhs);
+    return Eigen::CompleteOrthogonalDecomposition<Mat>(J_->transpose()).solve(rhs);
+  }
+
+ private:
+  const Mat* J_;
+  Eigen::LLT<Mat> llt_;
+  bool full_rank_ = false;
+};
+
+/// Forces of network b from its Jacobian J at a solution (network_forces); gram: the
+/// factor of J Jᵀ when the caller has one (an isostatic network's force balance shares it).
+std::vector<double> forces_of(const Disks& disks, const Backbone& b, const Mat& J, const GramSolver& gram,
+                              double* balance_residual) {
+  Vec rhs = Vec::Zero(2 * b.size + 1);
+  rhs[2 * b.size] = 1.0;
+  Vec f;
+  if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) {
+    f = gram.tall(rhs);  // isostatic: the unique solution
+  } else {
+    // Hyperstatic: force balance leaves a family of self-stresses; the one a compressed
+    // packing carries in the limit of zero overlap is the elastic one, which minimises
+    // Σ f_c²/k_c with the harmonic contact stiffness k_c = 1/σ_c² (docs/methods.md §2).
+    // With g_c = σ_c f_c that is the minimum-norm g of (J D⁻¹)ᵀ g = [0; 1], D = diag(σ_c).
+    Vec sigma(J.rows());
+    for (Eigen::Index k = 0; k < J.rows(); ++k) {
+      const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+      sigma[k] = disks.sigma(c.i, c.j);
+    }
+    const Mat At = (sigma.cwiseInverse().asDiagonal() * J).transpose();
+    f = min_norm_solve(At, rhs).cwiseQuotient(sigma);
+  }
+  if (balance_residual) *balance_residual = (J.transpose() * f - rhs).cwiseAbs().maxCoeff();
+  return {f.data(), f.data() + f.size()};
+}
+
+/// Tangent of network b at a solution (x, cell) from its Jacobian there (jamming_point_tangent).
+Vec tangent_of(const Cell& cell, const Vec& x, const Backbone& b, const GramSolver& gram) {
+  Vec dr_dgamma(static_cast<Eigen::Index>(b.contacts.size()));
+  for (Eigen::Index k = 0; k < dr_dgamma.size(); ++k) {
+    const Contact& c = b.contacts[static_cast<std::size_t>(k)];
+    const double vx = x[2 * c.j] - x[2 * c.i] + cell.L * (c.m + c.n * cell.gamma);
+    const double vy = x[2 * c.j + 1] - x[2 * c.i + 1] + cell.L * c.n;
+    dr_dgamma[k] = vx / std::hypot(vx, vy) * cell.L * c.n;
+  }
+  return gram.wide(-dr_dgamma);
+}
+
+
+}  // namespace
+
 Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   const bool wide = A.rows() <= A.cols();
   const Eigen::LLT<Mat> llt(wide ? Mat(A * A.transpose()) : Mat(A.transpose() * A));
@@ -43,9 +114,8 @@ Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   return Eigen::CompleteOrthogonalDecomposition<Mat>(A).solve(rhs);
 }
 
-
 JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x0,
-                                 const Backbone& b, double tolerance, int max_iterations) {
+                                 const Backbone& b, double tolerance, int max_iterations, bool with_tangent) {
   JammingPoint jp;
   jp.cell = cell;
   jp.x = x0;
@@ -115,56 +185,33 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
     c.r = std::hypot(c.vx, c.vy);
   }
   // Forces from force balance (f ≥ 0 repulsive: dV/dL = −Σ f_c ∂r_c/∂L < 0, so the
-  // normalisation is Σ f_c ∂r_c/∂L = 1; unique when J has full row rank).
-  jp.forces = network_forces(disks, jp.cell, jp.x, b, &jp.balance_residual);
+  // normalisation is Σ f_c ∂r_c/∂L = 1; unique when J has full row rank). J is the
+  // Jacobian at the solution (the last iteration built it before its convergence test);
+  // the force balance and the tangent share its Gram factor.
+  const GramSolver gram(J);
+  jp.forces = forces_of(disks, b, J, gram, &jp.balance_residual);
+  if (with_tangent) jp.tangent = tangent_of(jp.cell, jp.x, b, gram);
   jp.forces_positive = true;
   for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;
   return jp;
 }
 
+
 std::vector<double> network_forces(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
                                    double* balance_residual) {
   if (b.size == 0 || b.contacts.empty()) return {};
-  const auto idx = b.index();
   Vec r;
   Mat J;
-  network_residuals(disks, cell, x, b, idx, r, &J);
-  Vec rhs = Vec::Zero(2 * b.size + 1);
-  rhs[2 * b.size] = 1.0;
-  Vec f;
-  if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) {
-    f = min_norm_solve(J.transpose(), rhs);  // isostatic: the unique solution
-  } else {
-    // Hyperstatic: force balance leaves a family of self-stresses; the one a compressed
-    // packing carries in the limit of zero overlap is the elastic one, which minimises
-    // Σ f_c²/k_c with the harmonic contact stiffness k_c = 1/σ_c² (docs/methods.md §2).
-    // With g_c = σ_c f_c that is the minimum-norm g of (J D⁻¹)ᵀ g = [0; 1], D = diag(σ_c).
-    Vec sigma(J.rows());
-    for (Eigen::Index k = 0; k < J.rows(); ++k) {
-      const Contact& c = b.contacts[static_cast<std::size_t>(k)];
-      sigma[k] = disks.sigma(c.i, c.j);
-    }
-    const Mat At = (sigma.cwiseInverse().asDiagonal() * J).transpose();
-    f = min_norm_solve(At, rhs).cwiseQuotient(sigma);
-  }
-  if (balance_residual) *balance_residual = (J.transpose() * f - rhs).cwiseAbs().maxCoeff();
-  return {f.data(), f.data() + f.size()};
+  network_residuals(disks, cell, x, b, b.index(), r, &J);
+  return forces_of(disks, b, J, GramSolver(J), balance_residual);
 }
 
 Vec jamming_point_tangent(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b) {
   if (b.size == 0 || b.contacts.empty()) return {};
-  const auto idx = b.index();
   Vec r;
   Mat J;
-  network_residuals(disks, cell, x, b, idx, r, &J);
-  Vec dr_dgamma(J.rows());
-  for (Eigen::Index k = 0; k < J.rows(); ++k) {
-    const Contact& c = b.contacts[static_cast<std::size_t>(k)];
-    const double vx = x[2 * c.j] - x[2 * c.i] + cell.L * (c.m + c.n * cell.gamma);
-    const double vy = x[2 * c.j + 1] - x[2 * c.i + 1] + cell.L * c.n;
-    dr_dgamma[k] = vx / std::hypot(vx, vy) * cell.L * c.n;
-  }
-  return min_norm_solve(J, -dr_dgamma);
+  network_residuals(disks, cell, x, b, b.index(), r, &J);
+  return tangent_of(cell, x, b, GramSolver(J));
 }
 
 }  // namespace msfam::sim

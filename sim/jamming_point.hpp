@@ -32,6 +32,7 @@ struct JammingPoint {
   double balance_residual = 0;   ///< largest component of [J_xᵀ; J_Lᵀ] f − [0; 1] (≈ 1e-15 when the network carries the load)
   double max_residual = 0;       ///< max |r_c − σ_c| at the solution
   int iterations = 0;
+  Vec tangent;                   ///< jamming_point_tangent at the solution, if asked for (with_tangent)
 };
 
 /// Constraint residuals r_c = |x_j − x_i + L·(m + nγ, n)| − σ_c of network b at (x, cell)
@@ -49,10 +50,14 @@ void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const
 Vec min_norm_solve(const Mat& A, const Vec& rhs);
 
 /// Solve from a nearby state (x, cell) whose backbone is `b` (e.g. a packing just above
-/// jamming). tolerance: stop when max |r_c − σ_c| ≤ tolerance (σ_s units).
+/// jamming). tolerance: stop when max |r_c − σ_c| ≤ tolerance (σ_s units). with_tangent:
+/// also the tangent along γ (jamming_point_tangent), from the same factorisation as the
+/// forces (the Cholesky of J Jᵀ at the solution serves both).
+inline constexpr double kJammingPointTolerance = 4e-16;
+inline constexpr int kJammingPointIterations = 50;
 JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x,
-                                 const Backbone& b, double tolerance = 4e-16,
-                                 int max_iterations = 50);
+                                 const Backbone& b, double tolerance = kJammingPointTolerance,
+                                 int max_iterations = kJammingPointIterations, bool with_tangent = false);
 
 /// Contact forces of network b at (x, cell) from force balance [J_xᵀ; J_Lᵀ] f = [0; 1]
 /// (least squares). Unique for an isostatic network; for a hyperstatic one, the elastic
