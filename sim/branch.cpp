@@ -218,19 +218,27 @@ Branch::Result Branch::follow(BranchPoint p, double gamma_end) {
       res.end = BranchEnd::Bound;
       break;
     }
-    // Strain to the nearest predicted zero of a margin.
+    // Strain to the nearest predicted zero of a margin, each as margin() defines it: a
+    // force, gap or clearance is crossed at −kTouch, not at 0. A pair that the network
+    // holds at r = σ without it being a contact (gap ≡ 0 along the branch, its rate
+    // rounding noise) is then no approaching event; predicted at gap 0 it capped every
+    // step at min_step until the crawl rule declared a fold, at a strain set by the sign
+    // of that noise.
     double reach = std::numeric_limits<double>::infinity();
-    if (p.gap_rate < 0) reach = std::min(reach, p.gap_margin / -p.gap_rate);
+    if (p.gap_rate < 0) reach = std::min(reach, (p.gap_margin + BranchPoint::kTouch) / -p.gap_rate);
     if (have_prev) {
       const double dg = p.gamma - prev.gamma;
+      double mean = 0;
+      for (double f : p.force) mean += f;
+      mean = p.force.empty() ? 1.0 : mean / static_cast<double>(p.force.size());
       for (std::size_t k = 0; k < p.force.size(); ++k) {
         const double rate = (p.force[k] - prev.force[k]) / dg;
-        if (rate < 0) reach = std::min(reach, p.force[k] / -rate);
+        if (rate < 0) reach = std::min(reach, (p.force[k] + BranchPoint::kTouch * mean) / -rate);
       }
       const double srate = (p.stability_margin - prev.stability_margin) / dg;
       if (srate < 0) reach = std::min(reach, p.stability_margin / -srate);
       const double crate = (p.cage_margin - prev.cage_margin) / dg;
-      if (crate < 0) reach = std::min(reach, p.cage_margin / -crate);
+      if (crate < 0) reach = std::min(reach, (p.cage_margin + BranchPoint::kTouch) / -crate);
     }
     double h = have_prev ? std::min(opt_.max_step, 8.0 * h_prev) : opt_.first_step;
     h = std::min(h, opt_.overshoot * reach);
