@@ -332,6 +332,42 @@ TEST(Branch, SymmetricHyperstaticNetworkIsFollowedWithItsElasticForces) {
   EXPECT_GE(followed_8, 1);  // crystal-like N = 8 packings: 16 and 18 contacts on 8 disks
 }
 
+TEST(Branch, APairHeldAtContactWithoutBeingOneIsNoEventAtEveryStep) {
+  // A symmetric hyperstatic network less one of its contacts (docs/methods.md §5.1): where
+  // the rest still fixes the configuration, it follows the same branch, so the dropped
+  // pair stays at r = σ (gap ≡ 0 to rounding) as a watched non-contact. It must not be
+  // predicted as an event at every step: the branch advances by continuation steps to a
+  // real event or the target, and never ends as a fold (a crawl at min_step).
+  int dropped_pairs_at_contact = 0;
+  for (int n : {4, 8}) {
+    const Potential pot(Disks::bidisperse(n));
+    for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 150)) {
+      const Backbone b = backbone_of(pot, p);
+      if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) continue;
+      Branch whole(pot, b, 0, BranchOptions{});
+      BranchPoint q, ahead;
+      ASSERT_TRUE(whole.start(p.cell, p.x, q));
+      if (!whole.point_at(q, q.gamma + 1e-3, ahead)) continue;  // a junction, not a symmetric network
+      for (std::size_t k = 0; k < b.contacts.size(); ++k) {
+        std::vector<Contact> rest = b.contacts;
+        rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(k));
+        const Backbone reduced = find_backbone(rest, pot.n());
+        if (reduced.size != b.size) continue;  // a disk became a rattler: another network
+        Branch br(pot, reduced, 0, BranchOptions{});
+        BranchPoint r, r_ahead;
+        if (!br.start(p.cell, p.x, r) || !(r.margin() > 0)) continue;
+        if (!br.point_at(r, r.gamma + 1e-3, r_ahead)) continue;
+        if (!(std::abs(r_ahead.gap_margin) < 1e-12)) continue;  // the dropped pair is not held at σ
+        ++dropped_pairs_at_contact;
+        const Branch::Result fr = br.follow(r, r.gamma + 0.05);
+        EXPECT_NE(fr.end, BranchEnd::Fold) << "N = " << n << ", contact " << k << " dropped";
+        EXPECT_LT(fr.points, 200) << "N = " << n << ", contact " << k << " dropped";
+      }
+    }
+  }
+  EXPECT_GE(dropped_pairs_at_contact, 2);
+}
+
 TEST(Branch, ARattlerSitsWhereTheStrainPutsItNotWhereTheStepsLedIt) {
   // The same N = 10 network followed with the largest step 0.02 and 0.0025: at the first
   // event both branches end at the same strain with every rattler at the same place.
