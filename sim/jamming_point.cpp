@@ -29,8 +29,6 @@ void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const
     (*J)(k, 2 * b.size) = nx * ox + ny * oy;
   }
 }
-// The Gram route costs a fraction of the complete orthogonal decomposition (the
-// decompositions were most of a jamming-point solve at N = 6).
 namespace {
 
 /// Both minimum-norm solves with one network Jacobian J (rows = contacts): the wide system
@@ -61,8 +59,9 @@ class GramSolver {
   bool full_rank_ = false;
 };
 
-/// Forces of network b from its Jacobian J at a solution (network_forces); gram: the
-/// factor of J Jᵀ when the caller has one (an isostatic network's force balance shares it).
+/// Forces of network b from its Jacobian J at a solution (network_forces); gram: J's
+/// GramSolver, which an isostatic network's force balance uses (a hyperstatic one solves
+/// its weighted balance on its own).
 std::vector<double> forces_of(const Disks& disks, const Backbone& b, const Mat& J, const GramSolver& gram,
                               double* balance_residual) {
   Vec rhs = Vec::Zero(2 * b.size + 1);
@@ -99,9 +98,11 @@ Vec tangent_of(const Cell& cell, const Vec& x, const Backbone& b, const GramSolv
   return gram.wide(-dr_dgamma);
 }
 
-
 }  // namespace
 
+// The Gram route costs a fraction of the complete orthogonal decomposition (the
+// decompositions were most of a jamming-point solve at N = 6). GramSolver is the same
+// rule for a caller that solves with J and with Jᵀ.
 Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   const bool wide = A.rows() <= A.cols();
   const Eigen::LLT<Mat> llt(wide ? Mat(A * A.transpose()) : Mat(A.transpose() * A));
@@ -195,7 +196,6 @@ JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec
   for (double fc : jp.forces) jp.forces_positive = jp.forces_positive && fc > 0;
   return jp;
 }
-
 
 std::vector<double> network_forces(const Disks& disks, const Cell& cell, const Vec& x, const Backbone& b,
                                    double* balance_residual) {
