@@ -79,6 +79,27 @@ std::vector<std::pair<Packing, Backbone>> packings_with_rattlers(const Potential
 
 }  // namespace
 
+/// Of `count` MS packings, those whose backbone is hyperstatic with constraints that stay
+/// consistent along γ (a symmetry implies the extra contacts, docs/methods.md §5.1): the
+/// whole network solves 1e-3 past its start. q: the start; ahead: the point 1e-3 on.
+struct SymmetricNetwork {
+  Packing packing;
+  Backbone backbone;
+  BranchPoint q, ahead;
+};
+std::vector<SymmetricNetwork> symmetric_hyperstatic_networks(const Potential& pot, int count) {
+  std::vector<SymmetricNetwork> out;
+  for (const Packing& p : ms_packings(pot, count)) {
+    SymmetricNetwork s{p, backbone_of(pot, p), {}, {}};
+    if (static_cast<int>(s.backbone.contacts.size()) <= 2 * s.backbone.size - 1) continue;
+    Branch br(pot, s.backbone, 0, BranchOptions{});
+    if (!br.start(p.cell, p.x, s.q)) ADD_FAILURE() << "an MS packing's own network does not start";
+    if (!br.point_at(s.q, s.q.gamma + 1e-3, s.ahead)) continue;  // a junction, not a symmetric network
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 TEST(Branch, EventStrainsMatchIndependentRoots) {
   // First events of the networks of 12 N = 6 packings: a force reaching zero or a gap
   // closing. Each located strain must be the root of that quantity, found independently by
@@ -286,13 +307,11 @@ TEST(Branch, SymmetricHyperstaticNetworkIsFollowedWithItsElasticForces) {
   int followed = 0, followed_8 = 0;
   for (int n : {4, 8}) {
   const Potential pot(Disks::bidisperse(n));
-  for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 150)) {
-    const Backbone b = backbone_of(pot, p);
-    if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) continue;
+  for (const SymmetricNetwork& s : symmetric_hyperstatic_networks(pot, n == 4 ? 6 : 150)) {
+    const Backbone& b = s.backbone;
+    const BranchPoint& q = s.q;
+    const BranchPoint& ahead = s.ahead;
     Branch br(pot, b, 0, BranchOptions{});
-    BranchPoint q, ahead;
-    ASSERT_TRUE(br.start(p.cell, p.x, q));
-    if (!br.point_at(q, q.gamma + 1e-3, ahead)) continue;  // a junction, not a symmetric network
     ++followed;
     const JammingPoint check = solve_at(pot, b, q, q.gamma + 1e-3);
     ASSERT_TRUE(check.converged);
@@ -341,13 +360,9 @@ TEST(Branch, APairHeldAtContactWithoutBeingOneIsNoEventAtEveryStep) {
   int dropped_pairs_at_contact = 0;
   for (int n : {4, 8}) {
     const Potential pot(Disks::bidisperse(n));
-    for (const Packing& p : ms_packings(pot, n == 4 ? 6 : 150)) {
-      const Backbone b = backbone_of(pot, p);
-      if (static_cast<int>(b.contacts.size()) <= 2 * b.size - 1) continue;
-      Branch whole(pot, b, 0, BranchOptions{});
-      BranchPoint q, ahead;
-      ASSERT_TRUE(whole.start(p.cell, p.x, q));
-      if (!whole.point_at(q, q.gamma + 1e-3, ahead)) continue;  // a junction, not a symmetric network
+    for (const SymmetricNetwork& s : symmetric_hyperstatic_networks(pot, n == 4 ? 6 : 150)) {
+      const Packing& p = s.packing;
+      const Backbone& b = s.backbone;
       for (std::size_t k = 0; k < b.contacts.size(); ++k) {
         std::vector<Contact> rest = b.contacts;
         rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(k));
