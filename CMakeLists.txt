@@ -61,6 +61,7 @@ endfunction()
 add_subdirectory(sim)
 add_subdirectory(graph)
 add_subdirectory(markov)
+add_subdirectory(io)
 add_subdirectory(tools)
 add_subdirectory(python)   # msfam._core bindings when pybind11 is found
 foreach(t msfam_io msfam_catalog_io msfam_mpi msfam_graph msfam_markov msfam)

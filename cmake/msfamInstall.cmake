@@ -29,9 +29,8 @@ foreach(_dir sim graph markov)
   install(DIRECTORY ${_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/${_dir}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.inc")
 endforeach()
-install(FILES tools/io/h5.hpp tools/io/cli.hpp tools/io/catalog_file.hpp tools/io/parameters.hpp tools/io/map_file.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/io)
-install(FILES ${PROJECT_BINARY_DIR}/tools/msfam_version.hpp ${PROJECT_BINARY_DIR}/tools/msfam_git.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
+install(DIRECTORY io/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam/io FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/io/msfam_version.hpp ${PROJECT_BINARY_DIR}/io/msfam_git.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/msfam)
 
 install(EXPORT msfamTargets NAMESPACE msfam:: DESTINATION ${MSFAM_INSTALL_CMAKEDIR})
 configure_package_config_file(cmake/msfamConfig.cmake.in ${PROJECT_BINARY_DIR}/msfamConfig.cmake

@@ -12,4 +12,4 @@ target_include_directories(msfam_graph PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE
 target_link_libraries(msfam_graph
   PUBLIC Boost::boost
   PRIVATE Eigen3::Eigen SuiteSparse::SuiteSparse fmt::fmt msfam::warnings)
-# No file formats here: map and orbits files are read and written by tools/io.
+# No file formats here: map and orbits files are read and written by io/.

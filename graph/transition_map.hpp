@@ -2,7 +2,7 @@
 // The integer-strain transition map as stored by `msfam transitions`
 // (data/schema/map.md): the deterministic map /map/dest, φ_J per state, and the observed
 // (from, to, count) transitions of noisy or repeated runs. Input of `msfam orbits`; read
-// and written by tools/io/map_file.hpp (the owner of the map format).
+// and written by io/map_file.hpp (the owner of the map format).
 #include <cstdint>
 #include <string>
 #include <vector>

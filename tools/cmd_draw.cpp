@@ -14,7 +14,7 @@
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
-#include "io/script.hpp"
+#include "script.hpp"
 #include "msfam_version.hpp"
 
 namespace {

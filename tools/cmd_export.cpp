@@ -34,7 +34,7 @@
 
 #include "io/cli.hpp"
 #include "io/h5.hpp"
-#include "io/script.hpp"
+#include "script.hpp"
 #include "graph_export.hpp"
 #include "msfam_version.hpp"
 

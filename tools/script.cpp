@@ -1,4 +1,4 @@
-#include "io/script.hpp"
+#include "script.hpp"
 
 #include <cstdlib>
 #include <fcntl.h>

@@ -4,7 +4,7 @@
 // offsets and finite values of one schema and throws io::InputError
 // "FILE: DATASET: problem" (exit code 2) at the first violation, before any use.
 // Catalogs are validated inside io::read_catalog, transition maps inside
-// io::read_transition_map (tools/io/map_file).
+// io::read_transition_map (io/map_file).
 #include <cstdint>
 
 #include "io/h5.hpp"
