@@ -23,7 +23,8 @@ target_link_libraries(msfam_io PUBLIC hdf5::hdf5 CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PRIVATE msfam::warnings)
 
 # msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md), map files
-# of transitions, their slices and checkpoints (data/schema/map.md), orbits files.
-add_library(msfam_catalog_io catalog_file.cpp parameters.cpp map_file.cpp orbits_file.cpp)
+# of transitions, their slices and checkpoints (data/schema/map.md), orbits files, shear
+# trajectory files (data/schema/trajectory.md).
+add_library(msfam_catalog_io catalog_file.cpp parameters.cpp map_file.cpp orbits_file.cpp trajectory_file.cpp)
 add_library(msfam::catalog_io ALIAS msfam_catalog_io)
 target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim msfam::graph PRIVATE msfam::warnings)

@@ -381,6 +381,32 @@ bool H5Reader::exists(const std::string& path) const {
   return true;
 }
 
+std::vector<std::pair<std::string, std::string>> H5Reader::datasets() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  auto visit = [](hid_t obj, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    auto& list = *static_cast<std::vector<std::pair<std::string, std::string>>*>(data);
+    const hid_t ds = H5Dopen2(obj, name, H5P_DEFAULT);
+    const hid_t type = H5Dget_type(ds);
+    const H5T_class_t cls = H5Tget_class(type);
+    const std::size_t size = H5Tget_size(type);
+    std::string word = "other";
+    if (cls == H5T_FLOAT && size == 8) word = "double";
+    if (cls == H5T_INTEGER && size == 8 && H5Tget_sign(type) == H5T_SGN_2) word = "int64";
+    if (cls == H5T_INTEGER && size == 1 && H5Tget_sign(type) == H5T_SGN_NONE) word = "uint8";
+    if (cls == H5T_STRING) word = "string";
+    H5Tclose(type);
+    H5Dclose(ds);
+    std::string full = "/";
+    full += name;
+    list.emplace_back(std::move(full), std::move(word));
+    return 0;
+  };
+  if (H5Ovisit2(file_, H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC) < 0)
+    bad_input(path_ + ": cannot list its datasets");
+  return out;
+}
+
 template <class T>
 Array<T> H5Reader::read_numeric(const std::string& path, hid_t mem_type) const {
   if (!exists(path)) bad_input(path_ + ": missing dataset " + path);

@@ -19,19 +19,14 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <hdf5.h>
 
-namespace msfam::io {
+#include "io/errors.hpp"
 
-/// Bad input: a file given on the command line that cannot be used as it is (missing,
-/// not HDF5, wrong schema, inconsistent shapes, indices out of range, non-finite or
-/// non-physical values), or an output path that must not be written. One line naming the
-/// file, the dataset and the problem; exit code 2.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace msfam::io {
 
 /// Throws InputError if `path` must not be written as an output: an existing directory,
 /// device, FIFO or socket, or the same file (inode) as an input opened by an H5Reader of
@@ -132,6 +127,9 @@ class H5Reader {
   H5Reader& operator=(const H5Reader&) = delete;
 
   [[nodiscard]] bool exists(const std::string& path) const;
+  /// Every dataset of the file with its stored type, in name order: "/a/b" and one of
+  /// "double", "int64", "uint8", "string" or "other" (the type words of data/schema/*.md).
+  [[nodiscard]] std::vector<std::pair<std::string, std::string>> datasets() const;
   [[nodiscard]] Array<double> read_double(const std::string& path) const;
   [[nodiscard]] Array<std::int64_t> read_int(const std::string& path) const;
   [[nodiscard]] Array<std::uint8_t> read_uint8(const std::string& path) const;

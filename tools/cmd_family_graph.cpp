@@ -25,6 +25,7 @@
 #include "io/cli.hpp"
 #include "io/h5.hpp"
 #include "io/schema_checks.hpp"
+#include "io/trajectory_file.hpp"
 
 namespace {
 
@@ -113,23 +114,15 @@ void run(const Options& opt) {
   g::FamilyGraph graph(families);
   std::int64_t events = 0, placed = 0, out_of_range = 0, unmatched = 0, ambiguous = 0, not_ms = 0;
   {
-    const msfam::io::H5Reader in(opt.shear);
-    if (in.attr_string("/", "stage") != "shear") throw UsageError(opt.shear + " is not a shear trajectory file");
-    msfam::io::validate_trajectory_file(in, in.attr_int_in("/", "n", 2, msfam::cli::kMaxDisks));
-    const auto tr = in.read_int("/events/trajectory").data, ty = in.read_int("/events/type").data,
-               msb = in.read_int("/events/ms_before").data, msa = in.read_int("/events/ms_after").data;
-    const auto lo = in.read_double("/events/gamma_lo").data, hi = in.read_double("/events/gamma_hi").data,
-               pb = in.read_double("/events/phi_before").data, pa = in.read_double("/events/phi_after").data;
-    const auto ev_step = in.read_int("/events/step").data;
+    const msfam::io::Trajectories shear = msfam::io::read_trajectory_file(opt.shear);
     // Network key at the end of each step of each trajectory: the key before an event is
     // that of the step before, the key after it that of its own step — unless the step
     // holds several events, whose intermediate networks are not stored (then unknown).
     std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> step_key, events_in_step;
-    {
-      const auto s_tr = in.read_int("/steps/trajectory").data, s_step = in.read_int("/steps/step").data,
-                 s_key = in.read_int("/steps/network_key").data;
-      for (std::size_t k = 0; k < s_tr.size(); ++k) step_key[{s_tr[k], s_step[k]}] = s_key[k];
-      for (std::size_t k = 0; k < tr.size(); ++k) ++events_in_step[{tr[k], ev_step[k]}];
+    for (std::size_t t = 0; t < shear.paths.size(); ++t) {
+      const auto tr = static_cast<std::int64_t>(t);
+      for (const auto& r : shear.paths[t].records) step_key[{tr, r.step}] = static_cast<std::int64_t>(r.network_key);
+      for (const auto& e : shear.paths[t].events) ++events_in_step[{tr, e.step}];
     }
     auto key_at = [&](std::int64_t t, std::int64_t step, std::int64_t& key) {
       const auto it = step_key.find({t, step});
@@ -137,34 +130,36 @@ void run(const Options& opt) {
       key = it->second;
       return true;
     };
-    for (std::size_t k = 0; k < tr.size(); ++k) {
-      ++events;
-      if (lo[k] < map_lo - 1e-12 || hi[k] > map_hi + 1e-12) {
-        ++out_of_range;
-        continue;
+    for (std::size_t t = 0; t < shear.paths.size(); ++t)
+      for (const auto& e : shear.paths[t].events) {
+        const auto tr = static_cast<std::int64_t>(t);
+        ++events;
+        if (e.gamma_lo < map_lo - 1e-12 || e.gamma_hi > map_hi + 1e-12) {
+          ++out_of_range;
+          continue;
+        }
+        if (!e.ms_before || !e.ms_after) {
+          ++not_ms;
+          continue;
+        }
+        const bool single = events_in_step[{tr, e.step}] == 1;
+        std::int64_t key_before = 0, key_after = 0;
+        const bool has_before = single && key_at(tr, e.step - 1, key_before);
+        const bool has_after = single && key_at(tr, e.step, key_after);
+        const std::int64_t from = match(c, e.gamma_lo, e.phi_before, opt.tolerance, has_before, key_before),
+                           to = match(c, e.gamma_hi, e.phi_after, opt.tolerance, has_after, key_after);
+        if (from == -2 || to == -2) {
+          ++ambiguous;
+          continue;
+        }
+        if (from < 0 || to < 0) {
+          ++unmatched;
+          continue;
+        }
+        // shear event codes: 0 jump, 1 kink, 2 continuous (a continuous change: kink-like)
+        graph.add_event({from, to, e.type == msfam::sim::EventType::Jump ? g::SwitchType::jump : g::SwitchType::kink, e.gamma_hi, tr});
+        ++placed;
       }
-      if (!msb[k] || !msa[k]) {
-        ++not_ms;
-        continue;
-      }
-      const bool single = events_in_step[{tr[k], ev_step[k]}] == 1;
-      std::int64_t key_before = 0, key_after = 0;
-      const bool has_before = single && key_at(tr[k], ev_step[k] - 1, key_before);
-      const bool has_after = single && key_at(tr[k], ev_step[k], key_after);
-      const std::int64_t from = match(c, lo[k], pb[k], opt.tolerance, has_before, key_before),
-                         to = match(c, hi[k], pa[k], opt.tolerance, has_after, key_after);
-      if (from == -2 || to == -2) {
-        ++ambiguous;
-        continue;
-      }
-      if (from < 0 || to < 0) {
-        ++unmatched;
-        continue;
-      }
-      // shear event codes: 0 jump, 1 kink, 2 continuous (a continuous change: kink-like)
-      graph.add_event({from, to, ty[k] == 0 ? g::SwitchType::jump : g::SwitchType::kink, hi[k], tr[k]});
-      ++placed;
-    }
   }
   const auto inflow = graph.inflow();
   std::vector<double> per_length, mean_phi;
