@@ -5,6 +5,7 @@ add_library(msfam_graph
   functional_graph.cpp
   stochastic_map.cpp
   family_graph.cpp
+  family_placement.cpp
   transition_map.cpp
   orbit_report.cpp)
 add_library(msfam::graph ALIAS msfam_graph)

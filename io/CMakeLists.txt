@@ -24,7 +24,9 @@ target_link_libraries(msfam_io PUBLIC hdf5::hdf5 CLI11::CLI11 fmt::fmt
 
 # msfam::catalog_io — catalog files of enumerate/merge (data/schema/catalog.md), map files
 # of transitions, their slices and checkpoints (data/schema/map.md), orbits files, shear
-# trajectory files (data/schema/trajectory.md).
-add_library(msfam_catalog_io catalog_file.cpp parameters.cpp map_file.cpp orbits_file.cpp trajectory_file.cpp)
+# trajectory files (data/schema/trajectory.md), family maps (families.md) and family graphs
+# (family_graph.md).
+add_library(msfam_catalog_io catalog_file.cpp parameters.cpp map_file.cpp orbits_file.cpp trajectory_file.cpp
+            families_file.cpp family_graph_file.cpp)
 add_library(msfam::catalog_io ALIAS msfam_catalog_io)
 target_link_libraries(msfam_catalog_io PUBLIC msfam::io msfam::sim msfam::graph PRIVATE msfam::warnings)

@@ -131,6 +131,22 @@ void write_provenance(io::H5Writer& out, const std::string& stage,
     out.attr("/", "seed", parameters.at("seed").get<std::int64_t>());
 }
 
+FileProvenance read_provenance(const std::string& path) {
+  const io::H5Reader in(path);
+  FileProvenance p;
+  for (const char* key : {"command_line", "msfam_version", "msfam_git_describe", "stage"})
+    if (in.has_attr("/", key)) p.strings.emplace_back(key, in.attr_string("/", key));
+  if (in.has_attr("/", "parameters")) p.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"), nullptr, false);
+  if (p.parameters.is_discarded()) p.parameters = nullptr;
+  return p;
+}
+
+std::string FileProvenance::get(const std::string& key) const {
+  for (const auto& [k, v] : strings)
+    if (k == key) return v;
+  return "";
+}
+
 void check_output_path(const std::string& path, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   if (path.empty()) throw UsageError("an output file (-o) is required");

@@ -82,6 +82,17 @@ int resolve_threads(int threads);
 void write_provenance(io::H5Writer& out, const std::string& stage,
                       const nlohmann::json& parameters);
 
+/// The provenance root attributes of a file written by a stage, as far as it has them:
+/// the string attributes among command_line, msfam_version, msfam_git_describe, stage (in
+/// that order), and `parameters` parsed (null if absent or not JSON). Throws like
+/// io::H5Reader if the file cannot be opened.
+struct FileProvenance {
+  std::vector<std::pair<std::string, std::string>> strings;
+  nlohmann::json parameters;
+  [[nodiscard]] std::string get(const std::string& key) const;  ///< "" if absent
+};
+FileProvenance read_provenance(const std::string& path);
+
 /// Fail early (exit 2) if an output file cannot be written: its directory must exist and
 /// be writable, the path must not be a directory, a device or a FIFO, nor the same file
 /// as one of `inputs` (io::check_writable_output; H5Writer checks again). Called before

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <mutex>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include <fcntl.h>
@@ -379,6 +380,16 @@ bool H5Reader::exists(const std::string& path) const {
     if (H5Lexists(file_, partial.c_str(), H5P_DEFAULT) <= 0) return false;
   }
   return true;
+}
+
+std::string file_stage(const std::string& path) {
+  std::unique_ptr<H5Reader> in;
+  try {
+    in = std::make_unique<H5Reader>(path);
+  } catch (const std::exception&) {
+    throw InputError(path + " is not an HDF5 file");
+  }
+  return in->has_attr("/", "stage") ? in->attr_string("/", "stage") : "";
 }
 
 std::vector<std::pair<std::string, std::string>> H5Reader::datasets() const {

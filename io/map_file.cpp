@@ -524,6 +524,16 @@ std::vector<std::int64_t> map_ints_1d(const H5Reader& in, const std::string& pat
 }
 }  // namespace
 
+MapSlice read_map_slice(const std::string& path) {
+  const H5Reader in(path);
+  MapSlice slice;
+  slice.stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
+  if (slice.stage != "transitions") return slice;
+  slice.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+  slice.paths = read_path_table(in, static_cast<int>(in.attr_int("/", "n")));
+  return slice;
+}
+
 graph::TransitionMap read_transition_map(const std::string& path) {
   const H5Reader in(path);
   graph::TransitionMap m;

@@ -78,6 +78,15 @@ void write_path_table(H5Writer& out, int n, const std::vector<StoredPath>& paths
 /// Reads them back, outcomes restored field by field as write_path_table stored them.
 std::vector<StoredPath> read_path_table(const H5Reader& in, int n);
 
+/// What `msfam merge` needs of a map file (a slice of a run): its stage and, for stage
+/// `transitions`, its parameters and path table (for another stage only the stage is read).
+struct MapSlice {
+  std::string stage;  ///< "" if the file has none
+  nlohmann::json parameters;
+  std::vector<StoredPath> paths;
+};
+MapSlice read_map_slice(const std::string& path);
+
 /// Stored paths by their start configuration: cell side, strain and positions compared
 /// bit for bit, and the repeat; with noise also the state index (the noise stream of a
 /// path is (seed, state·2^32 + repeat), so a path only stands for the same state number).

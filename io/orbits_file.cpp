@@ -4,6 +4,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "io/cli.hpp"
 #include "io/h5.hpp"
 #include "sim/richness.hpp"
 
@@ -104,6 +105,13 @@ nlohmann::json orbit_report_json(const graph::OrbitReport& r) {
                     {"closed", classes}};
   }
   return j;
+}
+
+void write_orbits_file(const std::string& path, const nlohmann::json& parameters, const graph::OrbitReport& report) {
+  H5Writer out(path);
+  cli::write_provenance(out, "orbits", parameters);
+  write_orbit_report(out, report);
+  out.commit();
 }
 
 void write_orbit_report(H5Writer& out, const graph::OrbitReport& r) {

@@ -29,6 +29,10 @@ struct OrbitTableProvenance {
   std::string start_selection;
 };
 
+/// The orbits file: provenance (stage `orbits`, `parameters`) and the report, written to a
+/// temporary file and renamed.
+void write_orbits_file(const std::string& path, const nlohmann::json& parameters, const graph::OrbitReport& report);
+
 /// The orbit table of `msfam orbits --csv FILE` (data/schema/orbits.md, "Orbit table"):
 /// one row per periodic orbit, in the report's order, with columns orbit, period,
 /// transient_max, mean_phi_j, basin_starts, starts, basin_size, mean_transient, states,

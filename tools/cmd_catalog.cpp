@@ -19,7 +19,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 #include "io/parameters.hpp"
 
 namespace msfam {

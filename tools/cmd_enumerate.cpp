@@ -12,7 +12,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 #include "io/map_file.hpp"
 #include "io/parameters.hpp"
 #include "mpi/distributed.hpp"
@@ -302,15 +302,15 @@ void run_map_merge(const std::vector<std::string>& inputs, const std::string& ou
     Slice sl;
     sl.path = path;
     try {
-      const io::H5Reader in(path);
-      const std::string stage = in.has_attr("/", "stage") ? in.attr_string("/", "stage") : "";
-      if (stage != "transitions") throw UsageError(path + " is not a transitions map (stage '" + stage + "'): merge maps with maps");
-      sl.parameters = nlohmann::json::parse(in.attr_string("/", "parameters"));
+      io::MapSlice stored = io::read_map_slice(path);
+      if (stored.stage != "transitions")
+        throw UsageError(path + " is not a transitions map (stage '" + stored.stage + "'): merge maps with maps");
+      sl.parameters = std::move(stored.parameters);
       if (!sl.parameters.contains("state_begin"))
         throw UsageError(path + " has no state range (written before --state-range existed)");
       sl.begin = sl.parameters.at("state_begin").get<std::int64_t>();
       sl.end = sl.parameters.at("state_end").get<std::int64_t>();
-      sl.paths = io::read_path_table(in, static_cast<int>(in.attr_int("/", "n")));
+      sl.paths = std::move(stored.paths);
     } catch (const UsageError&) {
       throw;
     } catch (const std::exception& e) {
@@ -407,8 +407,7 @@ void run_merge(const std::vector<std::string>& inputs, const std::string& output
   cli::check_output_path(output, read);
   bool map = false;
   try {
-    const io::H5Reader in(inputs.front());
-    map = in.has_attr("/", "stage") && in.attr_string("/", "stage") == "transitions";
+    map = io::file_stage(inputs.front()) == "transitions";
   } catch (const std::exception& e) {
     throw UsageError(e.what());
   }

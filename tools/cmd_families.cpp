@@ -1,13 +1,12 @@
 // msfam families — the complete family map φ_J(γ) with exact family ends (docs/methods.md §6). Schema of the output: data/schema/families.md.
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <memory>
 
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/families_file.hpp"
 #include "io/parameters.hpp"
 #include "sim/family_map.hpp"
 
@@ -50,38 +49,6 @@ std::pair<double, double> parse_range(const std::string& s) {
   } catch (const std::exception&) {
     throw UsageError("--gamma-range must be A:B with numbers, got '" + s + "'");
   }
-}
-
-void write_end(io::H5Writer& out, const std::string& g, const std::vector<sim::Family>& fam, bool upper) {
-  std::vector<std::int64_t> type, cause, neighbour, cand, nlost, ngained;
-  std::vector<double> gamma, bracket, phi_end, phi_next, disp;
-  for (const auto& f : fam) {
-    const sim::FamilyEnd& e = upper ? f.upper : f.lower;
-    type.push_back(static_cast<std::int64_t>(e.type));
-    cause.push_back(static_cast<std::int64_t>(e.cause));
-    neighbour.push_back(e.neighbour);
-    cand.push_back(e.candidates_valid);
-    nlost.push_back(static_cast<std::int64_t>(e.lost.size()));
-    ngained.push_back(static_cast<std::int64_t>(e.gained.size()));
-    gamma.push_back(e.gamma);
-    bracket.push_back(e.bracket);
-    phi_end.push_back(e.phi_end);
-    phi_next.push_back(e.has_next ? e.phi_next : std::nan(""));
-    disp.push_back(e.displacement);
-  }
-  out.write(g + "/type", type);
-  out.write(g + "/cause", cause);
-  out.write(g + "/neighbour", neighbour);
-  out.write(g + "/candidates_valid", cand);
-  out.write(g + "/n_lost", nlost);
-  out.write(g + "/n_gained", ngained);
-  out.write(g + "/gamma", gamma);
-  out.write(g + "/bracket", bracket);
-  out.write(g + "/phi_end", phi_end);
-  out.write(g + "/phi_next", phi_next);
-  out.write(g + "/displacement", disp);
-  out.attr(g + "/type", "codes", std::string("0 range, 1 kink, 2 jump, 3 continuous, 4 failed"));
-  out.attr(g + "/cause", "codes", std::string("0 range, 1 force, 2 contact, 3 unstable, 4 no_solution"));
 }
 
 void run_families(const FamiliesArgs& a) {
@@ -163,8 +130,7 @@ void run_families(const FamiliesArgs& a) {
 
   // independent enumerations at strains off the grid
   nlohmann::json checks = nlohmann::json::array();
-  std::vector<double> check_gamma;
-  std::vector<std::int64_t> check_states, check_on, check_map;
+  io::FamilyChecks check_rows;
   for (double gc : a.check) {
     sim::FamilyMapOptions co = opt;
     co.gamma_min = co.gamma_max = gc;
@@ -188,10 +154,10 @@ void run_families(const FamiliesArgs& a) {
     checks.push_back({{"gamma", gc}, {"enumerated_states", total}, {"on_family", on},
                       {"families_at_gamma", traced_here}, {"map_states", map_states},
                       {"trials", co.trials}, {"strain_sampled_by_map", sampled_here}});
-    check_map.push_back(map_states);
-    check_gamma.push_back(gc);
-    check_states.push_back(total);
-    check_on.push_back(on);
+    check_rows.map_states.push_back(map_states);
+    check_rows.gamma.push_back(gc);
+    check_rows.enumerated_states.push_back(total);
+    check_rows.on_family.push_back(on);
     std::cerr << fmt::format("families: check gamma = {}: {}/{} enumerated states on a traced family ({} families cover it, {} distinct map states){}\n",
                              gc, on, total, traced_here, map_states,
                              sampled_here ? " [the map was seeded at this strain: not independent]" : "");
@@ -205,7 +171,6 @@ void run_families(const FamiliesArgs& a) {
   }
   const double seconds = cli::now_seconds() - t0;
 
-  io::H5Writer out(a.output);
   nlohmann::json params = {{"n", a.n},         {"gamma_min", g0},      {"gamma_max", g1},
                            {"dgamma", a.dgamma}, {"trials", a.trials}, {"until_complete", a.until_complete}, {"seed", a.seed},
                            {"method", a.method}, {"step", a.step},       {"locate_tolerance", opt.family.locate_tolerance},
@@ -217,174 +182,6 @@ void run_families(const FamiliesArgs& a) {
                            {"jump_protocol", io::protocol_parameters(opt.family.protocol)},
                            {"refine_rounds", a.refine_rounds},
                            {"check", a.check}, {"check_trials", a.check_trials > 0 ? a.check_trials : a.trials}};
-  cli::write_provenance(out, "families", params);
-  const auto& fam = map.families;
-  std::vector<double> gb, ge, mphi, mc, minc, sg, len;
-  std::vector<std::int64_t> hash, nc, nb, soff{0}, coff{0}, koff{0}, certs, contacts;
-  std::vector<std::uint8_t> valid;
-  std::vector<double> s_gamma, s_phi, s_dphi, s_force, s_gap, s_L;
-  for (const auto& f : fam) {
-    gb.push_back(f.gamma_begin());
-    ge.push_back(f.gamma_end());
-    len.push_back(f.length());
-    mphi.push_back(f.mean_phi());
-    mc.push_back(f.mean_curvature());
-    minc.push_back(f.min_curvature());
-    sg.push_back(f.seed_gamma);
-    std::int64_t h;
-    std::memcpy(&h, &f.key.hash, sizeof h);
-    hash.push_back(h);
-    nc.push_back(static_cast<std::int64_t>(f.backbone.contacts.size()));
-    nb.push_back(f.backbone.size);
-    valid.push_back(f.valid_seed ? 1 : 0);
-    for (auto w : f.key.certificate) certs.push_back(w);
-    koff.push_back(static_cast<std::int64_t>(certs.size()));
-    for (const auto& c : f.backbone.contacts) {
-      contacts.push_back(c.i);
-      contacts.push_back(c.j);
-      contacts.push_back(c.m);
-      contacts.push_back(c.n);
-    }
-    coff.push_back(static_cast<std::int64_t>(contacts.size() / 4));
-    for (const auto& p : f.points) {
-      s_gamma.push_back(p.gamma);
-      s_phi.push_back(p.phi);
-      s_dphi.push_back(p.dphi);
-      s_force.push_back(p.min_force);
-      s_gap.push_back(p.min_gap);
-      s_L.push_back(p.L);
-    }
-    soff.push_back(static_cast<std::int64_t>(s_gamma.size()));
-  }
-  out.write("/families/gamma_begin", gb);
-  out.write("/families/gamma_end", ge);
-  out.write("/families/length", len);
-  out.write("/families/mean_phi_j", mphi);
-  out.write("/families/mean_curvature", mc);
-  out.write("/families/min_curvature", minc);
-  out.write("/families/seed_gamma", sg);
-  out.write("/families/key_hash", hash);
-  out.write("/families/key_certificate", certs);
-  out.write("/families/key_offset", koff);
-  out.write("/families/n_contacts", nc);
-  out.write("/families/backbone_size", nb);
-  out.write("/families/valid", valid);
-  out.write("/families/contacts", contacts, {contacts.size() / 4, 4});
-  out.write("/families/contact_offset", coff);
-  out.write("/families/sample_offset", soff);
-  out.write("/families/samples/gamma", s_gamma);
-  out.write("/families/samples/phi_j", s_phi);
-  out.write("/families/samples/dphi_dgamma", s_dphi);
-  out.write("/families/samples/min_force", s_force);
-  out.write("/families/samples/min_gap", s_gap);
-  out.write("/families/samples/L", s_L);
-  write_end(out, "/families/lower", fam, false);
-  write_end(out, "/families/upper", fam, true);
-  // events for graph::FamilyGraph: one per end with a known neighbour
-  std::vector<std::int64_t> ev_from, ev_to, ev_type, ev_dir;
-  std::vector<double> ev_strain, ev_phi_before, ev_phi_after;
-  for (std::size_t k = 0; k < fam.size(); ++k)
-    for (int side = 0; side < 2; ++side) {
-      const auto& e = side ? fam[k].upper : fam[k].lower;
-      if (e.neighbour < 0) continue;
-      ev_from.push_back(static_cast<std::int64_t>(k));
-      ev_to.push_back(e.neighbour);
-      ev_type.push_back(e.type == sim::EndType::Jump ? 0 : 1);
-      ev_dir.push_back(side ? 1 : -1);
-      ev_strain.push_back(e.gamma);
-      ev_phi_before.push_back(e.phi_end);
-      ev_phi_after.push_back(e.phi_next);
-    }
-  out.write("/events/from_family", ev_from);
-  out.write("/events/to_family", ev_to);
-  out.write("/events/type", ev_type);
-  out.attr("/events/type", "codes", std::string("0 jump, 1 kink (continuous ends included)"));
-  out.write("/events/direction", ev_dir);
-  out.write("/events/strain", ev_strain);
-  out.write("/events/phi_before", ev_phi_before);
-  out.write("/events/phi_after", ev_phi_after);
-  // grid
-  std::vector<double> grid_gamma, grid_phi;
-  std::vector<std::int64_t> grid_n, grid_classes, grid_family, grid_off{0};
-  for (const auto& g : map.grid) {
-    grid_gamma.push_back(g.gamma);
-    grid_n.push_back(static_cast<std::int64_t>(g.states.size()));
-    grid_classes.push_back(g.classes);
-    for (std::size_t k = 0; k < g.states.size(); ++k) {
-      grid_phi.push_back(g.phi[k]);
-      grid_family.push_back(g.family[k]);
-    }
-    grid_off.push_back(static_cast<std::int64_t>(grid_phi.size()));
-  }
-  out.write("/grid/gamma", grid_gamma);
-  out.write("/grid/n_states", grid_n);
-  out.write("/grid/n_classes", grid_classes);
-  out.write("/grid/state_offset", grid_off);
-  out.write("/grid/state_phi_j", grid_phi);
-  out.write("/grid/state_family", grid_family);
-  // refinement strains (step 5 of sim/family_map.hpp)
-  {
-    std::vector<double> r_gamma, r_phi;
-    std::vector<std::int64_t> r_round, r_n, r_new, r_newfam, r_family, r_off{0};
-    std::size_t k = 0;
-    for (std::size_t ri = 0; ri < map.rounds.size(); ++ri)
-      for (std::size_t j = 0; j < map.rounds[ri].gamma.size(); ++j, ++k) {
-        const auto& g = map.refined[k];
-        r_gamma.push_back(g.gamma);
-        r_round.push_back(map.refined_round[k]);
-        r_n.push_back(static_cast<std::int64_t>(g.states.size()));
-        r_new.push_back(map.rounds[ri].new_states[j]);
-        r_newfam.push_back(map.rounds[ri].new_families[j]);
-        for (std::size_t q = 0; q < g.states.size(); ++q) {
-          r_phi.push_back(g.phi[q]);
-          r_family.push_back(g.family[q]);
-        }
-        r_off.push_back(static_cast<std::int64_t>(r_phi.size()));
-      }
-    out.write("/refine/gamma", r_gamma);
-    out.write("/refine/round", r_round);
-    out.write("/refine/n_states", r_n);
-    out.write("/refine/new_states", r_new);
-    out.write("/refine/new_families", r_newfam);
-    out.write("/refine/state_offset", r_off);
-    out.write("/refine/state_phi_j", r_phi);
-    out.write("/refine/state_family", r_family);
-    std::vector<std::int64_t> added;
-    for (const auto& r : map.rounds) added.push_back(r.families_added);
-    out.write("/refine/families_added", added);
-    out.attr("/refine/gamma", "converged", static_cast<std::int64_t>(map.refine_converged ? 1 : 0));
-  }
-  out.write("/curve/gamma", st.curve_gamma);
-  out.write("/curve/n_states", st.curve_count);
-  out.write("/curve/mean_phi_j", st.curve_phi);
-  if (!check_gamma.empty()) {
-    out.write("/check/gamma", check_gamma);
-    out.write("/check/enumerated_states", check_states);
-    out.write("/check/on_family", check_on);
-    out.write("/check/map_states", check_map);
-  }
-  auto write_grid_families = [&](const std::string& g, const std::vector<sim::GridFamily>& gf) {
-    std::vector<double> b, e, phi;
-    std::vector<std::int64_t> ex, span, nm;
-    for (const auto& f : gf) {
-      b.push_back(f.gamma_begin);
-      e.push_back(f.gamma_end);
-      phi.push_back(f.mean_phi_j);
-      ex.push_back(f.exact_family);
-      span.push_back(f.exact_families_spanned);
-      nm.push_back(static_cast<std::int64_t>(f.members.size()));
-    }
-    out.write(g + "/gamma_begin", b);
-    out.write(g + "/gamma_end", e);
-    out.write(g + "/mean_phi_j", phi);
-    out.write(g + "/exact_family", ex);
-    out.write(g + "/exact_families_spanned", span);
-    out.write(g + "/n_members", nm);
-  };
-  if (!gridfam.empty()) {
-    write_grid_families("/grid_method/spectrum", gridfam);
-    write_grid_families("/grid_method/canonical", gridfam_exact);
-  }
   nlohmann::json summary = {{"n", a.n},
                             {"gamma_min", g0},
                             {"gamma_max", g1},
@@ -426,12 +223,7 @@ void run_families(const FamiliesArgs& a) {
     };
     summary["grid_method"] = {{"spectrum", gsum(gridfam)}, {"canonical", gsum(gridfam_exact)}};
   }
-  for (auto it = summary.begin(); it != summary.end(); ++it)
-    if (it->is_number()) {
-      if (it->is_number_float()) out.attr("/", "stat_" + it.key(), it->get<double>());
-      else out.attr("/", "stat_" + it.key(), it->get<std::int64_t>());
-    }
-  out.commit();
+  io::write_families_file(a.output, params, map, st, check_rows, gridfam, gridfam_exact, summary);
   if (a.json) {
     cli::print_json(summary);
   } else {

@@ -22,9 +22,10 @@
 #include <unistd.h>
 
 #include "graph/family_graph.hpp"
+#include "graph/family_placement.hpp"
 #include "io/cli.hpp"
-#include "io/h5.hpp"
-#include "io/schema_checks.hpp"
+#include "io/families_file.hpp"
+#include "io/family_graph_file.hpp"
 #include "io/trajectory_file.hpp"
 
 namespace {
@@ -38,50 +39,6 @@ struct Options {
   int threads = 0;
 };
 
-struct FamilyCurves {
-  std::vector<std::int64_t> offset;   // samples of family k: [offset[k], offset[k+1])
-  std::vector<double> gamma, phi, dphi;
-  std::vector<double> begin, end;
-  std::vector<std::int64_t> key;      // canonical network key hash (bits), as in /steps/network_key
-};
-
-/// φ_J of family k at strain g by cubic Hermite interpolation; NaN outside its interval.
-double phi_at(const FamilyCurves& c, std::size_t k, double g) {
-  const auto a = static_cast<std::size_t>(c.offset[k]), b = static_cast<std::size_t>(c.offset[k + 1]);
-  if (b <= a || g < c.gamma[a] - 1e-12 || g > c.gamma[b - 1] + 1e-12) return std::nan("");
-  if (b - a == 1) return c.phi[a];
-  const auto it = std::upper_bound(c.gamma.begin() + static_cast<std::ptrdiff_t>(a),
-                                   c.gamma.begin() + static_cast<std::ptrdiff_t>(b), g);
-  std::size_t i = static_cast<std::size_t>(it - c.gamma.begin());
-  i = std::clamp(i, a + 1, b - 1);  // interval [i−1, i]
-  const double h = c.gamma[i] - c.gamma[i - 1];
-  if (!(h > 0)) return c.phi[i];
-  const double t = std::clamp((g - c.gamma[i - 1]) / h, 0.0, 1.0), t2 = t * t, t3 = t2 * t;
-  return (2 * t3 - 3 * t2 + 1) * c.phi[i - 1] + (t3 - 2 * t2 + t) * h * c.dphi[i - 1] +
-         (-2 * t3 + 3 * t2) * c.phi[i] + (t3 - t2) * h * c.dphi[i];
-}
-
-/// The one family whose φ_J at g is within tol of phi: its index, −1 if none, −2 if several.
-/// Several (mirror images share φ_J at γ = 0 and 1/2) are told apart by the canonical
-/// network key of the state, when it is known (has_key) and leaves exactly one.
-std::int64_t match(const FamilyCurves& c, double g, double phi, double tol, bool has_key, std::int64_t key) {
-  std::vector<std::int64_t> found;
-  for (std::size_t k = 0; k + 1 < c.offset.size(); ++k) {
-    if (g < c.begin[k] - 1e-12 || g > c.end[k] + 1e-12) continue;
-    if (std::abs(phi_at(c, k, g) - phi) <= tol) found.push_back(static_cast<std::int64_t>(k));
-  }
-  if (found.empty()) return -1;
-  if (found.size() == 1) return found.front();
-  if (!has_key) return -2;
-  std::int64_t by_key = -1;
-  for (const std::int64_t k : found)
-    if (c.key[static_cast<std::size_t>(k)] == key) {
-      if (by_key >= 0) return -2;
-      by_key = k;
-    }
-  return by_key >= 0 ? by_key : -2;
-}
-
 void run(const Options& opt) {
   namespace g = msfam::graph;
   using msfam::cli::UsageError;
@@ -92,25 +49,22 @@ void run(const Options& opt) {
   if (!opt.output.empty()) msfam::cli::check_output_path(opt.output, {opt.families, opt.shear});
   const double t0 = msfam::cli::now_seconds();
 
-  FamilyCurves c;
-  std::vector<g::Family> families;
-  double map_lo = 0, map_hi = 0;
-  {
-    const msfam::io::H5Reader in(opt.families);
-    if (in.attr_string("/", "stage") != "families") throw UsageError(opt.families + " is not a families file");
-    msfam::io::validate_families_file(in);
-    c.offset = in.read_int("/families/sample_offset").data;
-    c.gamma = in.read_double("/families/samples/gamma").data;
-    c.phi = in.read_double("/families/samples/phi_j").data;
-    c.dphi = in.read_double("/families/samples/dphi_dgamma").data;
-    c.begin = in.read_double("/families/gamma_begin").data;
-    c.end = in.read_double("/families/gamma_end").data;
-    c.key = in.read_int("/families/key_hash").data;
-    const auto mean_phi = in.read_double("/families/mean_phi_j").data;
-    for (std::size_t k = 0; k < c.begin.size(); ++k) families.push_back({c.begin[k], c.end[k], mean_phi[k]});
-    map_lo = in.attr_double("/", "stat_gamma_min");
-    map_hi = in.attr_double("/", "stat_gamma_max");
+  const msfam::io::FamiliesFile map = msfam::io::read_families_file(opt.families);
+  g::FamilyCurves c;
+  c.offset = map.sample_offset;
+  for (const auto& p : map.samples) {
+    c.gamma.push_back(p.gamma);
+    c.phi.push_back(p.phi_j);
+    c.dphi.push_back(p.dphi_dgamma);
   }
+  std::vector<g::Family> families;
+  for (const auto& f : map.families) {
+    c.begin.push_back(f.gamma_begin);
+    c.end.push_back(f.gamma_end);
+    c.key.push_back(f.key_hash);
+    families.push_back({f.gamma_begin, f.gamma_end, f.mean_phi_j});
+  }
+  const double map_lo = map.stat_gamma_min, map_hi = map.stat_gamma_max;
   g::FamilyGraph graph(families);
   std::int64_t events = 0, placed = 0, out_of_range = 0, unmatched = 0, ambiguous = 0, not_ms = 0;
   {
@@ -146,9 +100,9 @@ void run(const Options& opt) {
         std::int64_t key_before = 0, key_after = 0;
         const bool has_before = single && key_at(tr, e.step - 1, key_before);
         const bool has_after = single && key_at(tr, e.step, key_after);
-        const std::int64_t from = match(c, e.gamma_lo, e.phi_before, opt.tolerance, has_before, key_before),
-                           to = match(c, e.gamma_hi, e.phi_after, opt.tolerance, has_after, key_after);
-        if (from == -2 || to == -2) {
+        const std::int64_t from = g::match_family(c, e.gamma_lo, e.phi_before, opt.tolerance, has_before, key_before),
+                           to = g::match_family(c, e.gamma_hi, e.phi_after, opt.tolerance, has_after, key_after);
+        if (from == g::kAmbiguousFamily || to == g::kAmbiguousFamily) {
           ++ambiguous;
           continue;
         }
@@ -174,40 +128,9 @@ void run(const Options& opt) {
   const double seconds = msfam::cli::now_seconds() - t0;
 
   if (!opt.output.empty()) {
-    msfam::io::H5Writer out(opt.output);
-    msfam::cli::write_provenance(out, "family-graph",
-                                 {{"families", opt.families}, {"shear", opt.shear}, {"tolerance", opt.tolerance}});
-    std::vector<std::int64_t> jumps, kinks, trajectories, e_from, e_to, e_jumps, e_kinks;
-    std::vector<double> length, phi, per;
-    for (const auto& f : inflow) {
-      jumps.push_back(f.jump_events);
-      kinks.push_back(f.kink_events);
-      trajectories.push_back(f.trajectories);
-      length.push_back(f.length);
-      phi.push_back(f.mean_phi_j);
-      per.push_back(f.per_unit_length);
-    }
-    for (std::int64_t a = 0; a < graph.families(); ++a)
-      for (std::int64_t b = 0; b < graph.families(); ++b) {
-        const g::FamilyEdge e = graph.events(a, b);
-        if (e.jumps + e.kinks == 0) continue;
-        e_from.push_back(a);
-        e_to.push_back(b);
-        e_jumps.push_back(e.jumps);
-        e_kinks.push_back(e.kinks);
-      }
-    out.write("/families/jump_events", jumps);
-    out.write("/families/kink_events", kinks);
-    out.write("/families/trajectories", trajectories);
-    out.write("/families/length", length);
-    out.write("/families/mean_phi_j", phi);
-    out.write("/families/trajectories_per_length", per);
-    out.write("/edges/from", e_from);
-    out.write("/edges/to", e_to);
-    out.write("/edges/jumps", e_jumps);
-    out.write("/edges/kinks", e_kinks);
-    out.attr("/", "pearson_inflow_phi", r);
-    out.commit();
+    msfam::io::write_family_graph_file(
+        opt.output, {{"families", opt.families}, {"shear", opt.shear}, {"tolerance", opt.tolerance}},
+        {{}, inflow, msfam::io::family_graph_edges(graph), r});
     msfam::cli::note("family-graph", "wrote " + opt.output);
   }
   nlohmann::json j = {{"families", graph.families()},  {"events", events},          {"placed", placed},

@@ -14,7 +14,7 @@
 #include "graph/orbit_report.hpp"
 #include "graph/transition_map.hpp"
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 #include "io/map_file.hpp"
 #include "io/orbits_file.hpp"
 #include "msfam_version.hpp"
@@ -42,23 +42,17 @@ msfam::io::OrbitTableProvenance table_provenance(const Options& opt,
   p.comments.emplace_back("command_line", msfam::cli::command_line());
   p.comments.emplace_back("msfam_version", std::string(MSFAM_VERSION) + " " + MSFAM_GIT_DESCRIBE);
   p.comments.emplace_back("map", opt.map);
+  const msfam::cli::FileProvenance map = msfam::cli::read_provenance(opt.map);
+  for (const auto& [key, value] : map.strings)
+    if (key != "stage") p.comments.emplace_back("map_" + key, value);
   std::string catalog;
-  {
-    const msfam::io::H5Reader map(opt.map);
-    for (const char* key : {"command_line", "msfam_version", "msfam_git_describe"})
-      if (map.has_attr("/", key)) p.comments.emplace_back(std::string("map_") + key, map.attr_string("/", key));
-    if (map.has_attr("/", "parameters")) {
-      const auto params = nlohmann::json::parse(map.attr_string("/", "parameters"), nullptr, false);
-      if (params.is_object() && params.contains("catalog") && params["catalog"].is_string())
-        catalog = params["catalog"].get<std::string>();
-    }
-  }
+  if (map.parameters.is_object() && map.parameters.contains("catalog") && map.parameters["catalog"].is_string())
+    catalog = map.parameters["catalog"].get<std::string>();
   if (!catalog.empty()) {
     p.comments.emplace_back("catalog", catalog);
     try {  // the catalog is provenance only: a moved or deleted catalog is not an error
-      const msfam::io::H5Reader cat(catalog);
-      if (cat.has_attr("/", "command_line"))
-        p.comments.emplace_back("catalog_command_line", cat.attr_string("/", "command_line"));
+      const std::string line = msfam::cli::read_provenance(catalog).get("command_line");
+      if (!line.empty()) p.comments.emplace_back("catalog_command_line", line);
     } catch (const std::exception&) {
       p.comments.emplace_back("catalog_command_line", "(catalog file not readable here)");
     }
@@ -96,13 +90,9 @@ void run(const Options& opt) {
   const g::OrbitReport report = g::make_orbit_report(map, ro);
 
   if (!opt.output.empty()) {
-    msfam::io::H5Writer out(opt.output);
-    msfam::cli::write_provenance(out, "orbits",
-                                 {{"map", opt.map},
-                                  {"classes", opt.classes},
-                                  {"contraction_strain", opt.contraction_strain}});
-    msfam::io::write_orbit_report(out, report);
-    out.commit();
+    msfam::io::write_orbits_file(opt.output,
+                                 {{"map", opt.map}, {"classes", opt.classes}, {"contraction_strain", opt.contraction_strain}},
+                                 report);
     msfam::cli::note("orbits", "wrote " + opt.output);
   }
   if (!opt.csv.empty()) {

@@ -13,7 +13,7 @@
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
 #include "io/parameters.hpp"
-#include "io/errors.hpp"
+#include "io/files.hpp"
 #include "io/trajectory_file.hpp"
 #include "sim/shear.hpp"
 

@@ -17,7 +17,7 @@
 
 #include "io/catalog_file.hpp"
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 #include "io/map_file.hpp"
 #include "mpi/distributed.hpp"
 #include "mpi/mpi.hpp"

@@ -16,7 +16,6 @@
 // without edges appear in the comment header's node count only.
 #include "graph_export.hpp"
 
-#include <memory>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -24,7 +23,8 @@
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/family_graph_file.hpp"
+#include "io/map_file.hpp"
 #include "msfam_version.hpp"
 
 namespace msfam::tools {
@@ -77,77 +77,50 @@ struct Graphml {
 std::string num(double v) { return fmt::format("{}", v); }
 std::string num(long v) { return std::to_string(v); }
 
-std::unique_ptr<io::H5Reader> open(const std::string& path) {
-  try {
-    return std::make_unique<io::H5Reader>(path);
-  } catch (const std::exception&) {
-    throw cli::UsageError(path + " is not an HDF5 file");
-  }
-}
-
 }  // namespace
 
 GraphText export_graph(const std::string& path, bool family_graph, const std::string& format) {
   if (format != "graphml" && format != "edges")
     throw cli::UsageError("--format must be graphml or edges for a graph, got '" + format + "'");
-  const auto in = open(path);
-  const std::string stage = in->has_attr("/", "stage") ? in->attr_string("/", "stage") : "";
+  const std::string stage = io::file_stage(path);
   Graphml g;
   GraphText out;
   std::ostringstream o;
   if (!family_graph) {
-    if (stage != "transitions" || !in->exists("/map/dest"))
+    if (stage != "transitions")
       throw cli::UsageError(path + " is not a transition map (stage '" + stage + "', not 'transitions')");
-    const auto dest = in->read_int("/map/dest").data;
-    const auto phi = in->read_double("/map/phi_j").data;
-    const long catalog_states = in->has_attr("/", "catalog_states") ? in->attr_int("/", "catalog_states")
-                                                                    : static_cast<long>(dest.size());
+    const graph::TransitionMap map = io::read_transition_map(path);
     g.keys = {{"phi_j", "double", true}, {"catalog", "int", true}, {"count", "long", false},
               {"deterministic", "int", false}};
-    g.nodes = static_cast<long>(dest.size());
-    for (std::size_t k = 0; k < dest.size(); ++k)
-      g.node_values.push_back({num(phi.at(k)), static_cast<long>(k) < catalog_states ? "1" : "0"});
-    const auto from = in->read_int("/map/transitions/from").data;
-    const auto to = in->read_int("/map/transitions/to").data;
-    const auto count = in->read_int("/map/transitions/count").data;
-    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") transition map " << path << ": " << dest.size()
-      << " nodes (states), " << from.size() << " edges; columns: from to count deterministic\n";
-    for (std::size_t e = 0; e < from.size(); ++e) {
-      const long a = from[e], b = to[e];
-      if (a < 0 || b < 0 || a >= g.nodes || b >= g.nodes)
-        throw std::runtime_error(fmt::format("{}: transition {} → {} outside the {} states", path, a, b, g.nodes));
-      const long det = dest[static_cast<std::size_t>(a)] == b ? 1 : 0;
-      g.edges.push_back({{a, b}, {num(static_cast<long>(count[e])), num(det)}});
-      o << a << " " << b << " " << count[e] << " " << det << "\n";
+    g.nodes = static_cast<long>(map.dest.size());
+    for (std::size_t k = 0; k < map.dest.size(); ++k)
+      g.node_values.push_back({num(map.phi_j.at(k)), static_cast<long>(k) < map.catalog_states ? "1" : "0"});
+    const auto& t = map.transitions;
+    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") transition map " << path << ": " << map.dest.size()
+      << " nodes (states), " << t.from.size() << " edges; columns: from to count deterministic\n";
+    for (std::size_t e = 0; e < t.from.size(); ++e) {
+      const long a = t.from[e], b = t.to[e];
+      const long det = map.dest[static_cast<std::size_t>(a)] == b ? 1 : 0;
+      g.edges.push_back({{a, b}, {num(static_cast<long>(t.count[e])), num(det)}});
+      o << a << " " << b << " " << t.count[e] << " " << det << "\n";
     }
     out.kind = "transition map";
   } else {
-    if (stage != "family-graph" || !in->exists("/families/length"))
+    if (stage != "family-graph")
       throw cli::UsageError(path + " is not a family-graph file (stage '" + stage + "', not 'family-graph')");
-    const auto length = in->read_double("/families/length").data;
-    const auto mean_phi = in->read_double("/families/mean_phi_j").data;
-    const auto jumps_in = in->read_int("/families/jump_events").data;
-    const auto kinks_in = in->read_int("/families/kink_events").data;
-    const auto traj = in->read_int("/families/trajectories").data;
+    const io::FamilyGraphFile fg = io::read_family_graph_file(path);
     g.keys = {{"length", "double", true},       {"mean_phi_j", "double", true}, {"jump_events", "long", true},
               {"kink_events", "long", true},    {"trajectories", "long", true}, {"jumps", "long", false},
               {"kinks", "long", false}};
-    g.nodes = static_cast<long>(length.size());
-    for (std::size_t k = 0; k < length.size(); ++k)
-      g.node_values.push_back({num(length[k]), num(mean_phi.at(k)), num(static_cast<long>(jumps_in.at(k))),
-                               num(static_cast<long>(kinks_in.at(k))), num(static_cast<long>(traj.at(k)))});
-    const auto from = in->read_int("/edges/from").data;
-    const auto to = in->read_int("/edges/to").data;
-    const auto jumps = in->read_int("/edges/jumps").data;
-    const auto kinks = in->read_int("/edges/kinks").data;
-    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") family graph " << path << ": " << length.size()
-      << " nodes (families), " << from.size() << " edges; columns: from to jumps kinks\n";
-    for (std::size_t e = 0; e < from.size(); ++e) {
-      const long a = from[e], b = to[e];
-      if (a < 0 || b < 0 || a >= g.nodes || b >= g.nodes)
-        throw std::runtime_error(fmt::format("{}: edge {} → {} outside the {} families", path, a, b, g.nodes));
-      g.edges.push_back({{a, b}, {num(static_cast<long>(jumps[e])), num(static_cast<long>(kinks[e]))}});
-      o << a << " " << b << " " << jumps[e] << " " << kinks[e] << "\n";
+    g.nodes = static_cast<long>(fg.families.size());
+    for (const auto& f : fg.families)
+      g.node_values.push_back({num(f.length), num(f.mean_phi_j), num(static_cast<long>(f.jump_events)),
+                               num(static_cast<long>(f.kink_events)), num(static_cast<long>(f.trajectories))});
+    o << "# msfam " << MSFAM_VERSION << " (" << MSFAM_GIT_DESCRIBE << ") family graph " << path << ": " << fg.families.size()
+      << " nodes (families), " << fg.edges.size() << " edges; columns: from to jumps kinks\n";
+    for (const auto& e : fg.edges) {
+      g.edges.push_back({{e.from, e.to}, {num(static_cast<long>(e.jumps)), num(static_cast<long>(e.kinks))}});
+      o << e.from << " " << e.to << " " << e.jumps << " " << e.kinks << "\n";
     }
     out.kind = "family graph";
   }

@@ -13,7 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 #include "mpi/distributed.hpp"
 #include "mpi/mpi.hpp"
 #include "msfam_version.hpp"

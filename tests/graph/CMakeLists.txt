@@ -6,6 +6,7 @@ add_executable(graph_tests
   test_stochastic_map.cpp
   test_stochastic_brute.cpp
   test_family_graph.cpp
+  test_family_placement.cpp
   test_orbit_report.cpp)
 target_link_libraries(graph_tests PRIVATE msfam::graph msfam::io msfam::catalog_io Eigen3::Eigen GTest::gtest_main
                       msfam::warnings)

@@ -36,16 +36,23 @@ SchemaDoc::SchemaDoc(const std::string& name) {
   const std::string path = std::string(MSFAM_SCHEMA_DIR) + "/" + name;
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
-  std::string line, group, paragraph;
+  std::string line, paragraph;
+  std::vector<std::string> group;
   auto flush = [&] {
     if (!paragraph.empty()) units_.push_back({group, expand_braces(paragraph)});
     paragraph.clear();
   };
   while (std::getline(in, line)) {
-    if (line.rfind("## ", 0) == 0) {
+    if (line.rfind("## ", 0) == 0 || line.rfind("### ", 0) == 0) {
+      // the groups a heading names: "### /families/lower, /families/upper (one row ...)"
       flush();
-      const std::string heading = line.substr(3);
-      group = heading.rfind('/', 0) == 0 ? heading.substr(0, heading.find(' ')) : "";
+      group.clear();
+      std::stringstream words(line.substr(line.find(' ') + 1));
+      std::string word;
+      while (words >> word && word.rfind('/', 0) == 0) {
+        if (word.back() == ',') word.pop_back();
+        group.push_back(word);
+      }
     } else if (line.rfind('|', 0) == 0) {
       // a table row: names, shape and type cells; the meaning (last cell) may name other
       // datasets, so it is left out
@@ -62,16 +69,23 @@ SchemaDoc::SchemaDoc(const std::string& name) {
 }
 
 std::optional<std::string> SchemaDoc::type_of(const std::string& path) const {
-  static const std::regex type_word("\\b(double|int64|uint8|string)\\b");
+  static const std::regex type_word("\\b(double|float64|int64|uint8|string)\\b");
   for (const auto& u : units_) {
-    std::vector<std::string> names{"`" + path + "`"};
-    if (!u.group.empty() && path.rfind(u.group + "/", 0) == 0) names.push_back("`" + path.substr(u.group.size() + 1) + "`");
+    auto quoted = [](const std::string& name) {
+      std::string q(1, '`');
+      q.append(name).push_back('`');
+      return q;
+    };
+    std::vector<std::string> names{quoted(path)};
+    for (const auto& g : u.groups)
+      if (path.size() > g.size() && path.compare(0, g.size(), g) == 0 && path[g.size()] == '/')
+        names.push_back(quoted(path.substr(g.size() + 1)));
     for (const auto& name : names) {
       const auto at = u.text.find(name);
       if (at == std::string::npos) continue;
       std::smatch m;
       const std::string rest = u.text.substr(at + name.size());
-      if (std::regex_search(rest, m, type_word)) return m[1].str();
+      if (std::regex_search(rest, m, type_word)) return m[1].str() == "float64" ? "double" : m[1].str();
     }
   }
   return std::nullopt;

@@ -4,7 +4,7 @@
 // table rows (`| `a`, `b` | int64 | meaning |`) or in prose (`a` (int64), `b`, `c`
 // (double)); a name may be absolute (`/diameters`) or a brace list
 // (`/events/contacts/{event, change}`). The type of a name is the first type word
-// (double, int64, uint8, string) after it in its table row or paragraph.
+// (double — or float64 —, int64, uint8, string) after it in its table row or paragraph.
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,7 +21,7 @@ class SchemaDoc {
 
  private:
   struct Unit {
-    std::string group;  ///< the heading's path ("" outside a `## /...` section)
+    std::vector<std::string> groups;  ///< the paths the heading names (none outside a `## /...` section)
     std::string text;   ///< one table row or one paragraph, brace lists expanded
   };
   std::vector<Unit> units_;

@@ -12,7 +12,7 @@
 #include <fmt/core.h>
 
 #include "io/cli.hpp"
-#include "io/h5.hpp"
+#include "io/files.hpp"
 
 #ifdef MSFAM_HAVE_MPI
 #include <mpi.h>
