@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <mutex>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include <fcntl.h>
@@ -379,6 +380,42 @@ bool H5Reader::exists(const std::string& path) const {
     if (H5Lexists(file_, partial.c_str(), H5P_DEFAULT) <= 0) return false;
   }
   return true;
+}
+
+std::string file_stage(const std::string& path) {
+  std::unique_ptr<H5Reader> in;
+  try {
+    in = std::make_unique<H5Reader>(path);
+  } catch (const std::exception&) {
+    throw InputError(path + " is not an HDF5 file");
+  }
+  return in->has_attr("/", "stage") ? in->attr_string("/", "stage") : "";
+}
+
+std::vector<std::pair<std::string, std::string>> H5Reader::datasets() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  auto visit = [](hid_t obj, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    auto& list = *static_cast<std::vector<std::pair<std::string, std::string>>*>(data);
+    const hid_t ds = H5Dopen2(obj, name, H5P_DEFAULT);
+    const hid_t type = H5Dget_type(ds);
+    const H5T_class_t cls = H5Tget_class(type);
+    const std::size_t size = H5Tget_size(type);
+    std::string word = "other";
+    if (cls == H5T_FLOAT && size == 8) word = "double";
+    if (cls == H5T_INTEGER && size == 8 && H5Tget_sign(type) == H5T_SGN_2) word = "int64";
+    if (cls == H5T_INTEGER && size == 1 && H5Tget_sign(type) == H5T_SGN_NONE) word = "uint8";
+    if (cls == H5T_STRING) word = "string";
+    H5Tclose(type);
+    H5Dclose(ds);
+    std::string full = "/";
+    full += name;
+    list.emplace_back(std::move(full), std::move(word));
+    return 0;
+  };
+  if (H5Ovisit2(file_, H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC) < 0)
+    bad_input(path_ + ": cannot list its datasets");
+  return out;
 }
 
 template <class T>
