@@ -283,29 +283,22 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
   return out;
 }
 
-namespace {
-
-Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
-                       const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt);
-
-}  // namespace
+Packing resolve_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                    const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt) {
+  if (opt.vertex_test && path.end == BreakEnd::GapClosed && path.steps > 0) {
+    Packing vertex = vertex_packing(pot, net, path, analysis);
+    if (vertex.mechanically_stable) return vertex;
+  }
+  return rejam_path_end(pot, net, path, protocol, analysis, opt);
+}
 
 Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
                                 const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                 const ContactBreakOptions& opt) {
-  return rejam_path_end(pot, net, follow_floppy_mode(pot, net, contact, opt), protocol, analysis, opt);
+  return resolve_path_end(pot, net, follow_floppy_mode(pot, net, contact, opt), protocol, analysis, opt);
 }
 
-std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
-                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
-                                        const ContactBreakOptions& opt) {
-  const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
-  std::vector<Packing> out;
-  out.push_back(rejam_path_end(pot, net, path, protocol, analysis, opt));
-  const Packing& first = out.front();
-  if (opt.depth < 2 || path.end != BreakEnd::GapClosed || path.steps == 0) return out;
-  if (first.mechanically_stable && std::abs(first.phi_j - path.phi) <= 1e-9) return out;  // V is that packing
-  // The end vertex's network: the kept contacts and the closed one (last).
+BreakableNetwork end_vertex_network(const BreakableNetwork& net, int contact, const BreakPath& path) {
   BreakableNetwork vertex = net;
   vertex.backbone.contacts.erase(vertex.backbone.contacts.begin() + contact);
   vertex.backbone.contacts.push_back(path.closed);
@@ -313,12 +306,57 @@ std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNet
   vertex.point.forces.clear();  // not needed to follow a path
   vertex.point.cell = path.cell;
   vertex.point.x = path.x;
+  return vertex;
+}
+
+std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
+                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                        const ContactBreakOptions& opt) {
+  const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
+  std::vector<Packing> out;
+  out.push_back(resolve_path_end(pot, net, path, protocol, analysis, opt));
+  const Packing& first = out.front();
+  if (opt.depth < 2 || path.end != BreakEnd::GapClosed || path.steps == 0) return out;
+  // V is that packing: the vertex itself (vertex test), or a re-jam that came back to V's φ.
+  if (first.mechanically_stable && std::abs(first.phi_j - path.phi) <= 1e-9) return out;
+  const BreakableNetwork vertex = end_vertex_network(net, contact, path);
   const int back = static_cast<int>(vertex.backbone.contacts.size()) - 1;
   for (int c = 0; c < back; ++c) out.push_back(break_contact_and_rejam(pot, vertex, c, protocol, analysis, opt));
   return out;
 }
 
 namespace {
+
+/// The end point with the rattlers the backbone ran into pushed off it, wrapped.
+void end_point(const Potential& pot, const BreakableNetwork& net, const BreakPath& path, Cell& cell, Vec& x) {
+  cell = path.cell;
+  x = path.x;
+  // Rattlers rode affinely: push those the backbone ran into off it (a cage too tight
+  // for its rattler is left to the re-jam).
+  std::vector<int> rattlers;
+  for (int i = 0; i < pot.n(); ++i)
+    if (net.backbone.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
+  if (!rattlers.empty()) push_off_overlaps(pot.disks(), cell, x, rattlers);
+  wrap_positions(cell, x);
+}
+
+}  // namespace
+
+Packing vertex_packing(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const AnalysisOptions& analysis) {
+  if (path.end != BreakEnd::GapClosed || path.steps == 0) {
+    Packing failed;
+    failed.failure = std::string("contact-breaking path: ended by ") + to_string(path.end) + ", no vertex";
+    return failed;
+  }
+  JamResult at;
+  at.success = true;
+  end_point(pot, net, path, at.cell, at.x);
+  rescale(pot.disks(), at.cell, at.x, path.phi * (1 + 2e-8));
+  at.phi = pot.disks().phi(at.cell.L);
+  at.energy_per_particle = pot.energy(at.cell, at.x) / pot.n();
+  return analyze(pot, at, analysis);
+}
 
 Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
                        const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt) {
@@ -327,19 +365,37 @@ Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const 
     failed.failure = std::string("contact-breaking path: ") + to_string(path.end) + " at its start";
     return failed;
   }
-  Cell cell = path.cell;
-  Vec x = path.x;
-  // Rattlers rode affinely: push those the backbone ran into off it (a cage too tight
-  // for its rattler is left to the re-jam).
-  std::vector<int> rattlers;
-  for (int i = 0; i < pot.n(); ++i)
-    if (net.backbone.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
-  if (!rattlers.empty()) push_off_overlaps(pot.disks(), cell, x, rattlers);
-  wrap_positions(cell, x);
+  Cell cell;
+  Vec x;
+  end_point(pot, net, path, cell, x);
   rescale(pot.disks(), cell, x, path.phi - opt.decompress);
   return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);
 }
 
-}  // namespace
+bool VertexKey::same(const VertexKey& o) const {
+  if (!(std::abs(phi - o.phi) <= 1e-10) || distances.size() != o.distances.size()) return false;
+  for (std::size_t k = 0; k < distances.size(); ++k)
+    if (!(std::abs(distances[k] - o.distances[k]) <= 1e-8)) return false;
+  return true;
+}
+
+VertexKey vertex_key(const Potential& pot, const Cell& cell, const Vec& x) {
+  VertexKey key;
+  key.phi = pot.disks().phi(cell.L);
+  const int n = pot.n();
+  key.distances.reserve(static_cast<std::size_t>(n * (n - 1) / 2));
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      // Minimum image (docs/methods.md §1): row offset first, then the column.
+      double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
+      const double k = std::round(dy / cell.L);
+      dy -= k * cell.L;
+      dx -= k * cell.gamma * cell.L;
+      dx -= cell.L * std::round(dx / cell.L);
+      key.distances.push_back(std::hypot(dx, dy));
+    }
+  std::sort(key.distances.begin(), key.distances.end());
+  return key;
+}
 
 }  // namespace msfam::sim

@@ -57,8 +57,13 @@ struct ContactBreakOptions {
   double gap_tolerance = 1e-12;  ///< the closing contact's s is located to this (σ_s)
   double decompress = 0.02;      ///< the re-jam starts at φ(end point) − decompress
   /// 1: one move per edge. 2: also, where the end vertex is unstable (its re-jam ends in
-  /// another packing), the moves of that vertex's network but the edge back.
+  /// another packing; with vertex_test: it is not an MS packing itself), the moves of
+  /// that vertex's network but the edge back.
   int depth = 1;
+  /// Test every end vertex as a packing first (vertex_packing): one that is MS is the
+  /// move's result — no re-jam, and not broken at depth 2 (its edges are its own moves
+  /// once it is in the catalog). false: every end vertex is re-jammed (binaries before).
+  bool vertex_test = true;
   [[nodiscard]] std::string validate() const;
 };
 
@@ -127,5 +132,45 @@ Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& ne
 std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
                                         const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                         const ContactBreakOptions& opt = {});
+
+/// The end vertex of a path as a packing, without a re-jam: the rattlers pushed off the
+/// backbone (as before a re-jam), every position and the cell scaled to φ(1 + 2·10⁻⁸) —
+/// overlaps δ/σ ≈ 10⁻⁸, V/N ≈ 10⁻¹⁶, the protocol's target window — and analysed as a
+/// trial's stop (MS test, Newton jamming point, force check). A stable vertex (every
+/// force of its network positive, MS) is an MS packing at its exact jamming point, so
+/// this finds it whatever the size of its basin under a protocol; an unstable one (a
+/// negative force) comes back with mechanically_stable false. A path that did not end at
+/// a closed contact (steps 0, travel, fold) gives mechanically_stable false.
+/// (N = 8, γ = 0: φ_J = 0.7066594583, 1 kick in 504,250 and no trial in 1.5·10⁶, is an
+/// end vertex of depth-2 moves of the other classes; bench/RESULTS.md "Complete catalogs".)
+Packing vertex_packing(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const AnalysisOptions& analysis);
+
+/// The network at a path's end vertex: net's contacts but `contact`, plus the one that
+/// closed (last), at the end point (forces not solved). Its moves are those of depth 2.
+BreakableNetwork end_vertex_network(const BreakableNetwork& net, int contact, const BreakPath& path);
+
+/// A move's result from its path end: vertex_packing if opt.vertex_test and the vertex is
+/// an MS packing, else rejam_path_end.
+Packing resolve_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                         const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt);
+
+/// The re-jam of a path's end (see the header comment): rattlers pushed off, decompressed
+/// by opt.decompress, jam_from_start, analysed. A path with no step gives a failed packing.
+Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt);
+
+/// What identifies a path's end point for de-duplication (sim/explore.hpp: a round's sweep
+/// re-jams or tests each end point once): φ there and the sorted shortest-image distances
+/// of all N(N−1)/2 disk pairs, rattlers included — invariant under translation, relabelling
+/// and the lattice symmetries, so the same vertex reached along different edges (or its
+/// symmetry image) has the same key up to the path's rounding (~10⁻¹² σ_s).
+struct VertexKey {
+  double phi = 0;
+  std::vector<double> distances;
+  /// Same point: |Δφ| ≤ 1e-10 and every distance within 1e-8 σ_s.
+  [[nodiscard]] bool same(const VertexKey& o) const;
+};
+VertexKey vertex_key(const Potential& pot, const Cell& cell, const Vec& x);
 
 }  // namespace msfam::sim

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <map>
 #include <numbers>
 
 #include <omp.h>
@@ -78,6 +80,25 @@ std::vector<Packing> symmetry_images(const Potential& pot, const Packing& packin
 
 namespace {
 
+/// CPU seconds of the process (all threads), for the per-protocol cost of a round.
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+/// End points met in a round's sweep (sim/contact_breaking.hpp VertexKey), by φ.
+class SeenPoints {
+ public:
+  /// True if no point with the same key was inserted before (then it is kept).
+  bool insert(VertexKey key) {
+    for (auto it = by_phi_.lower_bound(key.phi - 1e-10); it != by_phi_.end() && it->first <= key.phi + 1e-10; ++it)
+      if (it->second.same(key)) return false;
+    const double phi = key.phi;
+    by_phi_.emplace(phi, std::move(key));
+    return true;
+  }
+
+ private:
+  std::multimap<double, VertexKey> by_phi_;
+};
+
 /// The random stream key of kick k of state s in round r by protocol q (q = 0: the
 /// single-protocol explore's keys).
 std::uint64_t protocol_kick_key(int round, std::size_t state, int kick, std::size_t q) {
@@ -146,6 +167,12 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     rec.protocol_kicks.assign(Q, 0);
     rec.protocol_ms_packings.assign(Q, 0);
     rec.protocol_unseen_mass.assign(Q, 1.0);
+    RoundCost cost;
+    cost.protocol_cpu_seconds.assign(Q, 0.0);
+    cost.protocol_new_classes.assign(Q, 0);
+    cost.protocol_new_states.assign(Q, 0);
+    cost.protocol_paths.assign(Q, 0);
+    cost.protocol_repeats.assign(Q, 0);
     const int states0 = cat.distinct_polarized(), classes0 = cat.distinct();
     // 1. Kicks, `kicks` times each, of every state present at the start of the round;
     //    with images on, of one state per class: the kicks of a class's other states are
@@ -153,9 +180,18 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     std::vector<std::size_t> kicked;
     for (std::size_t s = 0; s < cat.states().size(); ++s)
       if (!opt.images || cat.states()[s].polarization == 0) kicked.push_back(s);
-    // 1a. Contact-breaking moves of every kicked state not broken yet by protocol q.
+    // 1a. Contact-breaking moves of every kicked state not broken yet by protocol q
+    //     (sim/contact_breaking.hpp). Each move's path is followed; an end point already
+    //     met in this round (the same vertex along another edge or from another state, or
+    //     its symmetry image: same VertexKey) is not tested or re-jammed again, and at depth
+    //     2 an end vertex that is not an MS packing has its own edges followed once.
+    //     Results are inserted in (move, depth-1 end, its depth-2 ends) order; the
+    //     de-duplication keeps the first in that order, so nothing depends on threads.
     for (std::size_t q = 0; q < Q; ++q) {
       if (protocols[q].move != MoveKind::ContactBreak) continue;
+      const double cpu0 = cpu_seconds();
+      const int classes_q = cat.distinct(), states_q = cat.distinct_polarized();
+      const ContactBreakOptions& bo = protocols[q].breaking;
       const auto bit = static_cast<std::uint8_t>(1U << q);
       std::vector<std::size_t> todo;
       for (const std::size_t s : kicked)
@@ -167,27 +203,77 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       for (std::size_t k = 0; k < todo.size(); ++k)
         for (const auto& m : nets[k].moves) moves.emplace_back(k, m);
       const auto total = static_cast<std::int64_t>(moves.size());
-      std::int64_t jams = 0;  // re-jams: one per move, more with depth 2
-      std::vector<std::vector<Packing>> deep;
+      std::int64_t jams = 0, paths_followed = 0, repeats = 0;
+      SeenPoints seen;
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
         const std::int64_t b1 = std::min(total, b0 + block);
-        deep.assign(static_cast<std::size_t>(b1 - b0), {});
+        const auto B = static_cast<std::size_t>(b1 - b0);
+        // Depth 1: the paths and their end points' keys.
+        std::vector<BreakPath> path(B);
+        std::vector<VertexKey> key(B);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
-        for (std::int64_t j = b0; j < b1; ++j) {
-          const auto& [k, move] = moves[static_cast<std::size_t>(j)];
-          deep[static_cast<std::size_t>(j - b0)] =
-              break_contact_deep(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second,
-                                 protocols[q].options, analysis, protocols[q].breaking);
+        for (std::size_t j = 0; j < B; ++j) {
+          const auto& [k, move] = moves[static_cast<std::size_t>(b0) + j];
+          path[j] = follow_floppy_mode(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second, bo);
+          if (path[j].steps > 0) key[j] = vertex_key(pot, path[j].cell, path[j].x);
         }
-        for (auto& packings : deep)
-          for (Packing& p : packings) {
-            ++jams;
-            insert(rec, p, q, FoundBy::ContactBreak);
+        paths_followed += static_cast<std::int64_t>(B);
+        std::vector<std::size_t> first;  // moves whose end point is new this round
+        for (std::size_t j = 0; j < B; ++j) {
+          if (path[j].steps == 0) continue;  // the path did not start: no end point
+          if (seen.insert(key[j])) first.push_back(j);
+          else ++repeats;
+        }
+        // Each new end point: its packing (the vertex if MS, else the re-jam) and, at depth
+        // 2 where it is not a packing, the paths of its own edges but the one back.
+        std::vector<Packing> one(first.size());
+        std::vector<std::vector<BreakPath>> sub(first.size());
+        std::vector<BreakableNetwork> vertex(first.size());
+#pragma omp parallel for schedule(dynamic, 2) num_threads(opt.threads)
+        for (std::size_t f = 0; f < first.size(); ++f) {
+          const std::size_t j = first[f];
+          const auto& [k, move] = moves[static_cast<std::size_t>(b0) + j];
+          const BreakableNetwork& net = nets[k].networks[static_cast<std::size_t>(move.first)];
+          one[f] = resolve_path_end(pot, net, path[j], protocols[q].options, analysis, bo);
+          if (bo.depth < 2 || path[j].end != BreakEnd::GapClosed) continue;
+          if (one[f].mechanically_stable && std::abs(one[f].phi_j - path[j].phi) <= 1e-9) continue;  // V is that packing
+          vertex[f] = end_vertex_network(net, move.second, path[j]);
+          const int back = static_cast<int>(vertex[f].backbone.contacts.size()) - 1;
+          for (int c = 0; c < back; ++c) sub[f].push_back(follow_floppy_mode(pot, vertex[f], c, bo));
+        }
+        std::vector<std::pair<std::size_t, std::size_t>> second;  // (f, edge) whose end point is new
+        for (std::size_t f = 0; f < first.size(); ++f) {
+          paths_followed += static_cast<std::int64_t>(sub[f].size());
+          for (std::size_t e = 0; e < sub[f].size(); ++e) {
+            if (sub[f][e].steps == 0) continue;
+            if (seen.insert(vertex_key(pot, sub[f][e].cell, sub[f][e].x))) second.emplace_back(f, e);
+            else ++repeats;
           }
+        }
+        std::vector<Packing> two(second.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+        for (std::size_t t = 0; t < second.size(); ++t) {
+          const auto [f, e] = second[t];
+          two[t] = resolve_path_end(pot, vertex[f], sub[f][e], protocols[q].options, analysis, bo);
+        }
+        std::size_t t = 0;
+        for (std::size_t f = 0; f < first.size(); ++f) {
+          ++jams;
+          insert(rec, one[f], q, FoundBy::ContactBreak);
+          for (; t < second.size() && second[t].first == f; ++t) {
+            ++jams;
+            insert(rec, two[t], q, FoundBy::ContactBreak);
+          }
+        }
       }
       for (const std::size_t s : todo) broken[s] |= bit;
       rec.protocol_kicks[q] = jams;
       rec.kicks += jams;
+      cost.protocol_paths[q] = paths_followed;
+      cost.protocol_repeats[q] = repeats;
+      cost.protocol_cpu_seconds[q] = cpu_seconds() - cpu0;
+      cost.protocol_new_classes[q] = cat.distinct() - classes_q;
+      cost.protocol_new_states[q] = cat.distinct_polarized() - states_q;
     }
     // 1b. Kicks and restarts. With the cross-protocol rule, a protocol whose part of the
     //     rule held after the last round (f1_q/n_q < EPS with n_q ≥ 1/EPS) pauses: its
@@ -206,6 +292,8 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       if (protocols[q].move == MoveKind::ContactBreak || satisfied(q)) continue;
       const bool restart = protocols[q].move == MoveKind::Restart;
       if (restart && cat.states().empty()) continue;  // the strain is that of the catalog's packings
+      const double cpu0 = cpu_seconds();
+      const int classes_q = cat.distinct(), states_q = cat.distinct_polarized();
       const int kicks = protocols[q].kicks;
       const auto total = restart ? static_cast<std::int64_t>(kicks) : static_cast<std::int64_t>(kicked.size()) * kicks;
       // Restart t of round r by protocol q: trial r·kicks + t of a seed of its own (the
@@ -231,9 +319,13 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       }
       rec.protocol_kicks[q] = total;
       rec.kicks += total;
+      cost.protocol_cpu_seconds[q] = cpu_seconds() - cpu0;
+      cost.protocol_new_classes[q] = cat.distinct() - classes_q;
+      cost.protocol_new_states[q] = cat.distinct_polarized() - states_q;
     }
     // 2. Symmetry images of the states not imaged yet (those found this round included).
     if (opt.images) {
+      const double cpu0 = cpu_seconds();
       std::vector<std::size_t> todo;
       for (std::size_t s = 0; s < cat.states().size(); ++s)
         if (!imaged[s]) todo.push_back(s);
@@ -252,6 +344,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
         }
       }
       rec.new_images = cat.distinct_polarized() - before_images;
+      cost.images_cpu_seconds = cpu_seconds() - cpu0;
     }
     // 3. Re-sort (new states take their place among the classes) and follow the indices.
     const std::vector<int> remap = cat.finalize();
@@ -317,6 +410,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       }
     }
     out.rounds.push_back(rec);
+    out.costs.push_back(cost);
     if (opt.on_round) opt.on_round(rec);
   }
   out.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

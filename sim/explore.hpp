@@ -108,11 +108,22 @@ struct ExploreRound {
   std::vector<double> protocol_unseen_mass;        ///< its stop-rule estimate after the round
 };
 
+/// Cost and yield per protocol of one round (not kept in catalog files: `msfam catalog`
+/// copies them into its record after every round, for the discovery curves).
+struct RoundCost {
+  std::vector<double> protocol_cpu_seconds;        ///< process CPU seconds of its moves (all threads)
+  std::vector<int> protocol_new_classes, protocol_new_states;  ///< classes and states its moves added
+  std::vector<std::int64_t> protocol_paths;        ///< contact-breaking: floppy-mode paths followed (depth 1 and 2)
+  std::vector<std::int64_t> protocol_repeats;      ///< contact-breaking: path ends met before in the round (not tested or re-jammed)
+  double images_cpu_seconds = 0;                   ///< CPU seconds of the symmetry images
+};
+
 /// How a state entered the catalog.
 enum class FoundBy : std::uint8_t { Trial = 0, Kick = 1, Image = 2, ContactBreak = 3, Restart = 4 };
 
 struct ExploreResult {
   std::vector<ExploreRound> rounds;
+  std::vector<RoundCost> costs;    ///< of the rounds this process ran (the last is rounds.back()'s)
   std::vector<std::int64_t> hits;  ///< per state of the (re-finalized) catalog: kicks that landed in it
   std::vector<FoundBy> found_by;   ///< per state
   std::vector<std::uint8_t> imaged;  ///< per state: its images were added (files written by `catalog` keep it; others re-image)

@@ -447,9 +447,20 @@ void run_catalog(const CatalogArgs& a) {
     sim::ExploreResult x = run.exploration.value_or(sim::ExploreResult{});
     x = sim::explore(run.result, pot, protocols, analysis, one_round, std::move(x));
     const sim::ExploreRound& r = x.rounds.back();
+    // Per protocol (in /explore/protocols order): moves, CPU seconds and what they added,
+    // for the discovery curves (tools/plot_catalog_discovery.py).
+    const sim::RoundCost& cost = x.costs.back();
+    run.record["explore_protocols"] = x.protocols;
     run.record["explore_rounds"].push_back({{"round", r.round}, {"kicks", r.kicks}, {"classes", r.classes},
                                             {"states", r.states}, {"unseen_mass", r.unseen_mass},
-                                            {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)}});
+                                            {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)},
+                                            {"protocol_kicks", r.protocol_kicks},
+                                            {"protocol_cpu_seconds", cost.protocol_cpu_seconds},
+                                            {"protocol_new_classes", cost.protocol_new_classes},
+                                            {"protocol_new_states", cost.protocol_new_states},
+                                            {"protocol_paths", cost.protocol_paths},
+                                            {"protocol_repeats", cost.protocol_repeats},
+                                            {"images_cpu_seconds", cost.images_cpu_seconds}});
     cli::note("catalog", fmt::format("round {}: {} kicks -> {} / {}, unseen mass {:.3g}", r.round, r.kicks, r.classes,
                                      r.states, r.unseen_mass));
     const bool stop = x.closed || static_cast<int>(x.rounds.size()) >= a.max_rounds;
