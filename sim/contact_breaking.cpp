@@ -5,7 +5,10 @@
 #include <limits>
 #include <tuple>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+
+#include "sim/audit.hpp"
 
 namespace msfam::sim {
 
@@ -110,6 +113,26 @@ namespace {
 
 using Key = std::tuple<int, int, int, int>;
 
+/// Minimum-norm solutions of J z = b for the path's wide Jacobian (2N' − 1 rows, 2N' + 1
+/// columns, full row rank): z = Jᵀ (J Jᵀ)⁻¹ b, the Gram matrix factored once per
+/// corrector iteration for both the step and the tangent, formed coefficient by
+/// coefficient (lazyProduct: at these sizes Eigen's blocked product costs more than the
+/// arithmetic; it was most of a path's time at N = 8). An ill-conditioned Gram matrix
+/// falls back to min_norm_solve (the jamming-point solver's complete orthogonal route).
+class MinNormSolver {
+ public:
+  explicit MinNormSolver(const Mat& J) : J_(J), llt_(Mat(J.lazyProduct(J.transpose()))) {
+    const auto d = llt_.matrixLLT().diagonal();
+    good_ = llt_.info() == Eigen::Success && d.minCoeff() > 1e-7 * d.maxCoeff();
+  }
+  Vec operator()(const Vec& b) const { return good_ ? Vec(J_.transpose() * llt_.solve(b)) : min_norm_solve(J_, b); }
+
+ private:
+  const Mat& J_;
+  Eigen::LLT<Mat> llt_;
+  bool good_ = false;
+};
+
 /// A point of the path: all disks, the cell, the path parameter s and the tangent dz/ds.
 struct PathPoint {
   Cell cell;
@@ -138,13 +161,14 @@ class FloppyPath {
       const double res = r.cwiseAbs().maxCoeff();
       if (residual) *residual = res;
       // Converged, or at the rounding floor (no more progress).
+      const MinNormSolver solve(J);
       if (res <= 1e-14 || (res < 1e-12 && res >= 0.5 * best)) {
-        p.tangent = min_norm_solve(J, Vec::Unit(J.rows(), contact_));
+        p.tangent = solve(Vec::Unit(J.rows(), contact_));
         return true;
       }
       if (!std::isfinite(res) || (it > 8 && res > best)) return false;
       best = std::min(best, res);
-      advance(p, min_norm_solve(J, -r), 1.0);
+      advance(p, solve(-r), 1.0);
     }
     return false;
   }
@@ -344,18 +368,46 @@ void end_point(const Potential& pot, const BreakableNetwork& net, const BreakPat
 
 Packing vertex_packing(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
                        const AnalysisOptions& analysis) {
+  Packing none;
   if (path.end != BreakEnd::GapClosed || path.steps == 0) {
-    Packing failed;
-    failed.failure = std::string("contact-breaking path: ended by ") + to_string(path.end) + ", no vertex";
-    return failed;
+    none.failure = std::string("contact-breaking path: ended by ") + to_string(path.end) + ", no vertex";
+    return none;
   }
+  // 1. Screen at the vertex itself, compressed by 2e-8 relative (overlaps δ/σ ~ 1e-8).
   JamResult at;
   at.success = true;
   end_point(pot, net, path, at.cell, at.x);
   rescale(pot.disks(), at.cell, at.x, path.phi * (1 + 2e-8));
   at.phi = pot.disks().phi(at.cell.L);
   at.energy_per_particle = pot.energy(at.cell, at.x) / pot.n();
-  return analyze(pot, at, analysis);
+  const Packing screen = analyze(pot, at, analysis);
+  if (!screen.mechanically_stable) return screen;
+  // A compressed vertex is not relaxed, and the MS test at fixed L passes any rigid
+  // network: only an isostatic network whose forces are all positive (analyze checks
+  // them for isostatic networks only), with no loaded rattler and no pair about to close,
+  // is a stable vertex (a local maximum of φ: LP duality, Torquato & Jiao 2010).
+  // Degenerate (hyperstatic) vertices go to the re-jam.
+  const StateAudit audit = audit_state(pot, screen);
+  if (audit.excess != 0 || audit.rejected() || audit.loaded_rattler || audit.near_gap || audit.near_force) {
+    none.failure = "end vertex: not an isostatic vertex with positive forces (" +
+                   std::string(audit.excess != 0 ? "degenerate" : audit.rejected() ? audit.reason() : "near a threshold") + ")";
+    return none;
+  }
+  // 2. Relax it into the protocol's target window with a local re-jam (jam_from: the
+  //    reference protocol's compression/decompression from there, first Δφ 1e-7), so
+  //    that the stored state is a genuine protocol stop; it must come back to the
+  //    vertex's jamming point. (The fast protocol's bracket logic finds no jamming point
+  //    from steps this small: N = 8, φ_J = 0.8063724647.)
+  ProtocolOptions local = ProtocolOptions::named("reference");
+  local.dphi_initial = 1e-7;
+  local.max_minimizations = 60;  // a stable vertex needs ~10; one that slides is left to the re-jam
+  Packing relaxed = analyze(pot, jam_from(pot, at.cell, std::move(at.x), local), analysis);
+  if (!relaxed.mechanically_stable || !(std::abs(relaxed.phi_j - path.phi) <= 1e-9) ||
+      relaxed.contacts.size() != screen.contacts.size()) {
+    none.failure = "end vertex: the local re-jam left it";
+    return none;
+  }
+  return relaxed;
 }
 
 Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,

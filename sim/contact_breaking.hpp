@@ -133,16 +133,19 @@ std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNet
                                         const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                         const ContactBreakOptions& opt = {});
 
-/// The end vertex of a path as a packing, without a re-jam: the rattlers pushed off the
-/// backbone (as before a re-jam), every position and the cell scaled to φ(1 + 2·10⁻⁸) —
-/// overlaps δ/σ ≈ 10⁻⁸, V/N ≈ 10⁻¹⁶, the protocol's target window — and analysed as a
-/// trial's stop (MS test, Newton jamming point, force check). A stable vertex (every
-/// force of its network positive, MS) is an MS packing at its exact jamming point, so
-/// this finds it whatever the size of its basin under a protocol; an unstable one (a
-/// negative force) comes back with mechanically_stable false. A path that did not end at
-/// a closed contact (steps 0, travel, fold) gives mechanically_stable false.
-/// (N = 8, γ = 0: φ_J = 0.7066594583, 1 kick in 504,250 and no trial in 1.5·10⁶, is an
-/// end vertex of depth-2 moves of the other classes; bench/RESULTS.md "Complete catalogs".)
+/// The end vertex of a path as a packing, without a re-jam from afar. The rattlers are
+/// pushed off the backbone (as before a re-jam), positions and cell scaled to φ(1 + 2·10⁻⁸)
+/// (overlaps δ/σ ≈ 10⁻⁸) and analysed; the vertex is accepted only if that network is
+/// isostatic with every force positive, no loaded rattler and no force or gap near zero
+/// (audit_state) — a stable vertex, a local maximum of φ — and then relaxed into the
+/// target window by a local re-jam (jam_from, the reference protocol, first Δφ 10⁻⁷)
+/// that must come back to the vertex's φ_J (1e-9) with the same contacts. Otherwise
+/// mechanically_stable is false and the move re-jams as before. Why the screen: a
+/// compressed vertex is not relaxed and the MS test at fixed L passes any rigid network,
+/// so without it unstable and degenerate vertices (negative forces; 87 spurious classes at
+/// N = 8) were accepted. What it finds: MS packings whose basin under every protocol is
+/// tiny — N = 8, γ = 0: φ_J = 0.7066594583 (1 kick in 504,250, no trial in 1.5·10⁶) is the
+/// end vertex of depth-2 moves of other classes (bench/RESULTS.md "Complete catalogs").
 Packing vertex_packing(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
                        const AnalysisOptions& analysis);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <map>
+#include <optional>
 #include <numbers>
 
 #include <omp.h>
@@ -187,6 +188,17 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
     //     2 an end vertex that is not an MS packing has its own edges followed once.
     //     Results are inserted in (move, depth-1 end, its depth-2 ends) order; the
     //     de-duplication keeps the first in that order, so nothing depends on threads.
+    //     A state's depth-1 paths depend on its packing and the path options only, not
+    //     on the re-jam: move sets with the same path options share them in the round.
+    struct StatePaths {
+      BreakMoves nets;
+      std::vector<BreakPath> paths;  // one per move of nets
+    };
+    std::map<std::size_t, StatePaths> shared;
+    std::optional<ContactBreakOptions> shared_for;
+    auto same_paths = [](const ContactBreakOptions& a, const ContactBreakOptions& b) {
+      return a.step == b.step && a.max_travel == b.max_travel && a.gap_tolerance == b.gap_tolerance;
+    };
     for (std::size_t q = 0; q < Q; ++q) {
       if (protocols[q].move != MoveKind::ContactBreak) continue;
       const double cpu0 = cpu_seconds();
@@ -196,31 +208,56 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       std::vector<std::size_t> todo;
       for (const std::size_t s : kicked)
         if (!(broken[s] & bit)) todo.push_back(s);
-      std::vector<BreakMoves> nets(todo.size());
-#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
-      for (std::size_t k = 0; k < todo.size(); ++k) nets[k] = break_moves(pot, cat.states()[todo[k]].packing);
-      std::vector<std::pair<std::size_t, std::pair<int, int>>> moves;  // (state, (network, contact)), in state then move order
-      for (std::size_t k = 0; k < todo.size(); ++k)
-        for (const auto& m : nets[k].moves) moves.emplace_back(k, m);
-      const auto total = static_cast<std::int64_t>(moves.size());
       std::int64_t jams = 0, paths_followed = 0, repeats = 0;
+      if (!shared_for || !same_paths(*shared_for, bo)) {
+        shared.clear();
+        shared_for = bo;
+      }
+      {
+        std::vector<std::size_t> missing;
+        for (const std::size_t s : todo)
+          if (!shared.count(s)) missing.push_back(s);
+        std::vector<StatePaths> fresh(missing.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+        for (std::size_t k = 0; k < missing.size(); ++k) fresh[k].nets = break_moves(pot, cat.states()[missing[k]].packing);
+        std::vector<std::pair<std::size_t, std::size_t>> work;  // (missing state, move)
+        for (std::size_t k = 0; k < missing.size(); ++k) {
+          fresh[k].paths.resize(fresh[k].nets.moves.size());
+          for (std::size_t m = 0; m < fresh[k].nets.moves.size(); ++m) work.emplace_back(k, m);
+        }
+#pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
+        for (std::size_t w = 0; w < work.size(); ++w) {
+          const auto [k, m] = work[w];
+          const auto [network, contact] = fresh[k].nets.moves[m];
+          fresh[k].paths[m] = follow_floppy_mode(pot, fresh[k].nets.networks[static_cast<std::size_t>(network)], contact, bo);
+        }
+        paths_followed += static_cast<std::int64_t>(work.size());
+        for (std::size_t k = 0; k < missing.size(); ++k) shared.emplace(missing[k], std::move(fresh[k]));
+      }
+      std::vector<std::pair<std::size_t, std::size_t>> moves;  // (state, move), in state then move order
+      for (const std::size_t s : todo)
+        for (std::size_t m = 0; m < shared.at(s).nets.moves.size(); ++m) moves.emplace_back(s, m);
+      auto network_of = [&](const std::pair<std::size_t, std::size_t>& mv) -> const BreakableNetwork& {
+        const StatePaths& sp = shared.at(mv.first);
+        return sp.nets.networks[static_cast<std::size_t>(sp.nets.moves[mv.second].first)];
+      };
+      const auto total = static_cast<std::int64_t>(moves.size());
       SeenPoints seen;
       for (std::int64_t b0 = 0; b0 < total; b0 += block) {
         const std::int64_t b1 = std::min(total, b0 + block);
         const auto B = static_cast<std::size_t>(b1 - b0);
         // Depth 1: the paths and their end points' keys.
-        std::vector<BreakPath> path(B);
+        std::vector<const BreakPath*> path(B);
         std::vector<VertexKey> key(B);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(opt.threads)
         for (std::size_t j = 0; j < B; ++j) {
-          const auto& [k, move] = moves[static_cast<std::size_t>(b0) + j];
-          path[j] = follow_floppy_mode(pot, nets[k].networks[static_cast<std::size_t>(move.first)], move.second, bo);
-          if (path[j].steps > 0) key[j] = vertex_key(pot, path[j].cell, path[j].x);
+          const auto& mv = moves[static_cast<std::size_t>(b0) + j];
+          path[j] = &shared.at(mv.first).paths[mv.second];
+          if (path[j]->steps > 0) key[j] = vertex_key(pot, path[j]->cell, path[j]->x);
         }
-        paths_followed += static_cast<std::int64_t>(B);
         std::vector<std::size_t> first;  // moves whose end point is new this round
         for (std::size_t j = 0; j < B; ++j) {
-          if (path[j].steps == 0) continue;  // the path did not start: no end point
+          if (path[j]->steps == 0) continue;  // the path did not start: no end point
           if (seen.insert(key[j])) first.push_back(j);
           else ++repeats;
         }
@@ -232,12 +269,14 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
 #pragma omp parallel for schedule(dynamic, 2) num_threads(opt.threads)
         for (std::size_t f = 0; f < first.size(); ++f) {
           const std::size_t j = first[f];
-          const auto& [k, move] = moves[static_cast<std::size_t>(b0) + j];
-          const BreakableNetwork& net = nets[k].networks[static_cast<std::size_t>(move.first)];
-          one[f] = resolve_path_end(pot, net, path[j], protocols[q].options, analysis, bo);
-          if (bo.depth < 2 || path[j].end != BreakEnd::GapClosed) continue;
-          if (one[f].mechanically_stable && std::abs(one[f].phi_j - path[j].phi) <= 1e-9) continue;  // V is that packing
-          vertex[f] = end_vertex_network(net, move.second, path[j]);
+          const auto& mv = moves[static_cast<std::size_t>(b0) + j];
+          const BreakableNetwork& net = network_of(mv);
+          const BreakPath& end = *path[j];
+          one[f] = resolve_path_end(pot, net, end, protocols[q].options, analysis, bo);
+          if (bo.depth < 2 || end.end != BreakEnd::GapClosed) continue;
+          if (one[f].mechanically_stable && std::abs(one[f].phi_j - end.phi) <= 1e-9) continue;  // V is that packing
+          const int contact = shared.at(mv.first).nets.moves[mv.second].second;
+          vertex[f] = end_vertex_network(net, contact, end);
           const int back = static_cast<int>(vertex[f].backbone.contacts.size()) - 1;
           for (int c = 0; c < back; ++c) sub[f].push_back(follow_floppy_mode(pot, vertex[f], c, bo));
         }
@@ -284,7 +323,7 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
       if (!cross_protocol_rule || out.rounds.empty()) return false;
       const ExploreRound& last = out.rounds.back();
       if (q >= last.protocol_unseen_mass.size()) return false;
-      std::int64_t n = 0;
+      std::int64_t n = protocols[q].pool_trials ? run.ms_packings : 0;
       for (const ExploreRound& r : out.rounds) n += q < r.protocol_ms_packings.size() ? r.protocol_ms_packings[q] : 0;
       return static_cast<double>(n) * opt.until_complete >= 1.0 && last.protocol_unseen_mass[q] < opt.until_complete;
     };
@@ -397,7 +436,12 @@ ExploreResult explore_impl(EnumerationResult& run, const Potential& pot, const s
           out.closed = out.closed && pending == 0;
           continue;
         }
-        const std::vector<std::int64_t> species = per_species(out.protocol_hits[q]);
+        // Restarts with the trials' protocol are the same random process as the trials:
+        // with pool_trials their estimate counts the trials' hits too (docs/methods.md §9).
+        std::vector<std::int64_t> hits = out.protocol_hits[q];
+        if (protocols[q].pool_trials)
+          for (std::size_t st = 0; st < hits.size() && st < cat.states().size(); ++st) hits[st] += cat.states()[st].count;
+        const std::vector<std::int64_t> species = per_species(hits);
         std::int64_t n = 0, f1 = 0;
         for (const std::int64_t h : species) {
           n += h;

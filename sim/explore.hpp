@@ -76,6 +76,10 @@ struct ExploreProtocol {
   int kicks = 50;
   MoveKind move = MoveKind::Kick;
   ContactBreakOptions breaking;  ///< of contact-breaking moves
+  /// Restarts only: the catalog's trials were run with this protocol, so the restarts'
+  /// Good–Turing estimate pools their hits with the trials' counts (the same random
+  /// process: a random start and this protocol); n then includes the trials' MS packings.
+  bool pool_trials = false;
 };
 
 struct ExploreOptions {

@@ -192,9 +192,15 @@ nlohmann::json completeness(const io::CatalogRun& run, double until_complete) {
   bool sweep_closed = true, estimates_hold = true;
   int move_sets = 0;
   double largest = 0;
+  const std::string pooled = "restart:" + run.parameters.value("catalog", nlohmann::json::object()).value("trial_protocol", std::string("fast"));
   for (std::size_t q = 0; q < x.protocols.size() && q < x.protocol_hits.size(); ++q) {
     const std::string& name = x.protocols[q];
-    nlohmann::json m = estimate(x.protocol_hits[q], false);
+    // Restarts with the trials' protocol pool the trials' hits (sim/explore.hpp pool_trials).
+    std::vector<std::int64_t> hits = x.protocol_hits[q];
+    if (name == pooled)
+      for (std::size_t s = 0; s < hits.size() && s < cat.states().size(); ++s) hits[s] += cat.states()[s].count;
+    nlohmann::json m = estimate(hits, false);
+    if (name == pooled) m["pools_trials"] = true;
     const double last = x.rounds.empty() || q >= x.rounds.back().protocol_unseen_mass.size()
                             ? 1.0 : x.rounds.back().protocol_unseen_mass[q];
     if (name.rfind("break:", 0) == 0) {
@@ -327,6 +333,7 @@ void run_catalog(const CatalogArgs& a) {
       for (const std::string& name : split(a.restarts)) {
         sim::ExploreProtocol p{"restart:" + name, sim::ProtocolOptions::from_spec(name), a.restarts_per_round, sim::MoveKind::Restart, {}};
         p.move = sim::MoveKind::Restart;
+        p.pool_trials = name == a.trial_protocol;  // the same random process as the trials (sim/explore.hpp)
         protocols.push_back(p);
       }
     if (protocols.size() > 8) throw UsageError("at most 8 protocols in --protocols, --break and --restarts together");
