@@ -8,6 +8,7 @@
 #include <cmath>
 #include <set>
 
+#include "sim/audit.hpp"
 #include "sim/contact_breaking.hpp"
 #include "sim/explore.hpp"
 #include "six_disks.hpp"
@@ -185,4 +186,106 @@ TEST(ContactBreaking, DepthTwoBreaksTheUnstableEndVertices) {
   }
   EXPECT_GT(expanded, 0) << "no end vertex of the densest state was left by its re-jam";
   EXPECT_GE(second_ms, second * 9 / 10) << second_ms << " of " << second << " depth-2 moves MS";
+}
+
+// The vertex test (sim/contact_breaking.hpp vertex_packing): an end vertex is taken as
+// the move's packing only if its network is isostatic with every force positive, and then
+// it is a genuine protocol stop — the published protocol, started just below its φ_J,
+// jams it again at the same φ_J. Without the screen, degenerate vertices and vertices
+// with negative forces pass (a compressed vertex is rigid at fixed L, so its MS test
+// passes); at N = 8 that gave 87 spurious classes. N = 8 (γ = 0, 300 trials): N = 6 has
+// too few degenerate vertices for the test to see one pass without the guards.
+TEST(ContactBreaking, VertexTestAcceptsOnlyStableVertices) {
+  const Potential pot(Disks::bidisperse(8), PairLaw{2.0});
+  EnumerationOptions eight;
+  eight.n = 8;
+  eight.trial_end = 300;
+  eight.threads = 1;
+  const auto run = enumerate(eight);
+  ProtocolOptions reference = ProtocolOptions::named("reference");
+  reference.dphi_initial = 1e-6;
+  int accepted = 0, moves = 0;
+  for (const auto& st : run.catalog.states()) {
+    if (st.polarization != 0) continue;
+    const BreakMoves bm = break_moves(pot, st.packing);
+    for (const auto& [k, c] : bm.moves) {
+      ++moves;
+      const BreakableNetwork& net = bm.networks[static_cast<std::size_t>(k)];
+      const BreakPath path = follow_floppy_mode(pot, net, c);
+      const Packing v = vertex_packing(pot, net, path, AnalysisOptions{});
+      if (!v.mechanically_stable) continue;
+      ++accepted;
+      const StateAudit a = audit_state(pot, v);
+      EXPECT_EQ(a.excess, 0) << "phi_J " << v.phi_j;
+      EXPECT_GT(a.min_force, 0) << "phi_J " << v.phi_j;
+      EXPECT_FALSE(a.rejected()) << a.reason();
+      EXPECT_NEAR(v.phi_j, path.phi, 1e-9);
+      Cell cell = v.jam_cell;
+      Vec x = v.x_jam;
+      rescale(pot.disks(), cell, x, v.phi_j - 1e-5);
+      const Packing again = analyze(pot, jam_from(pot, cell, x, reference), AnalysisOptions{});
+      ASSERT_TRUE(again.mechanically_stable) << again.failure;
+      EXPECT_NEAR(again.phi_j, v.phi_j, 1e-9);
+    }
+  }
+  EXPECT_GT(accepted, 0) << "no end vertex of " << moves << " moves is a stable vertex";
+  EXPECT_LT(accepted, moves);
+}
+
+// VertexKey (the sweep's de-duplication of end points) is the same for a translated,
+// relabelled (two small disks swapped) and rotated copy of a packing, and differs between
+// two states of different classes.
+TEST(ContactBreaking, VertexKeyIsInvariantUnderTranslationRelabellingAndRotation) {
+  const Potential& pot = six();
+  const auto run = six_disks(200, 1);
+  const Packing& p = run.catalog.states().front().packing;
+  const VertexKey key = vertex_key(pot, p.jam_cell, p.x_jam);
+  Vec moved = p.x_jam;
+  for (int i = 0; i < pot.n(); ++i) {
+    moved[2 * i] += 0.37;
+    moved[2 * i + 1] += 1.91;
+  }
+  wrap_positions(p.jam_cell, moved);
+  EXPECT_TRUE(key.same(vertex_key(pot, p.jam_cell, moved)));
+  Vec swapped = p.x_jam;  // disks 0 and 1 are both small (Disks::bidisperse)
+  ASSERT_EQ(pot.disks().sigma(0), pot.disks().sigma(1));
+  swapped.segment<2>(0).swap(swapped.segment<2>(2));
+  EXPECT_TRUE(key.same(vertex_key(pot, p.jam_cell, swapped)));
+  Vec rotated = p.x_jam;  // by π/2 at γ = 0: (x, y) → (−y, x)
+  for (int i = 0; i < pot.n(); ++i) {
+    rotated[2 * i] = -p.x_jam[2 * i + 1];
+    rotated[2 * i + 1] = p.x_jam[2 * i];
+  }
+  wrap_positions(p.jam_cell, rotated);
+  EXPECT_TRUE(key.same(vertex_key(pot, p.jam_cell, rotated)));
+  const auto& other = run.catalog.states()[static_cast<std::size_t>(run.catalog.classes().back().states.front())].packing;
+  EXPECT_FALSE(key.same(vertex_key(pot, other.jam_cell, other.x_jam)));
+}
+
+// A depth-2 sweep with vertex tests and de-duplicated end points gives the same catalog
+// with one and two threads, meets repeated end points (so the de-duplication acts) and
+// accepts no state the audit rejects.
+TEST(ContactBreaking, DepthTwoSweepIsThreadIndependentAndAudited) {
+  const Potential& pot = six();
+  ExploreProtocol breaking{"break:fast", ProtocolOptions{}, 0, MoveKind::ContactBreak, {}};
+  breaking.breaking.depth = 2;
+  ExploreOptions opt;
+  opt.until_complete = 0.5;
+  opt.max_rounds = 3;
+  std::vector<std::vector<double>> phis;
+  for (const int threads : {1, 2}) {
+    EnumerationResult run = six_disks(60, 3);
+    opt.threads = threads;
+    const ExploreResult x = explore(run, pot, {breaking}, AnalysisOptions{}, opt);
+    ASSERT_FALSE(x.costs.empty());
+    EXPECT_GT(x.costs.front().protocol_repeats[0], 0);
+    EXPECT_GT(x.costs.front().protocol_paths[0], x.rounds.front().protocol_kicks[0] / 2);
+    std::vector<double> phi;
+    for (const auto& st : run.catalog.states()) {
+      phi.push_back(st.packing.phi_j);
+      EXPECT_FALSE(audit_state(pot, st.packing).rejected()) << st.packing.phi_j;
+    }
+    phis.push_back(phi);
+  }
+  EXPECT_EQ(phis[0], phis[1]);
 }
