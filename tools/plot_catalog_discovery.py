@@ -90,23 +90,25 @@ def main():
             methods.append(m)
     colour = {m: plt.cm.tab10(k % 10) for k, m in enumerate(methods)}
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
+    sx = ax.twinx()  # states on their own axis
     prev = (0.0, 0, 0)
     drawn = set()
     for m, cpu, classes, states, _ in ph:
         label = m if m not in drawn else None
         drawn.add(m)
         ax.plot([prev[0], cpu], [prev[1], classes], "-", color=colour[m], lw=2, label=label)
-        ax.plot([prev[0], cpu], [prev[2], states], "--", color=colour[m], lw=1.2)
+        sx.plot([prev[0], cpu], [prev[2], states], "--", color=colour[m], lw=1.2)
         prev = (cpu, classes, states)
     if args.known:
         kc, ks = (int(v) for v in args.known.split("/"))
-        for v in (kc, ks):
-            ax.axhline(v, color="0.6", lw=0.8, ls=":")
+        ax.axhline(kc, color="0.5", lw=0.8, ls=":")
         ax.text(0, kc, f" known {kc} classes", va="bottom", fontsize=8, color="0.4")
-        ax.text(0, ks, f" known {ks} states", va="bottom", fontsize=8, color="0.4")
+        sx.axhline(ks, color="0.7", lw=0.8, ls=":")
     ax.set_xlabel("CPU seconds (cumulative, all threads)")
-    ax.set_ylabel("distinct classes (solid), states (dashed)")
-    ax.set_yscale("log")
+    ax.set_ylabel("distinct classes (solid)")
+    sx.set_ylabel("distinct states (dashed)")
+    ax.set_ylim(0, None)
+    sx.set_ylim(0, None)
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(alpha=0.3)
     # Right: per method, classes it added against its own moves.

@@ -26,6 +26,14 @@ for attempt in 1 2 3 4 5 6 7 8; do
   timeout -s KILL 1 "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" 2>/dev/null && break
 done
 "$msfam" catalog "${opts[@]}" --seed 2 -o "$dir/k.h5" --json >"$dir/k.json" || { echo "FAIL resumed catalog"; fail=1; }
+# The discovery-curve plot of a catalog file (tools/plot_catalog_discovery.py): a PNG with
+# the trials' colour (tab10 blue) and the contact-breaking one (tab10 orange); a file that
+# is not a catalog file is refused.
+here=$(dirname "$0")
+plot="$here/../../tools/plot_catalog_discovery.py"
+/usr/bin/python3 "$plot" "$dir/c2.h5" -o "$dir/curve.png" --known 20/68 || { echo "FAIL plot_catalog_discovery.py"; fail=1; }
+/usr/bin/python3 "$here/../tools/check_image.py" "$dir/curve.png" --min-size 1000 400 --colour 1f77b4 --colour ff7f0e || { echo "FAIL discovery curve image"; fail=1; }
+if /usr/bin/python3 "$plot" "$dir/c2.json" -o "$dir/bad.png" 2>/dev/null; then echo "FAIL plot accepted a non-catalog file"; fail=1; fi
 expect_usage_error "catalog: other settings on an existing file" catalog --n 6 --threads 1 --seed 3 -o "$dir/k.h5"
 /usr/bin/python3 - "$dir" $seeds <<'PY' || fail=1
 import json, sys
@@ -40,6 +48,16 @@ for seed in map(int, sys.argv[2:]):
     ok &= set(j["methods"]["protocols"]) == {"fast", "reference", "break:fast", "break:reference", "restart:fast"} and j["cpu_seconds"] > 0
     ok &= j["completeness"]["closed"] and j["completeness"]["sweep_closed"] and j["completeness"]["estimates_below_eps"]
     ok &= j["contact_breaking_moves"] > 0 and j["restarts"] > 0
+    # The fast restarts pool the fast trials' hits (sim/explore.hpp pool_trials): their n
+    # includes the trials' MS packings.
+    r = j["completeness"]["methods"]["restart:fast"]
+    ok &= r.get("pools_trials") is True and r["moves"] >= j["ms_packings"]
+    # The per-protocol record of every round (tools/plot_catalog_discovery.py reads it).
+    with h5py.File(f"{d}/c{seed}.h5") as f:
+        rec = json.loads(f.attrs["catalog_record"])
+    last = rec["explore_rounds"][-1]
+    ok &= len(last["protocol_cpu_seconds"]) == len(rec["explore_protocols"]) == 5
+    ok &= sum(rec["explore_rounds"][0]["protocol_paths"]) > 0
 g = json.load(open(f"{d}/g23.json"))
 print("gamma 0.23:", (g["distinct"], g["distinct_polarized"], g["closed"]), json.dumps(g["methods"]["classes_found_by"]))
 ok &= (g["distinct"], g["distinct_polarized"], g["closed"]) == (26, 26, True)
