@@ -5,7 +5,10 @@
 #include <limits>
 #include <tuple>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+
+#include "sim/audit.hpp"
 
 namespace msfam::sim {
 
@@ -110,6 +113,26 @@ namespace {
 
 using Key = std::tuple<int, int, int, int>;
 
+/// Minimum-norm solutions of J z = b for the path's wide Jacobian (2N' − 1 rows, 2N' + 1
+/// columns, full row rank): z = Jᵀ (J Jᵀ)⁻¹ b, the Gram matrix factored once per
+/// corrector iteration for both the step and the tangent, formed coefficient by
+/// coefficient (lazyProduct: at these sizes Eigen's blocked product costs more than the
+/// arithmetic; it was most of a path's time at N = 8). An ill-conditioned Gram matrix
+/// falls back to min_norm_solve (the jamming-point solver's complete orthogonal route).
+class MinNormSolver {
+ public:
+  explicit MinNormSolver(const Mat& J) : J_(J), llt_(Mat(J.lazyProduct(J.transpose()))) {
+    const auto d = llt_.matrixLLT().diagonal();
+    good_ = llt_.info() == Eigen::Success && d.minCoeff() > 1e-7 * d.maxCoeff();
+  }
+  Vec operator()(const Vec& b) const { return good_ ? Vec(J_.transpose() * llt_.solve(b)) : min_norm_solve(J_, b); }
+
+ private:
+  const Mat& J_;
+  Eigen::LLT<Mat> llt_;
+  bool good_ = false;
+};
+
 /// A point of the path: all disks, the cell, the path parameter s and the tangent dz/ds.
 struct PathPoint {
   Cell cell;
@@ -138,13 +161,14 @@ class FloppyPath {
       const double res = r.cwiseAbs().maxCoeff();
       if (residual) *residual = res;
       // Converged, or at the rounding floor (no more progress).
+      const MinNormSolver solve(J);
       if (res <= 1e-14 || (res < 1e-12 && res >= 0.5 * best)) {
-        p.tangent = min_norm_solve(J, Vec::Unit(J.rows(), contact_));
+        p.tangent = solve(Vec::Unit(J.rows(), contact_));
         return true;
       }
       if (!std::isfinite(res) || (it > 8 && res > best)) return false;
       best = std::min(best, res);
-      advance(p, min_norm_solve(J, -r), 1.0);
+      advance(p, solve(-r), 1.0);
     }
     return false;
   }
@@ -283,29 +307,22 @@ BreakPath follow_floppy_mode(const Potential& pot, const BreakableNetwork& net, 
   return out;
 }
 
-namespace {
-
-Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
-                       const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt);
-
-}  // namespace
+Packing resolve_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                    const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt) {
+  if (opt.vertex_test && path.end == BreakEnd::GapClosed && path.steps > 0) {
+    Packing vertex = vertex_packing(pot, net, path, analysis);
+    if (vertex.mechanically_stable) return vertex;
+  }
+  return rejam_path_end(pot, net, path, protocol, analysis, opt);
+}
 
 Packing break_contact_and_rejam(const Potential& pot, const BreakableNetwork& net, int contact,
                                 const ProtocolOptions& protocol, const AnalysisOptions& analysis,
                                 const ContactBreakOptions& opt) {
-  return rejam_path_end(pot, net, follow_floppy_mode(pot, net, contact, opt), protocol, analysis, opt);
+  return resolve_path_end(pot, net, follow_floppy_mode(pot, net, contact, opt), protocol, analysis, opt);
 }
 
-std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
-                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
-                                        const ContactBreakOptions& opt) {
-  const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
-  std::vector<Packing> out;
-  out.push_back(rejam_path_end(pot, net, path, protocol, analysis, opt));
-  const Packing& first = out.front();
-  if (opt.depth < 2 || path.end != BreakEnd::GapClosed || path.steps == 0) return out;
-  if (first.mechanically_stable && std::abs(first.phi_j - path.phi) <= 1e-9) return out;  // V is that packing
-  // The end vertex's network: the kept contacts and the closed one (last).
+BreakableNetwork end_vertex_network(const BreakableNetwork& net, int contact, const BreakPath& path) {
   BreakableNetwork vertex = net;
   vertex.backbone.contacts.erase(vertex.backbone.contacts.begin() + contact);
   vertex.backbone.contacts.push_back(path.closed);
@@ -313,12 +330,85 @@ std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNet
   vertex.point.forces.clear();  // not needed to follow a path
   vertex.point.cell = path.cell;
   vertex.point.x = path.x;
+  return vertex;
+}
+
+std::vector<Packing> break_contact_deep(const Potential& pot, const BreakableNetwork& net, int contact,
+                                        const ProtocolOptions& protocol, const AnalysisOptions& analysis,
+                                        const ContactBreakOptions& opt) {
+  const BreakPath path = follow_floppy_mode(pot, net, contact, opt);
+  std::vector<Packing> out;
+  out.push_back(resolve_path_end(pot, net, path, protocol, analysis, opt));
+  const Packing& first = out.front();
+  if (opt.depth < 2 || path.end != BreakEnd::GapClosed || path.steps == 0) return out;
+  // V is that packing: the vertex itself (vertex test), or a re-jam that came back to V's φ.
+  if (first.mechanically_stable && std::abs(first.phi_j - path.phi) <= 1e-9) return out;
+  const BreakableNetwork vertex = end_vertex_network(net, contact, path);
   const int back = static_cast<int>(vertex.backbone.contacts.size()) - 1;
   for (int c = 0; c < back; ++c) out.push_back(break_contact_and_rejam(pot, vertex, c, protocol, analysis, opt));
   return out;
 }
 
 namespace {
+
+/// The end point with the rattlers the backbone ran into pushed off it, wrapped.
+void end_point(const Potential& pot, const BreakableNetwork& net, const BreakPath& path, Cell& cell, Vec& x) {
+  cell = path.cell;
+  x = path.x;
+  // Rattlers rode affinely: push those the backbone ran into off it (a cage too tight
+  // for its rattler is left to the re-jam).
+  std::vector<int> rattlers;
+  for (int i = 0; i < pot.n(); ++i)
+    if (net.backbone.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
+  if (!rattlers.empty()) push_off_overlaps(pot.disks(), cell, x, rattlers);
+  wrap_positions(cell, x);
+}
+
+}  // namespace
+
+Packing vertex_packing(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
+                       const AnalysisOptions& analysis) {
+  Packing none;
+  if (path.end != BreakEnd::GapClosed || path.steps == 0) {
+    none.failure = std::string("contact-breaking path: ended by ") + to_string(path.end) + ", no vertex";
+    return none;
+  }
+  // 1. Screen at the vertex itself, compressed by 2e-8 relative (overlaps δ/σ ~ 1e-8).
+  JamResult at;
+  at.success = true;
+  end_point(pot, net, path, at.cell, at.x);
+  rescale(pot.disks(), at.cell, at.x, path.phi * (1 + 2e-8));
+  at.phi = pot.disks().phi(at.cell.L);
+  at.energy_per_particle = pot.energy(at.cell, at.x) / pot.n();
+  const Packing screen = analyze(pot, at, analysis);
+  if (!screen.mechanically_stable) return screen;
+  // A compressed vertex is not relaxed, and the MS test at fixed L passes any rigid
+  // network: only an isostatic network whose forces are all positive (analyze checks
+  // them for isostatic networks only), with no loaded rattler and no pair about to close,
+  // is a stable vertex (a local maximum of φ: LP duality, Torquato & Jiao 2010).
+  // Degenerate (hyperstatic) vertices go to the re-jam.
+  const StateAudit audit = audit_state(pot, screen);
+  if (audit.excess != 0 || audit.rejected() || audit.loaded_rattler || audit.near_gap || audit.near_force) {
+    none.failure = "end vertex: not an isostatic vertex with positive forces (" +
+                   std::string(audit.excess != 0 ? "degenerate" : audit.rejected() ? audit.reason() : "near a threshold") + ")";
+    return none;
+  }
+  // 2. Relax it into the protocol's target window with a local re-jam (jam_from: the
+  //    reference protocol's compression/decompression from there, first Δφ 1e-7), so
+  //    that the stored state is a genuine protocol stop; it must come back to the
+  //    vertex's jamming point. (The fast protocol's bracket logic finds no jamming point
+  //    from steps this small: N = 8, φ_J = 0.8063724647.)
+  ProtocolOptions local = ProtocolOptions::named("reference");
+  local.dphi_initial = 1e-7;
+  local.max_minimizations = 60;  // a stable vertex needs ~10; one that slides is left to the re-jam
+  Packing relaxed = analyze(pot, jam_from(pot, at.cell, std::move(at.x), local), analysis);
+  if (!relaxed.mechanically_stable || !(std::abs(relaxed.phi_j - path.phi) <= 1e-9) ||
+      relaxed.contacts.size() != screen.contacts.size()) {
+    none.failure = "end vertex: the local re-jam left it";
+    return none;
+  }
+  return relaxed;
+}
 
 Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const BreakPath& path,
                        const ProtocolOptions& protocol, const AnalysisOptions& analysis, const ContactBreakOptions& opt) {
@@ -327,19 +417,37 @@ Packing rejam_path_end(const Potential& pot, const BreakableNetwork& net, const 
     failed.failure = std::string("contact-breaking path: ") + to_string(path.end) + " at its start";
     return failed;
   }
-  Cell cell = path.cell;
-  Vec x = path.x;
-  // Rattlers rode affinely: push those the backbone ran into off it (a cage too tight
-  // for its rattler is left to the re-jam).
-  std::vector<int> rattlers;
-  for (int i = 0; i < pot.n(); ++i)
-    if (net.backbone.rattler[static_cast<std::size_t>(i)]) rattlers.push_back(i);
-  if (!rattlers.empty()) push_off_overlaps(pot.disks(), cell, x, rattlers);
-  wrap_positions(cell, x);
+  Cell cell;
+  Vec x;
+  end_point(pot, net, path, cell, x);
   rescale(pot.disks(), cell, x, path.phi - opt.decompress);
   return analyze(pot, jam_from_start(pot, cell, std::move(x), protocol), analysis);
 }
 
-}  // namespace
+bool VertexKey::same(const VertexKey& o) const {
+  if (!(std::abs(phi - o.phi) <= 1e-10) || distances.size() != o.distances.size()) return false;
+  for (std::size_t k = 0; k < distances.size(); ++k)
+    if (!(std::abs(distances[k] - o.distances[k]) <= 1e-8)) return false;
+  return true;
+}
+
+VertexKey vertex_key(const Potential& pot, const Cell& cell, const Vec& x) {
+  VertexKey key;
+  key.phi = pot.disks().phi(cell.L);
+  const int n = pot.n();
+  key.distances.reserve(static_cast<std::size_t>(n * (n - 1) / 2));
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      // Minimum image (docs/methods.md §1): row offset first, then the column.
+      double dx = x[2 * j] - x[2 * i], dy = x[2 * j + 1] - x[2 * i + 1];
+      const double k = std::round(dy / cell.L);
+      dy -= k * cell.L;
+      dx -= k * cell.gamma * cell.L;
+      dx -= cell.L * std::round(dx / cell.L);
+      key.distances.push_back(std::hypot(dx, dy));
+    }
+  std::sort(key.distances.begin(), key.distances.end());
+  return key;
+}
 
 }  // namespace msfam::sim

@@ -192,9 +192,15 @@ nlohmann::json completeness(const io::CatalogRun& run, double until_complete) {
   bool sweep_closed = true, estimates_hold = true;
   int move_sets = 0;
   double largest = 0;
+  const std::string pooled = "restart:" + run.parameters.value("catalog", nlohmann::json::object()).value("trial_protocol", std::string("fast"));
   for (std::size_t q = 0; q < x.protocols.size() && q < x.protocol_hits.size(); ++q) {
     const std::string& name = x.protocols[q];
-    nlohmann::json m = estimate(x.protocol_hits[q], false);
+    // Restarts with the trials' protocol pool the trials' hits (sim/explore.hpp pool_trials).
+    std::vector<std::int64_t> hits = x.protocol_hits[q];
+    if (name == pooled)
+      for (std::size_t s = 0; s < hits.size() && s < cat.states().size(); ++s) hits[s] += cat.states()[s].count;
+    nlohmann::json m = estimate(hits, false);
+    if (name == pooled) m["pools_trials"] = true;
     const double last = x.rounds.empty() || q >= x.rounds.back().protocol_unseen_mass.size()
                             ? 1.0 : x.rounds.back().protocol_unseen_mass[q];
     if (name.rfind("break:", 0) == 0) {
@@ -327,6 +333,7 @@ void run_catalog(const CatalogArgs& a) {
       for (const std::string& name : split(a.restarts)) {
         sim::ExploreProtocol p{"restart:" + name, sim::ProtocolOptions::from_spec(name), a.restarts_per_round, sim::MoveKind::Restart, {}};
         p.move = sim::MoveKind::Restart;
+        p.pool_trials = name == a.trial_protocol;  // the same random process as the trials (sim/explore.hpp)
         protocols.push_back(p);
       }
     if (protocols.size() > 8) throw UsageError("at most 8 protocols in --protocols, --break and --restarts together");
@@ -447,9 +454,20 @@ void run_catalog(const CatalogArgs& a) {
     sim::ExploreResult x = run.exploration.value_or(sim::ExploreResult{});
     x = sim::explore(run.result, pot, protocols, analysis, one_round, std::move(x));
     const sim::ExploreRound& r = x.rounds.back();
+    // Per protocol (in /explore/protocols order): moves, CPU seconds and what they added,
+    // for the discovery curves (tools/plot_catalog_discovery.py).
+    const sim::RoundCost& cost = x.costs.back();
+    run.record["explore_protocols"] = x.protocols;
     run.record["explore_rounds"].push_back({{"round", r.round}, {"kicks", r.kicks}, {"classes", r.classes},
                                             {"states", r.states}, {"unseen_mass", r.unseen_mass},
-                                            {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)}});
+                                            {"cpu_seconds", cpu_before + (cli::process_cpu_seconds() - cpu0)},
+                                            {"protocol_kicks", r.protocol_kicks},
+                                            {"protocol_cpu_seconds", cost.protocol_cpu_seconds},
+                                            {"protocol_new_classes", cost.protocol_new_classes},
+                                            {"protocol_new_states", cost.protocol_new_states},
+                                            {"protocol_paths", cost.protocol_paths},
+                                            {"protocol_repeats", cost.protocol_repeats},
+                                            {"images_cpu_seconds", cost.images_cpu_seconds}});
     cli::note("catalog", fmt::format("round {}: {} kicks -> {} / {}, unseen mass {:.3g}", r.round, r.kicks, r.classes,
                                      r.states, r.unseen_mass));
     const bool stop = x.closed || static_cast<int>(x.rounds.size()) >= a.max_rounds;
