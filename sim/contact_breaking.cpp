@@ -5,7 +5,6 @@
 #include <limits>
 #include <tuple>
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "sim/audit.hpp"
@@ -114,24 +113,10 @@ namespace {
 using Key = std::tuple<int, int, int, int>;
 
 /// Minimum-norm solutions of J z = b for the path's wide Jacobian (2N' − 1 rows, 2N' + 1
-/// columns, full row rank): z = Jᵀ (J Jᵀ)⁻¹ b, the Gram matrix factored once per
-/// corrector iteration for both the step and the tangent, formed coefficient by
-/// coefficient (lazyProduct: at these sizes Eigen's blocked product costs more than the
-/// arithmetic; it was most of a path's time at N = 8). An ill-conditioned Gram matrix
-/// falls back to min_norm_solve (the jamming-point solver's complete orthogonal route).
-class MinNormSolver {
- public:
-  explicit MinNormSolver(const Mat& J) : J_(J), llt_(Mat(J.lazyProduct(J.transpose()))) {
-    const auto d = llt_.matrixLLT().diagonal();
-    good_ = llt_.info() == Eigen::Success && d.minCoeff() > 1e-7 * d.maxCoeff();
-  }
-  Vec operator()(const Vec& b) const { return good_ ? Vec(J_.transpose() * llt_.solve(b)) : min_norm_solve(J_, b); }
-
- private:
-  const Mat& J_;
-  Eigen::LLT<Mat> llt_;
-  bool good_ = false;
-};
+/// columns, full row rank): one GramSolver per corrector iteration serves the step and the
+/// tangent, its Gram matrix formed coefficient by coefficient (lazyProduct: at these sizes
+/// Eigen's blocked product costs more than the arithmetic; it was most of a path's time).
+GramSolver path_solver(const Mat& J) { return GramSolver(J, Mat(J.lazyProduct(J.transpose()))); }
 
 /// A point of the path: all disks, the cell, the path parameter s and the tangent dz/ds.
 struct PathPoint {
@@ -161,14 +146,14 @@ class FloppyPath {
       const double res = r.cwiseAbs().maxCoeff();
       if (residual) *residual = res;
       // Converged, or at the rounding floor (no more progress).
-      const MinNormSolver solve(J);
+      const GramSolver solve = path_solver(J);
       if (res <= 1e-14 || (res < 1e-12 && res >= 0.5 * best)) {
-        p.tangent = solve(Vec::Unit(J.rows(), contact_));
+        p.tangent = solve.wide(Vec::Unit(J.rows(), contact_));
         return true;
       }
       if (!std::isfinite(res) || (it > 8 && res > best)) return false;
       best = std::min(best, res);
-      advance(p, solve(-r), 1.0);
+      advance(p, solve.wide(-r), 1.0);
     }
     return false;
   }

@@ -31,33 +31,6 @@ void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const
 }
 namespace {
 
-/// Both minimum-norm solves with one network Jacobian J (rows = contacts): the wide system
-/// J z = rhs (the Newton step, the tangent) and the tall one Jᵀ f = rhs (force balance),
-/// from one Cholesky of the Gram matrix J Jᵀ, which the two share (min_norm_solve).
-class GramSolver {
- public:
-  explicit GramSolver(const Mat& J) : J_(&J), llt_(Mat(J * J.transpose())) {
-    if (llt_.info() == Eigen::Success) {
-      const auto d = llt_.matrixLLT().diagonal();
-      full_rank_ = d.minCoeff() > 1e-7 * d.maxCoeff();
-    }
-  }
-  /// minimum-norm z of J z = rhs: Jᵀ (J Jᵀ)⁻¹ rhs
-  [[nodiscard]] Vec wide(const Vec& rhs) const {
-    if (full_rank_) return J_->transpose() * llt_.solve(rhs);
-    return Eigen::CompleteOrthogonalDecomposition<Mat>(*J_).solve(rhs);
-  }
-  /// least-squares f of Jᵀ f = rhs: (J Jᵀ)⁻¹ J rhs
-  [[nodiscard]] Vec tall(const Vec& rhs) const {
-    if (full_rank_) return llt_.solve(*J_ * rhs);
-    return Eigen::CompleteOrthogonalDecomposition<Mat>(J_->transpose()).solve(rhs);
-  }
-
- private:
-  const Mat* J_;
-  Eigen::LLT<Mat> llt_;
-  bool full_rank_ = false;
-};
 
 /// Forces of network b from its Jacobian J at a solution (network_forces); gram: J's
 /// GramSolver, which an isostatic network's force balance uses (a hyperstatic one solves
@@ -101,8 +74,7 @@ Vec tangent_of(const Cell& cell, const Vec& x, const Backbone& b, const GramSolv
 }  // namespace
 
 // The Gram route costs a fraction of the complete orthogonal decomposition (the
-// decompositions were most of a jamming-point solve at N = 6). GramSolver is the same
-// rule for a caller that solves with J and with Jᵀ.
+// decompositions were most of a jamming-point solve at N = 6).
 Vec min_norm_solve(const Mat& A, const Vec& rhs) {
   const bool wide = A.rows() <= A.cols();
   const Eigen::LLT<Mat> llt(wide ? Mat(A * A.transpose()) : Mat(A.transpose() * A));
@@ -113,6 +85,25 @@ Vec min_norm_solve(const Mat& A, const Vec& rhs) {
     }
   }
   return Eigen::CompleteOrthogonalDecomposition<Mat>(A).solve(rhs);
+}
+
+GramSolver::GramSolver(const Mat& J) : GramSolver(J, Mat(J * J.transpose())) {}
+
+GramSolver::GramSolver(const Mat& J, const Mat& gram) : J_(&J), llt_(gram) {
+  if (llt_.info() == Eigen::Success) {
+    const auto d = llt_.matrixLLT().diagonal();
+    full_rank_ = d.minCoeff() > 1e-7 * d.maxCoeff();
+  }
+}
+
+Vec GramSolver::wide(const Vec& rhs) const {
+  if (full_rank_) return J_->transpose() * llt_.solve(rhs);
+  return min_norm_solve(*J_, rhs);
+}
+
+Vec GramSolver::tall(const Vec& rhs) const {
+  if (full_rank_) return llt_.solve(*J_ * rhs);
+  return Eigen::CompleteOrthogonalDecomposition<Mat>(J_->transpose()).solve(rhs);
 }
 
 JammingPoint solve_jamming_point(const Disks& disks, const Cell& cell, const Vec& x0,

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "sim/stability.hpp"
 
 namespace msfam::sim {
@@ -48,6 +50,26 @@ void network_residuals(const Disks& disks, const Cell& cell, const Vec& x, const
 /// (Cholesky pivot ratio below 1e-7, i.e. a condition number above 1e14): then the
 /// complete orthogonal decomposition of A. Both give the same z where both apply.
 Vec min_norm_solve(const Mat& A, const Vec& rhs);
+
+/// Both minimum-norm solves with one Jacobian J (rows = contacts) from one Cholesky of its
+/// Gram matrix J Jᵀ, which they share: the wide system J z = rhs (a Newton step, a
+/// tangent), z = Jᵀ(J Jᵀ)⁻¹ rhs, and the tall one Jᵀ f = rhs (an isostatic force
+/// balance), f = (J Jᵀ)⁻¹ J rhs. The same rule as min_norm_solve: an ill-conditioned Gram
+/// matrix (pivot ratio below 1e-7) falls back to min_norm_solve. J must outlive it.
+class GramSolver {
+ public:
+  /// Gram matrix formed by Eigen's product J·Jᵀ.
+  explicit GramSolver(const Mat& J);
+  /// Gram matrix given by the caller (e.g. formed coefficient by coefficient).
+  GramSolver(const Mat& J, const Mat& gram);
+  [[nodiscard]] Vec wide(const Vec& rhs) const;
+  [[nodiscard]] Vec tall(const Vec& rhs) const;
+
+ private:
+  const Mat* J_;
+  Eigen::LLT<Mat> llt_;
+  bool full_rank_ = false;
+};
 
 /// Solve from a nearby state (x, cell) whose backbone is `b` (e.g. a packing just above
 /// jamming). tolerance: stop when max |r_c − σ_c| ≤ tolerance (σ_s units). with_tangent:
